@@ -1,0 +1,1 @@
+"""Subcommands of the ``hydrotheory`` command line (see :mod:`hydrotheory.cli`)."""

@@ -1,0 +1,117 @@
+r"""Deciding whether two symbolic expressions agree: the one judge of every check.
+
+An identity ``a == b`` is accepted when ``a - b`` vanishes.  The test runs in
+two stages:
+
+1. **exact** -- cheap rewrites (``expand``, ``expand_trig``, ``trigsimp``,
+   ``simplify``) reduce the difference to ``0``;
+2. **high-precision sampling** -- otherwise the difference is evaluated at
+   several random exact rational points with 50 significant digits.  A single
+   point where it is not zero *disproves* the identity; when it vanishes at all
+   points the identity is accepted and the method is reported as ``"sampled"``.
+
+For angles an identity modulo :math:`2\pi` (or any period) is tested the same
+way, requiring the difference to be an integer multiple of the period.
+
+Sampling draws positive values for symbols declared ``positive`` (distances,
+speeds), negative for ``negative`` ones, and values in ``(-3, 3)`` otherwise,
+with a fixed seed, so a verdict is reproducible.
+"""
+from dataclasses import dataclass
+import random
+
+import sympy as sp
+
+__all__ = ["Verdict", "check_zero", "check_equal", "is_equal", "sample_points"]
+
+_DIGITS = 50
+_TOL = sp.Float(10) ** -30
+_SAMPLES = 5
+_SIMPLIFY_MAX_OPS = 300
+
+
+@dataclass(frozen=True)
+class Verdict:
+    """Outcome of an identity check: whether it holds and how this was decided."""
+
+    holds: bool
+    method: str  # "exact", "sampled", or "counterexample"
+
+    def __bool__(self):
+        return self.holds
+
+
+def _components(expr):
+    if isinstance(expr, (sp.MatrixBase, list, tuple)):
+        return [sp.sympify(e) for e in sp.flatten(list(expr))]
+    return [sp.sympify(expr)]
+
+
+def sample_points(symbols, n=_SAMPLES, seed=20220223):
+    """``n`` dictionaries mapping each symbol to a random exact rational value."""
+    rng = random.Random(seed)
+    pts = []
+    for _ in range(n):
+        pt = {}
+        for s in sorted(symbols, key=str):
+            q = sp.Rational(rng.randint(200, 3000), 1000)
+            if s.is_positive or s.is_nonnegative:
+                pt[s] = q
+            elif s.is_negative or s.is_nonpositive:
+                pt[s] = -q
+            else:
+                pt[s] = q * rng.choice((-1, 1))
+        pts.append(pt)
+    return pts
+
+
+def _exactly_multiple(d, period):
+    """True if ``d`` reduces exactly to an integer multiple of ``period``."""
+    rewrites = [sp.expand, lambda e: sp.expand(sp.expand_trig(e))]
+    if sp.count_ops(d) <= _SIMPLIFY_MAX_OPS:  # simplify is slow on large expressions
+        rewrites.append(sp.simplify)
+    for rewrite in rewrites:
+        q = rewrite(d) if period is None else rewrite(d / period)
+        if q == 0 or (period is not None and q.is_integer):
+            return True
+    return False
+
+
+def _sampled_multiple(d, period, points):
+    for pt in points:
+        val = sp.N(d if period is None else d / period, _DIGITS, subs=pt)
+        if not val.is_real:
+            val = sp.N(sp.Abs(val), _DIGITS)
+            if val > _TOL:
+                return False
+            continue
+        off = val if period is None else val - sp.Integer(round(float(val)))
+        if abs(off) > _TOL:
+            return False
+    return True
+
+
+def check_zero(expr, period=None):
+    """Verdict on ``expr == 0`` (modulo ``period`` when given), componentwise."""
+    comps = [sp.sympify(c).doit() for c in _components(expr)]
+    if all(c == 0 for c in comps):
+        return Verdict(True, "exact")
+    points = sample_points(set().union(*(c.free_symbols for c in comps)))
+    if not all(_sampled_multiple(c, period, points) for c in comps):
+        return Verdict(False, "counterexample")
+    if all(_exactly_multiple(c, period) for c in comps):
+        return Verdict(True, "exact")
+    return Verdict(True, "sampled")
+
+
+def check_equal(a, b, period=None):
+    """Verdict on ``a == b`` componentwise (modulo ``period`` when given)."""
+    ca, cb = _components(a), _components(b)
+    if len(ca) != len(cb):
+        return Verdict(False, "counterexample")
+    return check_zero([x - y for x, y in zip(ca, cb)], period)
+
+
+def is_equal(a, b, period=None):
+    """``bool`` shortcut of :func:`check_equal`."""
+    return check_equal(a, b, period).holds
