@@ -35,7 +35,8 @@ from hydrotheory.params import Params
 from hydrotheory.policies import Policy, choose_action, needs_features
 from hydrotheory.sensing import N_FEATURES, frame_cues, observables, update_features
 
-__all__ = ["TRAJECTORY_COLUMNS", "EpisodeResult", "episode_rng", "random_start", "play_episode",
+__all__ = ["TRAJECTORY_COLUMNS", "EpisodeResult", "episode_rng", "random_start", "play_episode", "run_episode",
+           "sense_into", "record_row",
            "play_episodes"]
 
 TRAJECTORY_COLUMNS = ("t", "x_p", "y_p", "theta_p", "x_e", "y_e", "theta_e", "R", "Phi_e", "Phi_p",
@@ -64,7 +65,8 @@ def random_start(params: Params, rng: np.random.Generator) -> np.ndarray:
 
 
 @jit
-def _sense(F, s, observer_is_pursuer, phys, mu, first):
+def sense_into(F, s, observer_is_pursuer, phys, mu, first):
+    """Sense the opponent (Eqs. 3-5), update the features F of Table I in place."""
     if observer_is_pursuer:
         w, L, S = frame_cues(s[0], s[1], s[2], s[3], s[4], s[5], phys[D_E])
     else:
@@ -74,7 +76,7 @@ def _sense(F, s, observer_is_pursuer, phys, mu, first):
 
 
 @jit
-def _record(traj, k, s, tau, a_p, a_e):
+def record_row(traj, k, s, tau, a_p, a_e):
     traj[k, 0] = k * tau
     for i in range(6):
         traj[k, 1 + i] = s[i]
@@ -101,21 +103,21 @@ def run_episode(s, phys, mu, max_decisions, kp, ip, wp, ke, ie, we, feat_p, feat
     record = traj.shape[0] > 0
     for k in range(max_decisions):
         if feat_p:
-            _sense(Fp, s, True, phys, mu, k == 0)
+            sense_into(Fp, s, True, phys, mu, k == 0)
         if feat_e:
-            _sense(Fe, s, False, phys, mu, k == 0)
+            sense_into(Fe, s, False, phys, mu, k == 0)
         bear_p = bearing_angle(s[0], s[1], s[2], s[3], s[4])   # Phi_e, seen by the pursuer
         bear_e = bearing_angle(s[3], s[4], s[5], s[0], s[1])   # Phi_p, seen by the evader
         a_p = choose_action(kp, ip, wp, k, Fp, bear_p, half_p, pst_p, probs, rng)
         a_e = choose_action(ke, ie, we, k, Fe, bear_e, half_e, pst_e, probs, rng)
         if record:
-            _record(traj, k, s, phys[TAU], a_p, a_e)
+            record_row(traj, k, s, phys[TAU], a_p, a_e)
         if advance(s, a_p, a_e, phys, rng):
             if record:
-                _record(traj, k + 1, s, phys[TAU], -1, -1)
+                record_row(traj, k + 1, s, phys[TAU], -1, -1)
             return k + 1, True
     if record:
-        _record(traj, max_decisions, s, phys[TAU], -1, -1)
+        record_row(traj, max_decisions, s, phys[TAU], -1, -1)
     return max_decisions, False
 
 

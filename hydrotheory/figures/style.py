@@ -1,0 +1,54 @@
+"""Shared figure style, sized for Phys. Rev. Fluids' one- and two-column widths.
+
+Figure functions call :func:`figure` instead of ``plt.figure`` so that every
+panel shares fonts and widths; the module selects the non-interactive ``Agg``
+backend unless a backend was already chosen (e.g. inside JupyterLab).
+"""
+from __future__ import annotations
+
+import matplotlib
+
+if matplotlib.get_backend().lower() not in ("module://matplotlib_inline.backend_inline", "nbagg", "widget"):
+    matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+ONE_COLUMN = 3.4   # inches, APS single column
+TWO_COLUMN = 7.0   # inches, APS double column
+PURSUER = "tab:red"
+EVADER = "tab:blue"
+RC_PARAMS = {
+    "font.size": 8, "axes.labelsize": 8, "axes.titlesize": 8, "legend.fontsize": 7,
+    "xtick.labelsize": 7, "ytick.labelsize": 7, "lines.linewidth": 1.0, "savefig.dpi": 200,
+    "figure.dpi": 100, "axes.spines.top": False, "axes.spines.right": False,
+}
+
+
+def figure(width: str | float = "one", aspect: float = 0.75, **kwargs):
+    """A Figure of the journal width ``"one"`` / ``"two"`` (or inches) and height = aspect * width."""
+    w = {"one": ONE_COLUMN, "two": TWO_COLUMN}.get(width, width)
+    with plt.rc_context(RC_PARAMS):
+        fig = plt.figure(figsize=(w, w * aspect), **kwargs)
+    return fig
+
+
+def apply_style():
+    """Use the shared rc parameters for subsequent drawing (returns a context manager)."""
+    return plt.rc_context(RC_PARAMS)
+
+
+def save(fig, stem) -> list[str]:
+    """Write ``stem.pdf`` and ``stem.png`` atomically; returns the paths."""
+    import io
+    from pathlib import Path
+
+    from hydrotheory.io import atomic_write_bytes
+
+    paths = []
+    for ext in ("pdf", "png"):
+        buf = io.BytesIO()
+        meta = {"CreationDate": None} if ext == "pdf" else {"Software": None}
+        fig.savefig(buf, format=ext, bbox_inches="tight", metadata=meta)
+        path = Path(f"{stem}.{ext}")
+        atomic_write_bytes(path, buf.getvalue())
+        paths.append(str(path))
+    return paths
