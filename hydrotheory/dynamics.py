@@ -100,10 +100,13 @@ def _rhs_cs(xp, yp, cp, sp, xe, ye, ce, se, Om_p, Om_e, phys):
 
 
 @jit
-def rk4_step(s, cs, Om_p, Om_e, h, phys):
-    """One classical RK4 step of size h, in place on s; cs = (cos, sin) of both headings."""
+def rk4_step(s, cp, sp, ce, se, Om_p, Om_e, h, phys):
+    """One classical RK4 step of size h, in place on s.
+
+    (cp, sp, ce, se) are the cosines and sines of both headings at the start;
+    returns them at the end of the step.
+    """
     a0, a1, a2, a3, a4, a5 = s[0], s[1], s[2], s[3], s[4], s[5]
-    cp, sp, ce, se = cs[0], cs[1], cs[2], cs[3]
     hh = 0.5 * h
     k1 = _rhs_cs(a0, a1, cp, sp, a3, a4, ce, se, Om_p, Om_e, phys)
     cp2, sp2 = _rotate(cp, sp, hh * k1[2])
@@ -127,8 +130,9 @@ def rk4_step(s, cs, Om_p, Om_e, h, phys):
     s[3] = a3 + h6 * (k1[3] + 2.0 * k2[3] + 2.0 * k3[3] + k4[3])
     s[4] = a4 + h6 * (k1[4] + 2.0 * k2[4] + 2.0 * k3[4] + k4[4])
     s[5] = a5 + dte
-    cs[0], cs[1] = _rotate(cp, sp, dtp)
-    cs[2], cs[3] = _rotate(ce, se, dte)
+    cp, sp = _rotate(cp, sp, dtp)
+    ce, se = _rotate(ce, se, dte)
+    return cp, sp, ce, se
 
 
 @jit
@@ -168,16 +172,16 @@ def advance(s, a_p, a_e, phys, rng):
     h = phys[TAU] / n
     noise = math.sqrt(2.0 * phys[D_R] * h) if phys[D_R] > 0.0 else 0.0
     rc2 = phys[RC] * phys[RC]
-    cs = np.array([math.cos(s[2]), math.sin(s[2]), math.cos(s[5]), math.sin(s[5])])
+    cp, sp, ce, se = math.cos(s[2]), math.sin(s[2]), math.cos(s[5]), math.sin(s[5])
     captured = False
     for _ in range(n):
-        rk4_step(s, cs, Om_p, Om_e, h, phys)
+        cp, sp, ce, se = rk4_step(s, cp, sp, ce, se, Om_p, Om_e, h, phys)
         if noise > 0.0:
             kp, ke = noise * rng.standard_normal(), noise * rng.standard_normal()
             s[2] += kp
             s[5] += ke
-            cs[0], cs[1] = _rotate(cs[0], cs[1], kp)
-            cs[2], cs[3] = _rotate(cs[2], cs[3], ke)
+            cp, sp = _rotate(cp, sp, kp)
+            ce, se = _rotate(ce, se, ke)
         dx, dy = s[3] - s[0], s[4] - s[1]
         if dx * dx + dy * dy <= rc2:
             captured = True
