@@ -95,7 +95,7 @@ def dipole_strength():
     residual = pair_leading_order() - dipole_velocity(d)
     point = {X: sp.Rational(3, 2), Y: sp.Rational(1, 3), THETA: sp.Rational(1, 5)}
     (value,) = sp.solve(residual[0].subs(point), d)
-    return sp.factor(sp.nsimplify(sp.simplify(value / (F * EPS / NU)), [sp.pi]) * F * EPS / NU)
+    return sp.simplify(value)
 
 
 def stream_function(strength=D, theta=THETA, x=X, y=Y):

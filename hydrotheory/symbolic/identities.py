@@ -20,14 +20,16 @@ with a fixed seed, so a verdict is reproducible.
 from dataclasses import dataclass
 import random
 
+import mpmath
 import sympy as sp
 
 __all__ = ["Verdict", "check_zero", "check_equal", "is_equal", "sample_points"]
 
 _DIGITS = 50
-_TOL = sp.Float(10) ** -30
+_TOL = mpmath.mpf(10) ** -30
 _SAMPLES = 5
 _SIMPLIFY_MAX_OPS = 300
+_EXACT_MAX_OPS = 1500
 
 
 @dataclass(frozen=True)
@@ -78,40 +80,47 @@ def _exactly_multiple(d, period):
 
 
 def _sampled_multiple(d, period, points):
-    for pt in points:
-        val = sp.N(d if period is None else d / period, _DIGITS, subs=pt)
-        if not val.is_real:
-            val = sp.N(sp.Abs(val), _DIGITS)
-            if val > _TOL:
+    """Evaluate with mpmath at 50 digits: is ``d`` a multiple of ``period`` (or 0) everywhere?"""
+    syms = sorted(d.free_symbols, key=str)
+    f = sp.lambdify(syms, d if period is None else d / period, "mpmath")
+    with mpmath.workdps(_DIGITS):
+        for pt in points:
+            val = mpmath.mpmathify(f(*(mpmath.mpf(pt[s].p) / pt[s].q for s in syms)))
+            if isinstance(val, mpmath.mpc) and abs(val.imag) > _TOL:
                 return False
-            continue
-        off = val if period is None else val - sp.Integer(round(float(val)))
-        if abs(off) > _TOL:
-            return False
+            val = mpmath.re(val)
+            off = val if period is None else val - mpmath.nint(val)
+            if not mpmath.isfinite(val) or abs(off) > _TOL:
+                return False
     return True
 
 
-def check_zero(expr, period=None):
-    """Verdict on ``expr == 0`` (modulo ``period`` when given), componentwise."""
+def check_zero(expr, period=None, exact=True):
+    """Verdict on ``expr == 0`` (modulo ``period`` when given), componentwise.
+
+    ``exact=False`` (or expressions too large to rewrite quickly) skips the exact
+    stage after the sampling has confirmed the identity.
+    """
     comps = [sp.sympify(c).doit() for c in _components(expr)]
     if all(c == 0 for c in comps):
         return Verdict(True, "exact")
     points = sample_points(set().union(*(c.free_symbols for c in comps)))
     if not all(_sampled_multiple(c, period, points) for c in comps):
         return Verdict(False, "counterexample")
-    if all(_exactly_multiple(c, period) for c in comps):
+    exact = exact and sum(sp.count_ops(c) for c in comps) <= _EXACT_MAX_OPS
+    if exact and all(_exactly_multiple(c, period) for c in comps):
         return Verdict(True, "exact")
     return Verdict(True, "sampled")
 
 
-def check_equal(a, b, period=None):
+def check_equal(a, b, period=None, exact=True):
     """Verdict on ``a == b`` componentwise (modulo ``period`` when given)."""
     ca, cb = _components(a), _components(b)
     if len(ca) != len(cb):
         return Verdict(False, "counterexample")
-    return check_zero([x - y for x, y in zip(ca, cb)], period)
+    return check_zero([x - y for x, y in zip(ca, cb)], period, exact)
 
 
-def is_equal(a, b, period=None):
+def is_equal(a, b, period=None, exact=True):
     """``bool`` shortcut of :func:`check_equal`."""
-    return check_equal(a, b, period).holds
+    return check_equal(a, b, period, exact).holds

@@ -33,15 +33,18 @@ balancing a force :math:`+\bm F` applied *to* the fluid.  So ``u = G F`` is the
 flow of a force ``F`` exerted on the fluid, and Eq. (A1) as printed has the
 opposite sign of the forcing (see :mod:`hydrotheory.symbolic.audit`).
 """
+from functools import lru_cache
+
 import sympy as sp
 
 from hydrotheory.symbolic.flow import X, Y, divergence, gradient_tensor, laplacian
 
 __all__ = ["NU", "F", "L_REF", "greens_tensor", "force_vector", "stokeslet_velocity",
-           "pressure_coefficient", "stokeslet_pressure", "stokes_residual",
+           "pressure_for", "stokeslet_pressure", "stokes_residual",
            "traction_on_circle", "forcing_coefficient", "is_incompressible"]
 
 NU, F, L_REF = sp.symbols("nu F L", positive=True)
+#: Direction of the point force.
 THETA_F = sp.Symbol("theta", real=True)
 
 
@@ -73,20 +76,21 @@ def stokes_residual(u, p, x=X, y=Y, nu=NU):
     return nu * laplacian(u, x, y) - sp.Matrix([sp.diff(p, x), sp.diff(p, y)])
 
 
-def pressure_coefficient(force=None):
-    """Solve ``nu Lap u = grad p`` for ``c`` in ``p = c F.x/|x|^2``; returns ``1/(2 pi)``."""
+def pressure_for(u, force=None):
+    """Pressure ``c F.x/|x|^2`` with ``c`` solved from ``nu Lap u = grad p`` at a point."""
     force = force_vector() if force is None else force
     c = sp.Symbol("c")
-    res = stokes_residual(stokeslet_velocity(force), c * _harmonic_dipole(force))[0]
+    res = stokes_residual(u, c * _harmonic_dipole(force))[0]
     point = {X: 1, Y: sp.Rational(1, 3), THETA_F: sp.Rational(1, 5)}
     (value,) = sp.solve(res.subs(point), c)
-    return sp.nsimplify(value, [sp.pi])
+    return sp.simplify(value) * _harmonic_dipole(force)
 
 
-def stokeslet_pressure(force=None, x=X, y=Y):
-    """Pressure of the 2D Stokeslet, derived (``p_inf = 0``)."""
-    force = force_vector() if force is None else force
-    return pressure_coefficient(force) * _harmonic_dipole(force, x, y)
+@lru_cache(maxsize=None)
+def stokeslet_pressure():
+    """Pressure of the 2D Stokeslet, derived (``p_inf = 0``): ``F.x / (2 pi |x|^2)``."""
+    force = force_vector()
+    return pressure_for(stokeslet_velocity(force), force)
 
 
 def traction_on_circle(u, p, radius=None, nu=NU):
@@ -101,13 +105,14 @@ def traction_on_circle(u, p, radius=None, nu=NU):
     return integrand.applyfunc(lambda e: sp.simplify(sp.integrate(e, (ph, 0, 2 * sp.pi))))
 
 
+@lru_cache(maxsize=None)
 def forcing_coefficient():
     """``k`` in ``nu Lap u - grad p = k F delta(x)`` for ``u = G F``, from the traction.
 
     Returns ``-1``: the printed ``+1`` of Eq. (A1) is the opposite convention.
     """
     force = force_vector()
-    traction = traction_on_circle(stokeslet_velocity(force), stokeslet_pressure(force))
+    traction = traction_on_circle(stokeslet_velocity(force), stokeslet_pressure())
     k = sp.simplify((traction.T * force)[0] / (force.T * force)[0])
     assert sp.simplify(traction - k * force) == sp.zeros(2, 1), "traction not parallel to F"
     return k
