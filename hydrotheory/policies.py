@@ -138,7 +138,10 @@ def load_policy(path) -> Policy:
         raise PolicyFileError(f"{path}: refused, it needs pickle or is malformed ({exc})") from None
     except (OSError, zipfile.BadZipFile, EOFError, KeyError) as exc:
         raise PolicyFileError(f"{path}: unreadable policy file ({exc})") from None
-    pol = softmax_policy(xi)
+    try:
+        pol = softmax_policy(xi)
+    except PolicyFileError as exc:
+        raise PolicyFileError(f"{path}: {exc}") from None
     return Policy(SOFTMAX, weights=pol.weights, name=path.name)
 
 

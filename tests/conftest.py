@@ -1,0 +1,53 @@
+"""Shared fixtures: the paper's parameters and an independent reference integrator."""
+import math
+
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+
+from hydrotheory.params import Params
+
+
+@pytest.fixture
+def params():
+    return Params()
+
+
+def reference_rhs(y, Om_p, Om_e, p: Params):
+    """Eqs. (1)-(2) in the paper's trigonometric form (A5, A7), independent of the kernels."""
+    xp, yp, tp, xe, ye, te = y
+    R = math.hypot(xe - xp, ye - yp)
+    phi_p = math.atan2(yp - ye, xp - xe)   # direction of x_p - x_e
+    phi_e = phi_p + math.pi
+    Dp, De = p.pursuer.D, p.evader.D
+    u_at_p = De / R * math.cos(2 * phi_p - 2 * te)
+    u_at_e = Dp / R * math.cos(2 * phi_e - 2 * tp)
+    w_at_p = 2 * De / R**2 * math.sin(2 * phi_p - 2 * te)
+    w_at_e = 2 * Dp / R**2 * math.sin(2 * phi_e - 2 * tp)
+    return [p.pursuer.v * math.cos(tp) + u_at_p * math.cos(phi_p),
+            p.pursuer.v * math.sin(tp) + u_at_p * math.sin(phi_p),
+            Om_p + 0.5 * w_at_p,
+            p.evader.v * math.cos(te) + u_at_e * math.cos(phi_e),
+            p.evader.v * math.sin(te) + u_at_e * math.sin(phi_e),
+            Om_e + 0.5 * w_at_e]
+
+
+def reference_trajectory(s0, actions_p, actions_e, p: Params, rtol=1e-11, atol=1e-12):
+    """DOP853 decision by decision with an event at R = Rc; returns (states, captured)."""
+    s = np.array(s0, dtype=float)
+    rates_p = (0.0, p.pursuer.varpi, -p.pursuer.varpi)
+    rates_e = (0.0, p.evader.varpi, -p.evader.varpi)
+    out = [s.copy()]
+
+    def contact(t, y, *args):
+        return math.hypot(y[3] - y[0], y[4] - y[1]) - p.Rc
+    contact.terminal = True
+
+    for a_p, a_e in zip(actions_p, actions_e):
+        sol = solve_ivp(lambda t, y: reference_rhs(y, rates_p[a_p], rates_e[a_e], p), (0.0, p.tau), s,
+                        method="DOP853", rtol=rtol, atol=atol, events=contact)
+        s = sol.y[:, -1]
+        out.append(s.copy())
+        if sol.status == 1:
+            return np.array(out), True
+    return np.array(out), False

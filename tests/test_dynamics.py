@@ -1,0 +1,108 @@
+"""The integrator against scipy's DOP853 and its measured convergence order (issue 2, item 8)."""
+import math
+
+import numpy as np
+import pytest
+
+from conftest import reference_trajectory
+from hydrotheory.dynamics import advance, phys_array
+from hydrotheory.params import Params
+
+
+def _blocky_actions(rng, n, block):
+    return np.repeat(rng.integers(0, 3, n // block + 1), block)[:n]
+
+
+def _simulate(s0, acts_p, acts_e, params):
+    s = np.array(s0, dtype=float)
+    phys = phys_array(params)
+    rng = np.random.default_rng(0)
+    out = [s.copy()]
+    for a_p, a_e in zip(acts_p, acts_e):
+        captured = advance(s, int(a_p), int(a_e), phys, rng)
+        out.append(s.copy())
+        if captured:
+            return np.array(out), True
+    return np.array(out), False
+
+
+CASES = [(1.0, 11), (0.5, 12), (0.3, 13), (0.15, 14), (0.3, 15), (0.15, 16)]
+
+
+@pytest.mark.parametrize("R0,seed", CASES)
+def test_matches_solve_ivp(R0, seed):
+    """State error <= 1e-6 at every decision and the same capture decision, default substeps."""
+    params = Params()
+    rng = np.random.default_rng(seed)
+    n = 400
+    acts_p, acts_e = _blocky_actions(rng, n, 20), _blocky_actions(rng, n, 15)
+    a = rng.uniform(0, 2 * np.pi)
+    s0 = [0.0, 0.0, rng.uniform(0, 2 * np.pi), R0 * math.cos(a), R0 * math.sin(a), rng.uniform(0, 2 * np.pi)]
+    ref, ref_cap = reference_trajectory(s0, acts_p, acts_e, params)
+    got, got_cap = _simulate(s0, acts_p, acts_e, params)
+    assert got_cap == ref_cap
+    assert len(got) == len(ref)
+    # at capture the reference stops at the exact contact, ours at the substep end: compare before it
+    upto = len(ref) - 1 if ref_cap else len(ref)
+    err = np.abs(got[:upto] - ref[:upto]).max()
+    assert err <= 1e-6, err
+
+
+def test_contact_encounter_is_resolved():
+    """A head-on approach that is captured: same decision as the reference."""
+    params = Params()
+    s0 = [0.0, 0.0, 0.0, 0.4, 0.02, math.pi]
+    acts = np.zeros(200, dtype=int)
+    ref, ref_cap = reference_trajectory(s0, acts, acts, params)
+    got, got_cap = _simulate(s0, acts, acts, params)
+    assert got_cap == ref_cap
+    assert len(got) == len(ref)
+
+
+def test_convergence_order_is_four():
+    """Error vs substep size on a fixed-action run, adaptive refinement off: slope ~ 4."""
+    base = Params().with_overrides(["game.adaptive=false"])
+    rng = np.random.default_rng(3)
+    n = 60
+    acts_p, acts_e = _blocky_actions(rng, n, 7), _blocky_actions(rng, n, 5)
+    s0 = [0.0, 0.0, 0.3, 0.35, 0.1, 2.0]
+    ref, _ = reference_trajectory(s0, acts_p, acts_e, base, rtol=1e-13, atol=1e-14)
+    subs = [1, 2, 4, 8]
+    errs = []
+    for m in subs:
+        got, cap = _simulate(s0, acts_p, acts_e, base.with_overrides([f"game.substeps={m}"]))
+        assert not cap
+        errs.append(np.abs(got[-1] - ref[-1]).max())
+    slope = -np.polyfit(np.log(subs), np.log(errs), 1)[0]
+    print("errors", errs, "order", slope)
+    assert abs(slope - 4.0) <= 0.3, (errs, slope)
+
+
+def test_no_hydrodynamics_is_exact_circle_kinematics():
+    """With D = 0 the motion is free swimming: closed-form circular arcs."""
+    params = Params().with_overrides(["pursuer.D=0", "evader.D=0", "game.adaptive=false"])
+    s0 = np.array([0.0, 0.0, 0.4, 1.0, 0.0, -1.0])
+    got, _ = _simulate(s0, [1] * 30, [2] * 30, params)
+    t = 30 * params.tau
+    w, v = params.pursuer.varpi, params.pursuer.v
+    xp = v / w * (math.sin(0.4 + w * t) - math.sin(0.4))
+    yp = -v / w * (math.cos(0.4 + w * t) - math.cos(0.4))
+    assert abs(got[-1, 0] - xp) < 1e-8 and abs(got[-1, 1] - yp) < 1e-8  # RK4 truncation
+    assert abs(got[-1, 2] - (0.4 + w * t)) < 1e-12
+    assert abs(got[-1, 5] - (-1.0 - params.evader.varpi * t)) < 1e-12
+
+
+def test_rotational_noise_has_the_right_variance():
+    """Euler-Maruyama on the headings: Var[theta(t)] = 2 D_r t for straight swimmers far apart."""
+    params = Params().with_overrides(["game.D_r=0.05", "pursuer.D=0", "evader.D=0"])
+    phys = phys_array(params)
+    rng = np.random.default_rng(7)
+    ends = []
+    for _ in range(400):
+        s = np.array([0.0, 0.0, 0.0, 50.0, 0.0, 0.0])
+        for _ in range(20):
+            advance(s, 0, 0, phys, rng)
+        ends.append(s[2])
+    t = 20 * params.tau
+    var = np.var(ends)
+    assert abs(var - 2 * 0.05 * t) < 0.25 * 2 * 0.05 * t
