@@ -1,0 +1,125 @@
+"""Strategy recognition on trajectories that do each thing by construction."""
+import math
+
+import numpy as np
+import pytest
+
+from hydrotheory import strategies as st
+from hydrotheory.game import TRAJECTORY_COLUMNS, play_episode
+from hydrotheory.params import Params
+from hydrotheory.policies import random_policy
+
+
+def make_traj(xp, yp, thp, xe, ye, the, ap=None, ae=None, tau=0.1):
+    """Rows of TRAJECTORY_COLUMNS from positions and headings, angles by plain numpy."""
+    xp, yp, thp, xe, ye, the = (np.asarray(a, float) for a in (xp, yp, thp, xe, ye, the))
+    n = len(xp)
+    wrap = lambda a: np.angle(np.exp(1j * a))  # noqa: E731
+    phi_e = np.arctan2(ye - yp, xe - xp)
+    out = np.column_stack([
+        np.arange(n) * tau, xp, yp, thp, xe, ye, the, np.hypot(xe - xp, ye - yp),
+        wrap(phi_e - thp), wrap(phi_e + np.pi - the),
+        np.zeros(n) if ap is None else ap, np.zeros(n) if ae is None else ae])
+    assert out.shape[1] == len(TRAJECTORY_COLUMNS)
+    return out
+
+
+def wandering_evader(n, seed, v=0.1, tau=0.1, turn=0.3):
+    """An evader path with random turns of +-turn (its actions returned too)."""
+    rng = np.random.default_rng(seed)
+    act = rng.integers(0, 3, n)
+    dth = np.select([act == 1, act == 2], [turn, -turn], 0.0)
+    th = 0.3 + np.concatenate(([0.0], np.cumsum(dth[:-1])))
+    x = 0.5 + np.cumsum(v * tau * np.cos(th))
+    y = 2.0 + np.cumsum(v * tau * np.sin(th))
+    return x, y, th, act
+
+
+def mirrored(n, seed):
+    """Pursuer at the mirror image of the evader across the x axis: Phi_p = -Phi_e exactly."""
+    x, y, th, act = wandering_evader(n, seed)
+    return make_traj(x, -y, -th, x, y, th, ap=act, ae=act)
+
+
+def tailgated(n, d=0.8):
+    """Pursuer on the evader's track, both heading along it: Phi_e = 0, Phi_p = pi."""
+    x = 0.01 * np.arange(n)
+    z = np.zeros(n)
+    return make_traj(x - d, z, z, x, z, z)
+
+
+def test_mirror_image_is_mirroring(params):
+    tr = mirrored(600, seed=1)
+    assert np.allclose(st.bearing_sum(tr), 0.0, atol=1e-12)
+    segs = st.label_segments(tr, params)
+    assert [s.label for s in segs if s.label in st.PURSUER_LABELS] == [st.MIRRORING]
+    assert segs[0].start == 0 and segs[0].end == 600
+    assert st.MIRRORING in st.episode_strategies(tr, params)
+    assert st.find_switch(tr, params) == []
+
+
+def test_on_track_is_tailgating(params):
+    tr = tailgated(400)
+    assert np.allclose(np.abs(st.bearing_sum(tr)), np.pi)
+    assert st.pursuit_relation(tr).tolist() == [-1] * 400
+    assert [s for s in st.label_segments(tr, params) if s.label == st.TAILGATING] == [
+        st.Segment(0, 400, st.TAILGATING)]
+
+
+def test_switch_from_tailgating_to_mirroring(params):
+    tr = np.vstack([tailgated(300), mirrored(500, seed=2)])
+    tr[:, 0] = np.arange(len(tr)) * params.tau
+    (sw,) = st.find_switch(tr, params)
+    assert (sw.before, sw.after) == (st.TAILGATING, st.MIRRORING)
+    assert sw.index == 300 and sw.t == pytest.approx(30.0)
+    assert {st.TAILGATING, st.MIRRORING, st.SWITCHING} <= st.episode_strategies(tr, params)
+
+
+def test_dataframe_input_and_frame(params):
+    import pandas as pd
+
+    tr = mirrored(300, seed=3)
+    df = pd.DataFrame(tr, columns=list(TRAJECTORY_COLUMNS))
+    assert st.label_segments(df, params) == st.label_segments(tr, params)
+    frame = st.segments_frame(st.label_segments(tr, params), tr)
+    assert list(frame.columns) == ["start", "end", "label", "t_start", "t_end"]
+
+
+def test_tail_stall_is_defense_and_its_absence_is_not(params):
+    # On the tail axis the flows open the gap at (D_p + D_e)/R, equal to v_p - v_e at R = 1.2.
+    R_star = (params.pursuer.D + params.evader.D) / (params.pursuer.v - params.evader.v)
+    tr = tailgated(300, d=R_star)
+    assert {s.label for s in st.label_segments(tr, params)} == {st.TAILGATING, st.DEFENSE, st.LINEAR_ESCAPE}
+    # Same geometry but the pursuer really closes in: no stall, no defense.
+    closing = tailgated(300, d=R_star)
+    closing[:, 1] += 0.005 * np.arange(300)
+    closing[:, 7] = closing[:, 4] - closing[:, 1]
+    assert st.DEFENSE not in {s.label for s in st.label_segments(closing, params)}
+    # Without hydrodynamics nothing cancels the pursuer's advantage.
+    assert st.DEFENSE not in st.episode_strategies(tr, params.with_overrides(["pursuer.D=0", "evader.D=0"]))
+
+
+def test_twirling_and_linear_escape(params):
+    n = 200
+    th = np.concatenate([np.zeros(120), 0.3 * np.arange(1, 81)])   # straight, then loops at varpi_e
+    ae = np.concatenate([np.zeros(120), np.ones(80)])
+    x = 5 + np.cumsum(0.01 * np.cos(th))
+    y = np.cumsum(0.01 * np.sin(th))
+    tr = make_traj(np.zeros(n), np.zeros(n), np.zeros(n), x, y, th, ae=ae)
+    segs = st.label_segments(tr, params)
+    assert st.Segment(0, 120, st.LINEAR_ESCAPE) in segs
+    assert [(s.start, s.end) for s in segs if s.label == st.TWIRLING] == [(120, 200)]
+    # Turning by less than a full loop is not twirling.
+    assert st.TWIRLING not in st.episode_strategies(tr[:135], params)
+
+
+def test_random_agents_hold_no_strategy():
+    p = Params()
+    for k in range(6):
+        tr = play_episode(p, random_policy(), random_policy(), seed=11, episode=k, trajectory=True).trajectory
+        assert st.episode_strategies(tr, p) == set(), k
+
+
+def test_bad_shape_is_refused(params):
+    with pytest.raises(ValueError, match="shape"):
+        st.label_segments(np.zeros((10, 3)), params)
