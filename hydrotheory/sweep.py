@@ -1,0 +1,166 @@
+"""Run a parameter sweep on Dask distributed, resumably.
+
+:func:`run_sweep` expands a spec (:mod:`hydrotheory.sweep_spec`) into keyed
+tasks, skips those whose result is already on disk, runs the rest on a Dask
+cluster (a ``LocalCluster`` with one single-threaded worker process per core
+by default, or an existing scheduler) and writes ``results.parquet``, one row
+per task, in the spec's task order.
+
+Layout of ``out_dir``::
+
+    spec.toml              the spec as given
+    tasks/<key>.json       one finished task: key, task, seed, parameters, result
+    results.parquet        the table (rewritten at the end of every run)
+
+Fault tolerance: a result file is written atomically by the client as soon
+as its task completes, under the task's key, so a rerun skips finished tasks
+and a task that ran twice (Dask retries the tasks of a worker that dies)
+simply rewrites the same file with the same bytes.  Tasks are deterministic
+in their seed, so the table does not depend on worker count, order or
+retries.  Result files are written by the client, so remote workers need no
+shared file system.
+"""
+from __future__ import annotations
+
+import contextlib
+import json
+import logging
+import os
+import time
+from pathlib import Path
+
+import pandas as pd
+
+from hydrotheory.errors import HydrotheoryError
+from hydrotheory.io import atomic_write_bytes, atomic_write_text
+from hydrotheory.sweep_spec import SweepSpec, Task, expand, load_spec
+
+__all__ = ["run_sweep", "load_spec", "expand", "results_table", "execute_task"]
+
+RESULT_FORMAT = "hydrotheory-sweep-task-v1"
+
+
+def execute_task(task: str, params, seed: int, args: dict) -> dict:
+    """What a worker runs: the task function, timed."""
+    from hydrotheory.sweep_tasks import run_task
+
+    start = time.perf_counter()
+    result = run_task(task, params, seed, args)
+    return {"result": result, "elapsed_s": time.perf_counter() - start}
+
+
+def _record_path(out_dir: Path, task: Task) -> Path:
+    return out_dir / "tasks" / f"{task.key}.json"
+
+
+def _read_record(out_dir: Path, task: Task) -> dict | None:
+    """The stored result of ``task``, or None if absent, unreadable or for another seed."""
+    try:
+        rec = json.loads(_record_path(out_dir, task).read_text())
+    except (FileNotFoundError, json.JSONDecodeError, UnicodeDecodeError):
+        return None
+    if rec.get("format") != RESULT_FORMAT or rec.get("key") != task.key or rec.get("seed") != task.seed:
+        return None
+    return rec
+
+
+def _write_record(out_dir: Path, task: Task, outcome: dict) -> dict:
+    rec = {"format": RESULT_FORMAT, "key": task.key, "task": task.task, "replicate": task.replicate,
+           "seed": task.seed, "args": task.args, "point": task.point, "params": task.params.to_dict(),
+           "result": outcome["result"], "elapsed_s": outcome["elapsed_s"]}
+    atomic_write_text(_record_path(out_dir, task), json.dumps(rec, indent=1, sort_keys=True) + "\n")
+    return rec
+
+
+def results_table(tasks: list[Task], records: dict[str, dict]) -> pd.DataFrame:
+    """One row per task: key, task, replicate, seed, the varied parameters, the result scalars."""
+    rows = []
+    for t in tasks:
+        rec = records[t.key]
+        rows.append({"key": t.key, "task": t.task, "replicate": t.replicate, "seed": t.seed,
+                     "params_digest": t.params.digest(), **t.point, **rec["result"]})
+    return pd.DataFrame(rows)
+
+
+@contextlib.contextmanager
+def _client(scheduler: str | None, workers: int | None):
+    """A distributed Client on ``scheduler``, or on a fresh LocalCluster closed on exit."""
+    from distributed import Client, LocalCluster
+
+    if scheduler:
+        try:
+            client = Client(scheduler, timeout="20s")
+        except (OSError, TimeoutError) as exc:
+            raise HydrotheoryError(f"--scheduler {scheduler!r}: cannot connect ({exc})") from None
+        with client:
+            yield client
+        return
+    n = workers or max(1, len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1)
+    with LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
+                      silence_logs=logging.ERROR) as cluster, Client(cluster) as client:
+        yield client
+
+
+def _compute(todo: list[Task], out_dir: Path, scheduler, workers, progress) -> tuple[dict, list]:
+    from distributed import as_completed
+
+    records, failures = {}, []
+    bar = None
+    if progress:
+        from tqdm import tqdm
+        bar = tqdm(total=len(todo), unit="task", desc="sweep")
+    try:
+        with _client(scheduler, workers) as client:
+            futures = {client.submit(execute_task, t.task, t.params, t.seed, t.args, key=f"hydrotheory-{t.key}",
+                                     pure=False): t for t in todo}
+            for fut in as_completed(futures):
+                task = futures[fut]
+                try:
+                    records[task.key] = _write_record(out_dir, task, fut.result())
+                except Exception as exc:  # noqa: BLE001 - reported below, the sweep goes on
+                    failures.append((task.key, f"{type(exc).__name__}: {exc}"))
+                if bar is not None:
+                    bar.update(1)
+    finally:
+        if bar is not None:
+            bar.close()
+    return records, failures
+
+
+def run_sweep(spec, out_dir, scheduler: str | None = None, workers: int | None = None,
+              progress: bool = True) -> pd.DataFrame:
+    """Run (or finish) a sweep and return its results table, also written to ``out_dir/results.parquet``.
+
+    ``spec`` is a :class:`SweepSpec`, a path to a TOML spec or a packaged
+    study name.  ``scheduler`` is the address of a running Dask scheduler
+    (``tcp://host:8786``); without it a LocalCluster of ``workers`` processes
+    (default: all usable cores) is started and closed.
+    """
+    spec = spec if isinstance(spec, SweepSpec) else load_spec(spec)
+    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
+        raise HydrotheoryError(f"workers must be an integer >= 1, got {workers!r}")
+    tasks = expand(spec)
+    out_dir = Path(out_dir)
+    if out_dir.exists() and not out_dir.is_dir():
+        raise HydrotheoryError(f"--out {str(out_dir)!r} exists and is not a folder")
+    out_dir.mkdir(parents=True, exist_ok=True)
+    atomic_write_text(out_dir / "spec.toml", spec.source)
+    records = {t.key: rec for t in tasks if (rec := _read_record(out_dir, t)) is not None}
+    todo = [t for t in tasks if t.key not in records]
+    if todo:
+        done, failures = _compute(todo, out_dir, scheduler, workers, progress)
+        records.update(done)
+        if failures:
+            raise HydrotheoryError(f"{len(failures)} of {len(todo)} tasks failed (rerun to retry them); "
+                                   f"first: {failures[0][0]}: {failures[0][1]}")
+    table = results_table(tasks, records)
+    _write_parquet(out_dir / "results.parquet", table)
+    return table
+
+
+def _write_parquet(path: Path, table: pd.DataFrame) -> None:
+    import io
+
+    buf = io.BytesIO()
+    table.to_parquet(buf, index=False, engine="pyarrow")
+    atomic_write_bytes(path, buf.getvalue())
