@@ -1,0 +1,54 @@
+"""``hydrotheory reproduce``: every paper figure and table into one folder (what ``make figures`` runs)."""
+from __future__ import annotations
+
+import argparse
+
+from hydrotheory.commands._common import add_param_options, default_workers, params_from_args
+
+
+def register(sub) -> None:
+    p = sub.add_parser(
+        "reproduce", help="regenerate every paper figure and table",
+        description="Run whatever is missing (equation audit, pure-pursuit scan, training runs) with the "
+                    "paper's parameters, caching data under --data keyed by a parameter hash, then render "
+                    "Figs. 1-5, Table I and the equation audit into --out with a MANIFEST.json.")
+    p.add_argument("--out", default="paper_figures", metavar="DIR", help="output folder (default: paper_figures)")
+    p.add_argument("--data", default="data", metavar="DIR", help="cache of computed data (default: data)")
+    p.add_argument("--quick", action="store_true", help="smaller scan and training (minutes, not the paper's sizes)")
+    p.add_argument("--force", action="store_true", help="recompute all data even if a matching cache exists")
+    p.add_argument("--seed", type=int, default=0, help="root seed of every step (default 0)")
+    p.add_argument("--episodes-per-phase", type=int, metavar="M", help="override the training phase length")
+    p.add_argument("--scan-episodes", type=int, metavar="N", help="override the games per scan point")
+    p.add_argument("--workers", type=int, default=None, help="processes (default: all cores)")
+    p.add_argument("--no-progress", action="store_true", help="no progress bars")
+    add_param_options(p)
+    p.set_defaults(func=run)
+
+
+def _plan(args):
+    from hydrotheory.reproduce import PAPER, QUICK, plan_with
+
+    changes = {"seed": args.seed}
+    if args.episodes_per_phase is not None:
+        changes["episodes_per_phase"] = args.episodes_per_phase
+    if args.scan_episodes is not None:
+        changes["scan_episodes"] = args.scan_episodes
+    return plan_with(QUICK if args.quick else PAPER, **changes)
+
+
+def run(args: argparse.Namespace) -> int:
+    import shlex
+    import sys
+
+    from hydrotheory.errors import HydrotheoryError
+    from hydrotheory.reproduce import reproduce
+
+    params = params_from_args(args)
+    plan = _plan(args)
+    if args.workers is not None and args.workers < 1:
+        raise HydrotheoryError(f"--workers must be >= 1, got {args.workers}")
+    command = "hydrotheory " + " ".join(shlex.quote(a) for a in sys.argv[1:]) if sys.argv[1:2] == ["reproduce"] \
+        else "hydrotheory reproduce"
+    ctx = reproduce(args.out, params, plan, data_dir=args.data, force=args.force,
+                    workers=args.workers or default_workers(), progress=not args.no_progress, command=command)
+    return 0 if ctx.files else 1

@@ -1,0 +1,118 @@
+"""The data steps of :func:`hydrotheory.reproduce.reproduce`, each cached under ``data/``.
+
+=============  ==============================================  ============================
+step           computes                                        used by
+=============  ==============================================  ============================
+audit          :mod:`hydrotheory.symbolic.audit` (issue 3)     ``equation_audit.md``
+scan           :func:`hydrotheory.baseline.pure_pursuit_scan`  Fig. 4, dashed line of Fig. 2a
+training       :mod:`hydrotheory.training` runs (Sec. III.B)   Figs. 2a, 2(b)-(m), 3
+switching      a tailgating -> mirroring episode               Fig. 3
+=============  ==============================================  ============================
+
+Each spec holds the parameters, the sizes and seeds of the plan, and a
+fingerprint of the code it runs, so any change recomputes.  A step whose
+module is not installed (a building block still missing) is skipped with a
+message; later steps that need it are skipped too.
+"""
+from __future__ import annotations
+
+import importlib
+import json
+
+from hydrotheory.io import atomic_write_text
+from hydrotheory.workcache import cached, code_fingerprint
+
+__all__ = ["STEPS", "available"]
+
+_SIM = ("hydrotheory.game", "hydrotheory.dynamics", "hydrotheory.policies", "hydrotheory.sensing",
+        "hydrotheory.fields", "hydrotheory.geometry")
+
+
+def available(module: str) -> bool:
+    """True if ``module`` imports (a missing building block makes its steps skip)."""
+    try:
+        importlib.import_module(module)
+        return True
+    except ModuleNotFoundError as exc:
+        if exc.name and module.startswith(exc.name):
+            return False
+        raise
+
+
+def _run(ctx, name, spec, compute, resumable=False):
+    ctx.work[name] = cached(ctx.data_dir, name, spec, compute, force=ctx.force, resumable=resumable,
+                            log=ctx.log)
+    return ctx.work[name]
+
+
+# -- equation audit (issue 3) -------------------------------------------------------------------
+def step_audit(ctx):
+    if not available("hydrotheory.symbolic.audit"):
+        return ctx.skip("audit", "hydrotheory.symbolic.audit is not installed")
+
+    def compute(path, resume):
+        from hydrotheory.symbolic.audit import as_records, render_markdown, run_audit
+
+        entries = run_audit()
+        atomic_write_text(path / "equation_audit.md", render_markdown(entries))
+        atomic_write_text(path / "audit.json", json.dumps(as_records(entries), indent=2) + "\n")
+
+    _run(ctx, "audit", {"code": code_fingerprint("hydrotheory.symbolic")}, compute)
+
+
+# -- randomized pure-pursuit scan, Fig. 4 (issue 4) ---------------------------------------------
+def scan_spec(ctx) -> dict:
+    return {"params": ctx.params.to_dict(), "n_p": list(ctx.plan.scan_np), "episodes": ctx.plan.scan_episodes,
+            "seed": ctx.plan.seed, "code": code_fingerprint("hydrotheory.baseline", *_SIM)}
+
+
+def step_scan(ctx):
+    if not available("hydrotheory.baseline"):
+        return ctx.skip("scan", "hydrotheory.baseline (issue 4) is not installed")
+
+    def compute(path, resume):
+        from hydrotheory.baseline import pure_pursuit_scan
+        from hydrotheory.io import atomic_write_text as write
+
+        df = pure_pursuit_scan(ctx.params, list(ctx.plan.scan_np), ctx.plan.scan_episodes, seed=ctx.plan.seed,
+                               workers=ctx.workers, progress=ctx.progress)
+        write(path / "pure_pursuit_scan.csv", df.to_csv(index=False, float_format="%.17g"))
+
+    _run(ctx, "scan", scan_spec(ctx), compute)
+
+
+# -- training runs, Fig. 2 (issue 5) ------------------------------------------------------------
+def training_spec(ctx) -> dict:
+    p = ctx.plan
+    return {"params": ctx.params.to_dict(), "runs": p.runs, "phases": p.phases,
+            "episodes_per_phase": p.episodes_per_phase, "seed": p.seed,
+            "code": code_fingerprint("hydrotheory.training", "hydrotheory.nac", "hydrotheory.runs", *_SIM)}
+
+
+def step_training(ctx):
+    from hydrotheory import reproduce_runs
+
+    missing = [m for m in ("hydrotheory.training", "hydrotheory.runs") if not available(m)]
+    if missing:
+        return ctx.skip("training", f"{', '.join(missing)} (issue 5) not installed")
+
+    def compute(path, resume):
+        reproduce_runs.train(ctx, path, resume)
+
+    work = _run(ctx, "training", training_spec(ctx), compute, resumable=True)
+    reproduce_runs.check_runs(ctx, work.path)
+
+
+# -- the switching episode of Fig. 3 ------------------------------------------------------------
+def step_switching(ctx):
+    from hydrotheory import reproduce_runs
+
+    if "training" not in ctx.work:
+        return ctx.skip("switching", "needs the training runs")
+    spec = {"training": ctx.work["training"].spec, "search": ctx.plan.switch_search,
+            "code": code_fingerprint("hydrotheory.strategies", "hydrotheory.figures.fig3_switching", *_SIM)}
+    _run(ctx, "switching", spec, lambda path, resume: reproduce_runs.find_switching(ctx, path))
+
+
+STEPS = [("audit", step_audit), ("scan", step_scan), ("training", step_training),
+         ("switching", step_switching)]
