@@ -1,0 +1,123 @@
+"""PettingZoo and Gymnasium environments: the official checkers, and the same physics as the game loop."""
+import math
+import subprocess
+import sys
+import warnings
+
+import numpy as np
+import pytest
+
+pytest.importorskip("pettingzoo")
+gym = pytest.importorskip("gymnasium")
+
+from gymnasium.utils.env_checker import check_env  # noqa: E402
+from pettingzoo.test import parallel_api_test, parallel_seed_test  # noqa: E402
+
+from hydrotheory.envs import MicroswimmerEnv, parallel_env  # noqa: E402
+from hydrotheory.game import play_episode  # noqa: E402
+from hydrotheory.params import Params  # noqa: E402
+from hydrotheory.policies import pure_pursuit_policy, random_policy, sequence_policy  # noqa: E402
+
+NOISY = Params().with_overrides(["game.D_r=0.05", "game.Tmax_over_T0=10"])
+EXPECTED_GYM_WARNINGS = ("is -infinity", "is infinity", "not having a spec")
+
+
+def test_pettingzoo_checkers_pass():
+    parallel_api_test(parallel_env(), num_cycles=1000)
+    parallel_seed_test(lambda: parallel_env(NOISY))
+
+
+@pytest.mark.parametrize("role, opponent", [("pursuer", "random"), ("evader", "pure-pursuit:400"),
+                                            ("evader", None)])
+def test_gymnasium_checker_passes(role, opponent):
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        if opponent is None:
+            env = gym.make("hydrotheory/Evasion-v0")
+            check_env(env.unwrapped)
+        else:
+            check_env(MicroswimmerEnv(role=role, opponent=opponent, params=NOISY))
+    unexpected = [str(w.message) for w in caught if not any(e in str(w.message) for e in EXPECTED_GYM_WARNINGS)]
+    assert unexpected == []
+
+
+def _actions(seed, n):
+    return np.random.default_rng(seed).integers(0, 3, size=n)
+
+
+@pytest.mark.parametrize("role", ["pursuer", "evader"])
+def test_gymnasium_episode_is_the_game_loop(role):
+    """Fixed actions for the learner, a random opponent: same T and final state as play_episode."""
+    env = MicroswimmerEnv(role=role, opponent=random_policy(), params=NOISY)
+    for episode in range(3):
+        acts = _actions(episode, NOISY.max_decisions)
+        env.reset(seed=5) if episode == 0 else env.reset()
+        for k, a in enumerate(acts):
+            _, reward, term, trunc, info = env.step(int(a))
+            assert reward == (-1.0 if role == "pursuer" else 1.0)
+            if term or trunc:
+                break
+        seq = sequence_policy(acts)
+        pol = (seq, random_policy()) if role == "pursuer" else (random_policy(), seq)
+        ref = play_episode(NOISY, *pol, seed=5, episode=episode)
+        assert (info["decisions"], info["captured"]) == (ref.T, ref.captured)
+        assert np.array_equal(env.pair.s, ref.final_state)
+
+
+def test_pettingzoo_episode_is_the_game_loop():
+    env = parallel_env(NOISY)
+    acts = {"pursuer": _actions(1, NOISY.max_decisions), "evader": _actions(2, NOISY.max_decisions)}
+    env.reset(seed=9)
+    returns = {"pursuer": 0.0, "evader": 0.0}
+    k = 0
+    while env.agents:
+        _, rew, term, trunc, info = env.step({a: int(acts[a][k]) for a in env.agents})
+        for a in rew:
+            returns[a] += rew[a]
+        k += 1
+    ref = play_episode(NOISY, sequence_policy(acts["pursuer"]), sequence_policy(acts["evader"]), seed=9)
+    assert k == ref.T and term["pursuer"] == ref.captured and trunc["evader"] == (not ref.captured)
+    assert returns == {"pursuer": -ref.T, "evader": float(ref.T)}   # zero-sum, -T / +T
+    assert np.array_equal(env.pair.s, ref.final_state)
+
+
+def test_observations_are_the_papers_cues_and_features():
+    """Raw cues against Eqs. (3)-(5) written from the paper; features against Table I's recursion."""
+    p = Params()
+    env = parallel_env(p)
+    obs, _ = env.reset(seed=3, options={"init": [0.0, 0.0, 0.3, 0.4, -0.2, 2.0]})
+    mu = p.features.mu
+    for step in range(3):
+        s = env.pair.s
+        for agent, (io, isrc), D in (("pursuer", (0, 3), p.evader.D), ("evader", (3, 0), p.pursuer.D)):
+            x_o, y_o, th_o = s[io:io + 3]
+            x_s, y_s, th_s = s[isrc:isrc + 3]
+            R = math.hypot(x_s - x_o, y_s - y_o)
+            Phi = math.atan2(y_s - y_o, x_s - x_o) - th_o       # bearing of the source
+            Theta = th_s - th_o                                  # relative heading
+            omega, L, S = obs[agent][:3]
+            assert omega == pytest.approx(2 * D / R**2 * math.sin(2 * Phi - 2 * Theta), rel=1e-9, abs=1e-12)
+            assert L == pytest.approx(-D / R**2 * math.cos(4 * Phi - 2 * Theta), rel=1e-9, abs=1e-12)
+            assert S == pytest.approx(-D / R**2 * math.sin(4 * Phi - 2 * Theta), rel=1e-9, abs=1e-12)
+            g = math.atan2(S, L)
+            F = obs[agent][3:]
+            inst = [math.hypot(L, S), math.sin(g), math.cos(g), math.sin(2 * g), math.cos(2 * g), omega]
+            assert F[:6] == pytest.approx(inst, rel=1e-12, abs=1e-14) and F[12] == 1.0
+            expected_memory = inst if step == 0 else (1 - mu) * prev[agent][6:12] + mu * prev[agent][:6]
+            assert F[6:12] == pytest.approx(expected_memory, rel=1e-12, abs=1e-14)
+        prev = {a: obs[a][3:].copy() for a in obs}
+        obs, *_ = env.step({"pursuer": 1, "evader": 2})
+
+
+def test_reset_streams_follow_episode_index():
+    env = MicroswimmerEnv(opponent=pure_pursuit_policy(10))
+    first = [env.reset(seed=4)[0]] + [env.reset()[0] for _ in range(2)]
+    again = env.reset(seed=4)[0]
+    assert np.array_equal(first[0], again) and not np.array_equal(first[0], first[1])
+
+
+def test_core_does_not_import_the_extras():
+    code = ("import sys, hydrotheory.game, hydrotheory.sweep, hydrotheory.cli; "
+            "bad = [m for m in ('pettingzoo', 'gymnasium', 'distributed') if m in sys.modules]; "
+            "assert not bad, bad")
+    subprocess.run([sys.executable, "-c", code], check=True)
