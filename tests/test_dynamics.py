@@ -106,3 +106,23 @@ def test_rotational_noise_has_the_right_variance():
     t = 20 * params.tau
     var = np.var(ends)
     assert abs(var - 2 * 0.05 * t) < 0.25 * 2 * 0.05 * t
+
+
+def test_rhs_matches_the_trigonometric_form():
+    """dynamics.rhs (algebraic kernels) equals Eqs. (1)-(2) written with Eqs. (A5), (A7)."""
+    from conftest import reference_rhs
+    from hydrotheory.dynamics import _rhs_cs, rhs
+
+    params = Params().with_overrides(["pursuer.D=0.05", "evader.D=-0.02"])
+    phys = phys_array(params)
+    rng = np.random.default_rng(5)
+    for _ in range(300):
+        y = rng.uniform(-1, 1, 6) * [1, 1, np.pi, 1, 1, np.pi]
+        if np.hypot(y[3] - y[0], y[4] - y[1]) < 0.05:
+            continue
+        om = rng.uniform(-5, 5, 2)
+        a = np.array(rhs(*y, *om, phys))
+        b = np.array(reference_rhs(y, *om, params))
+        c = np.array(_rhs_cs(y[0], y[1], np.cos(y[2]), np.sin(y[2]), y[3], y[4], np.cos(y[5]), np.sin(y[5]),
+                             *om, phys))
+        assert np.allclose(a, b, rtol=1e-10, atol=1e-12) and np.allclose(a, c, rtol=1e-14, atol=1e-14)
