@@ -123,3 +123,45 @@ def test_random_agents_hold_no_strategy():
 def test_bad_shape_is_refused(params):
     with pytest.raises(ValueError, match="shape"):
         st.label_segments(np.zeros((10, 3)), params)
+
+
+# --- trajectories of controllers that do each thing by construction (hydrotheory.kinematic) ---
+
+from hydrotheory import kinematic as kin  # noqa: E402
+from hydrotheory.policies import sequence_policy, straight_policy  # noqa: E402
+
+
+@pytest.mark.parametrize("strategy", [st.MIRRORING, st.TAILGATING])
+def test_kinematic_controller_is_recognised(strategy, params):
+    for k in range(3):
+        tr = kin.play_kinematic(params, strategy, random_policy(), seed=0, episode=k, trajectory=True).trajectory
+        pursuit = [s for s in st.label_segments(tr, params) if s.label in st.PURSUER_LABELS]
+        assert [s.label for s in pursuit] == [strategy]
+        assert pursuit[0].start == 0 and pursuit[0].end >= len(tr) - 1
+
+
+def test_controller_switch_is_found(params):
+    switch_at = 200
+    gammas = np.r_[np.zeros(switch_at), np.pi]       # tailgating, then mirroring (Fig. 3)
+    for k in range(20):
+        res = kin.play_kinematic(params, gammas, random_policy(), seed=0, episode=k, trajectory=True)
+        if res.T > switch_at + 150:
+            break
+    switches = st.find_switch(res.trajectory, params)
+    assert [(s.before, s.after) for s in switches] == [(st.TAILGATING, st.MIRRORING)]
+    assert switches[0].index == switch_at
+
+
+def test_pure_pursuit_of_a_straight_evader_stalls_in_the_defense(params):
+    init = [0.0, 0.0, 0.0, 0.8, 0.3, 0.5]
+    res = kin.play_kinematic(params, np.zeros(1), straight_policy(), init=init, trajectory=True,
+                             law=kin.LAW_PURSUIT)
+    assert not res.captured
+    labels = st.episode_strategies(res.trajectory, params)
+    assert {st.DEFENSE, st.LINEAR_ESCAPE} <= labels and st.TWIRLING not in labels
+
+
+def test_looping_evader_is_twirling(params):
+    res = kin.play_kinematic(params, st.MIRRORING, sequence_policy([1]), seed=0, episode=1, trajectory=True)
+    assert st.TWIRLING in st.episode_strategies(res.trajectory, params)
+    assert st.LINEAR_ESCAPE not in st.episode_strategies(res.trajectory, params)
