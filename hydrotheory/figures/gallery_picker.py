@@ -60,9 +60,11 @@ class PanelRule:
     requires: tuple
     favours: tuple = ()
     penalises: tuple = ()
+    excludes: tuple = ()
 
     def accepts(self, s: EpisodeSummary) -> bool:
-        return s.captured == self.pursuer_wins and set(self.requires) <= s.labels
+        return (s.captured == self.pursuer_wins and set(self.requires) <= s.labels
+                and not set(self.excludes) & s.labels)
 
     def score(self, s: EpisodeSummary) -> float:
         cov = s.coverage
@@ -72,15 +74,16 @@ class PanelRule:
 
 #: Fig. 2 caption: (b)-(g) winning pursuit, (h)-(m) winning evasion strategies.
 PANELS = (
-    PanelRule("b", "mirroring", True, (MIR,), penalises=(TAIL, DEF, TWIRL)),
-    PanelRule("c", "tailgating", True, (TAIL,), penalises=(MIR, DEF, TWIRL)),
+    PanelRule("b", "mirroring", True, (MIR,), penalises=(TAIL, DEF), excludes=(LIN, TWIRL)),
+    PanelRule("c", "tailgating", True, (TAIL,), penalises=(MIR, DEF), excludes=(LIN, TWIRL)),
     PanelRule("d", "mirroring vs linear escape\n(rendezvous)", True, (MIR, LIN), penalises=(TAIL,)),
-    PanelRule("e", "tailgating vs\nhydrodynamic defense", True, (TAIL, DEF)),
-    PanelRule("f", "tailgating vs\nhydrodynamic defense", True, (TAIL, DEF)),
+    PanelRule("e", "tailgating vs\nhydrodynamic defense", True, (TAIL, DEF), excludes=(TWIRL,)),
+    PanelRule("f", "tailgating vs\nhydrodynamic defense", True, (TAIL, DEF), excludes=(TWIRL,)),
     PanelRule("g", "failing twirling\non mirroring", True, (TWIRL,), favours=(MIR,)),
-    PanelRule("h", "hydrodynamic defense", False, (DEF,), favours=(TAIL,)),
+    PanelRule("h", "hydrodynamic defense", False, (DEF,), favours=(TAIL,), excludes=(TWIRL,)),
     PanelRule("i", "linear escape with turn,\ncollision at rendezvous", False, (LIN, CLOSE)),
-    PanelRule("j", "linear escape\nagainst mirroring", False, (LIN, MIR), penalises=(TAIL,)),
+    PanelRule("j", "linear escape\nagainst mirroring", False, (LIN, MIR), penalises=(TAIL,),
+              excludes=(CLOSE,)),
     PanelRule("k", "switches induced\nby the evader", False, (SWITCH,), favours=(LIN,)),
     PanelRule("l", "twirling trap", False, (TWIRL,)),
     PanelRule("m", "twirling trap", False, (TWIRL,)),

@@ -1,0 +1,214 @@
+"""Figure functions render from small data and carry the right panels and data.
+
+Angles drawn are checked against an independent atan2 computation, the flow
+of Fig. 1(a) against the paper's Eq. (A5) typed here in its trigonometric form,
+and Table I against the definitions of the paper's Table I.
+"""
+import math
+
+import matplotlib
+import numpy as np
+import pytest
+from matplotlib.collections import LineCollection, QuadMesh
+from matplotlib.patches import Arc, Circle
+
+from hydrotheory.figures import style
+from hydrotheory.figures.fig1_model import dipole_flow_grid, fig1_model, sketch_game
+from hydrotheory.figures.fig2_gallery import fig2_gallery
+from hydrotheory.figures.fig3_switching import bearing_sum_shifted, fig3_switching, tail_to_mirror_switch
+from hydrotheory.figures.fig5_angles import fig5_angles
+from hydrotheory.figures.gallery_picker import EpisodeSummary
+from hydrotheory.figures.tracks import fading_cmap
+from hydrotheory.params import Params
+from hydrotheory.tables import REFERENCE_OBSERVATIONS, feature_rows, table1_latex, table1_markdown
+
+SHORT = Params().with_overrides(["game.Tmax_over_T0=2"])
+
+
+def wrap(a):
+    return math.pi - (math.pi - a) % (2 * math.pi)
+
+
+def arcs(ax):
+    return {p.get_gid()[len("angle:"):]: p for p in ax.patches if isinstance(p, Arc)
+            and (p.get_gid() or "").startswith("angle:")}
+
+
+def span_deg(arc):
+    return arc.theta2 - arc.theta1
+
+
+def panel(fig, letter):
+    every = list(fig.axes) + [child for ax in fig.axes for child in ax.child_axes]  # insets too
+    found = [ax for ax in every if ax.get_gid() == f"panel:{letter}"]
+    assert len(found) == 1, letter
+    return found[0]
+
+
+@pytest.fixture(scope="module")
+def game():
+    return sketch_game(SHORT, seed=0, candidates=3)
+
+
+# -- Fig. 1 -------------------------------------------------------------------------------------
+@pytest.mark.parametrize("D", [0.03, -0.03])
+def test_flow_grid_is_eq_A5_and_pusher_pushes_out_along_axis(D):
+    X, Y, U, V, W = dipole_flow_grid(D, theta=0.3, n=21)
+    r, phi = np.hypot(X, Y), np.arctan2(Y, X)
+    r[r == 0] = np.nan
+    amp = D / r * np.cos(2 * phi - 2 * 0.3)
+    ok = ~np.isnan(U)
+    np.testing.assert_allclose(U[ok], (amp * np.cos(phi))[ok], rtol=1e-10, atol=1e-13)
+    np.testing.assert_allclose(V[ok], (amp * np.sin(phi))[ok], rtol=1e-10, atol=1e-13)
+    np.testing.assert_allclose(W[ok], (2 * D / r**2 * np.sin(2 * phi - 0.6))[ok], rtol=1e-10, atol=1e-13)
+    # Along the swimming axis a pusher (D > 0) pushes fluid out, a puller draws it in.
+    radial = dipole_flow_grid(D, theta=0.0, n=21)
+    i = 10
+    assert np.all(np.sign(radial[2][i, 12:] * radial[0][i, 12:]) == np.sign(D))
+
+
+def test_fig1_panels_and_data(game):
+    k, res = game
+    fig = fig1_model(SHORT, res.trajectory)
+    a, b, c, d = (panel(fig, x) for x in "abcd")
+    assert any(isinstance(m, QuadMesh) and m.get_gid() == "vorticity" for m in a.collections)
+    tracks = {lc.get_gid(): lc for lc in b.collections if isinstance(lc, LineCollection)}
+    traj = res.trajectory
+    seg = tracks["track:pursuer"].get_segments()
+    np.testing.assert_allclose(np.vstack([seg[0][:1], [s[1] for s in seg]]), traj[:, 1:3])
+    # R0 marked between the starting positions; Rc a circle of the capture radius.
+    r0 = [ln for ln in b.lines if ln.get_gid() == "R0"][0]
+    xs, ys = r0.get_data()
+    assert math.hypot(xs[1] - xs[0], ys[1] - ys[0]) == pytest.approx(SHORT.game.R0)
+    rc = [p for p in b.patches if isinstance(p, Circle) and p.get_gid() == "Rc"][0]
+    assert rc.get_radius() == pytest.approx(SHORT.Rc)
+    # (c) heading angles from the x axis, (d) bearings: spans equal atan2 on the drawn state.
+    drawn = {p.get_gid(): p.center for ax in (c, d) for p in ax.patches if isinstance(p, Circle)}
+    (xp, yp), (xe, ye) = drawn["swimmer:p"], drawn["swimmer:e"]
+    ang_c, ang_d = arcs(c), arcs(d)
+    assert set(ang_c) == {"theta_p", "theta_e"} and set(ang_d) == {"Phi_e", "Phi_p"}
+    for name in ("theta_p", "theta_e"):
+        arc = ang_c[name]
+        assert min(abs(arc.theta1), abs(arc.theta2)) == pytest.approx(0.0, abs=1e-9)  # from the x axis
+    theta_p = math.radians(ang_c["theta_p"].theta1 + ang_c["theta_p"].theta2)  # one of them is 0
+    theta_e = math.radians(ang_c["theta_e"].theta1 + ang_c["theta_e"].theta2)
+    assert span_deg(ang_d["Phi_e"]) == pytest.approx(abs(math.degrees(wrap(math.atan2(ye - yp, xe - xp) - theta_p))))
+    assert span_deg(ang_d["Phi_p"]) == pytest.approx(abs(math.degrees(wrap(math.atan2(yp - ye, xp - xe) - theta_e))))
+    matplotlib.pyplot.close(fig)
+
+
+def test_fig5_angles_match_independent_geometry():
+    state = (0.3, -0.2, 2.0, 1.1, 0.4, -1.2)
+    fig = fig5_angles(state)
+    a, b = panel(fig, "a"), panel(fig, "b")
+    xp, yp, tp, xe, ye, te = state
+    phi_e = math.atan2(ye - yp, xe - xp)
+    want = {"phi_e": wrap(phi_e), "phi_p": wrap(phi_e + math.pi), "Theta_e": wrap(te - tp),
+            "Theta_p": wrap(tp - te)}
+    got = {**arcs(a), **arcs(b)}
+    assert set(got) == set(want)
+    for name, value in want.items():
+        assert span_deg(got[name]) == pytest.approx(abs(math.degrees(value))), name
+    # Theta_e is measured at the evader from the pursuer's heading.
+    assert math.radians(got["Theta_e"].theta1) in (pytest.approx(tp), pytest.approx(tp + wrap(te - tp)))
+    matplotlib.pyplot.close(fig)
+
+
+def test_tracks_fade_from_light_to_dark():
+    cmap = fading_cmap(style.PURSUER)
+    early, late = np.array(cmap(0.0)[:3]), np.array(cmap(1.0)[:3])
+    assert early.sum() > late.sum()
+
+
+# -- Fig. 2(b)-(m) ------------------------------------------------------------------------------
+def test_gallery_panels(game):
+    k, res = game
+    s = EpisodeSummary(1, 2, 42, True, 0.1, {"mirroring": 1.0})
+    fig = fig2_gallery({"b": (s, res.trajectory), "k": (s, res.trajectory)})
+    for letter in "bcdefghijklm":
+        ax = panel(fig, letter)
+        texts = {t.get_gid(): t.get_text() for t in ax.texts}
+        if letter in "bk":
+            gids = {c.get_gid() for c in ax.collections}
+            assert {"track:pursuer", "track:evader"} <= gids
+            assert texts["caption"] == "run2 ph2 ep42"
+            assert any(getattr(art, "get_gid", lambda: None)() == "unit-bar" for art in ax.artists)
+            lc = [c for c in ax.collections if c.get_gid() == "track:evader"][0]
+            assert np.all(np.diff(lc.get_array()) > 0)  # colour follows time
+        else:
+            assert "empty" in texts
+    matplotlib.pyplot.close(fig)
+
+
+# -- Fig. 3 -------------------------------------------------------------------------------------
+def switching_trajectory(params, n=400):
+    """Bearings held at tailgating (sum pi) then mirroring (sum 0), geometry otherwise static."""
+    t = np.arange(n + 1) * params.tau
+    rows = np.zeros((n + 1, 12))
+    rows[:, 0] = t
+    rows[:, 4] = np.linspace(1.0, 0.5, n + 1)
+    rows[:, 7] = rows[:, 4]
+    rows[:, 8] = 0.3
+    rows[:, 9] = np.where(np.arange(n + 1) < n // 2, math.pi - 0.3, -0.3)
+    rows[:, 9] = np.vectorize(wrap)(rows[:, 9])
+    return rows
+
+
+def test_fig3_bearing_sum_and_switch():
+    params = Params()
+    traj = switching_trajectory(params)
+    sw = tail_to_mirror_switch(traj, params)
+    assert sw is not None and sw.before == "tailgating" and sw.after == "mirroring"
+    fig = fig3_switching(traj, params, sw)
+    a = panel(fig, "a")
+    line = [ln for ln in a.lines if ln.get_gid() == "bearing-sum"][0]
+    x, y = line.get_data()
+    np.testing.assert_allclose(x, traj[:, 0] / params.Tmax)
+    np.testing.assert_allclose(y[:10], math.pi)
+    np.testing.assert_allclose(y[-10:], 0.0, atol=1e-12)
+    vline = [ln for ln in a.lines if ln.get_gid() == "switch"][0]
+    assert vline.get_xdata()[0] == pytest.approx(sw.t / params.Tmax)
+    assert bearing_sum_shifted(traj).min() > -math.pi / 2
+    assert panel(fig, "b") is not None
+    matplotlib.pyplot.close(fig)
+
+
+# -- Table I ------------------------------------------------------------------------------------
+def table1_reference(mu):
+    """Table I of the paper applied to REFERENCE_OBSERVATIONS (memory starts at the first value)."""
+    F = None
+    for omega, rhat, gamma in REFERENCE_OBSERVATIONS:
+        inst = [rhat, math.sin(gamma), math.cos(gamma), math.sin(2 * gamma), math.cos(2 * gamma), omega]
+        mem = inst if F is None else [(1 - mu) * F[6 + i] + mu * F[i] for i in range(6)]
+        F = inst + mem + [1.0]
+    return F
+
+
+@pytest.mark.parametrize("mu", [0.3, 0.0, 1.0])
+def test_table1_rows_follow_the_paper(mu):
+    rows = feature_rows(mu)
+    assert [r["i"] for r in rows] == list(range(1, 14))
+    np.testing.assert_allclose([r["value"] for r in rows], table1_reference(mu), rtol=1e-12)
+    md = table1_markdown(mu)
+    assert md.count("\n| ") == 14  # header + 13 rows
+    assert r"\cos 2\gamma" in md and r"\mathcal{F}_{13}(o_t) = 1" in md
+    tex = table1_latex(mu)
+    assert tex.count(r"\\") >= 14 and tex.count("{") == tex.count("}")
+    assert tex.count(r"\begin{tabular}") == tex.count(r"\end{tabular}") == 1
+
+
+def test_table1_refuses_bad_mu():
+    from hydrotheory.errors import HydrotheoryError
+
+    with pytest.raises(HydrotheoryError, match="features.mu"):
+        table1_markdown(1.5)
+
+
+def test_save_is_deterministic(tmp_path, game):
+    k, res = game
+    fig = fig1_model(SHORT, res.trajectory)
+    style.save(fig, tmp_path / "a")
+    style.save(fig, tmp_path / "b")
+    assert (tmp_path / "a.png").read_bytes() == (tmp_path / "b.png").read_bytes()
+    assert (tmp_path / "a.pdf").read_bytes() == (tmp_path / "b.pdf").read_bytes()
+    matplotlib.pyplot.close(fig)
