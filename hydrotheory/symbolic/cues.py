@@ -90,9 +90,15 @@ def complex_strain(cues=None):
 
 @lru_cache(maxsize=None)
 def closed_form_cues(cues=None):
-    """``(omega, L, S)`` in closed form, obtained from :func:`complex_strain`."""
+    """``(omega, L, S)`` in closed form, obtained from :func:`complex_strain`.
+
+    For a single-harmonic strain ``A exp(i chi)`` (the force dipole) this returns
+    ``(A cos chi, A sin chi)``; otherwise the simplified components.
+    """
     cues = frame_cues() if cues is None else cues
     z = complex_strain(cues)
+    if len(z.atoms(sp.exp)) != 1:  # not a single harmonic (other swimmers): just simplify
+        return tuple(sp.simplify(c) for c in cues)
     (phase_factor,) = z.atoms(sp.exp)
     phase = sp.expand(sp.log(phase_factor).expand(force=True) / sp.I)
     amplitude = sp.simplify(z / phase_factor)
@@ -111,7 +117,7 @@ def gamma_offset(strength):
     ``(cos, sin)(4 Phi - 2 Theta + delta)``; ``strength`` is a signed symbol for ``D``.
     """
     _, L, S = closed_form_cues(frame_cues(lambda th: dipole_velocity(strength, th)))
-    rhat = sp.sqrt(L**2 + S**2)
+    rhat = sp.simplify(sp.sqrt(L**2 + S**2))  # |D|/R^2
     for delta in (sp.Integer(0), sp.pi):
         chi = 4 * PHI - 2 * THETA + delta
         if check_equal([L / rhat, S / rhat], [sp.cos(chi), sp.sin(chi)]):

@@ -3,8 +3,9 @@ r"""Deciding whether two symbolic expressions agree: the one judge of every chec
 An identity ``a == b`` is accepted when ``a - b`` vanishes.  The test runs in
 two stages:
 
-1. **exact** -- cheap rewrites (``expand``, ``expand_trig``, ``trigsimp``,
-   ``simplify``) reduce the difference to ``0``;
+1. **exact** -- cheap rewrites (``expand``, ``expand_trig``), then a polynomial
+   reduction modulo :math:`\cos^2 + \sin^2 = 1`, then ``simplify``, reduce the
+   difference to ``0``;
 2. **high-precision sampling** -- otherwise the difference is evaluated at
    several random exact rational points with 50 significant digits.  A single
    point where it is not zero *disproves* the identity; when it vanishes at all
@@ -67,15 +68,43 @@ def sample_points(symbols, n=_SAMPLES, seed=20220223):
     return pts
 
 
+def _trig_polynomial_zero(e):
+    """Exact test for rational expressions in ``sin``/``cos`` of symbols.
+
+    After ``expand_trig`` the numerator is a polynomial in ``c_k = cos(a_k)``,
+    ``s_k = sin(a_k)`` (and other atoms); it vanishes identically iff its
+    remainder modulo the ideal ``{c_k^2 + s_k^2 - 1}`` does.
+    """
+    num = sp.numer(sp.together(sp.expand_trig(e)))
+    angles = {a.args[0] for a in num.atoms(sp.sin, sp.cos)}
+    if not all(a.is_Symbol for a in angles):
+        return False
+    gens, rels, subs = [], [], {}
+    for k, a in enumerate(sorted(angles, key=str)):
+        c, s = sp.Dummy(f"c{k}"), sp.Dummy(f"s{k}")
+        subs.update({sp.cos(a): c, sp.sin(a): s})
+        gens += [c, s]
+        rels.append(c**2 + s**2 - 1)
+    poly = sp.expand(num.subs(subs))
+    if poly == 0 or not rels or not poly.is_polynomial(*gens):
+        return poly == 0
+    others = sorted(poly.free_symbols - set(gens), key=str)
+    _, rem = sp.reduced(poly, rels, *gens, *others)
+    return sp.expand(rem) == 0
+
+
 def _exactly_multiple(d, period):
-    """True if ``d`` reduces exactly to an integer multiple of ``period``."""
-    rewrites = [sp.expand, lambda e: sp.expand(sp.expand_trig(e))]
-    if sp.count_ops(d) <= _SIMPLIFY_MAX_OPS:  # simplify is slow on large expressions
-        rewrites.append(sp.simplify)
-    for rewrite in rewrites:
-        q = rewrite(d) if period is None else rewrite(d / period)
-        if q == 0 or (period is not None and q.is_integer):
+    """True if ``d`` reduces exactly to 0 (or an integer multiple of ``period``)."""
+    q = d if period is None else d / period
+    for rewrite in (sp.expand, lambda e: sp.expand(sp.expand_trig(e))):
+        r = rewrite(q)
+        if r == 0 or (period is not None and r.is_integer):
             return True
+    if period is None and _trig_polynomial_zero(d):
+        return True
+    if sp.count_ops(q) <= _SIMPLIFY_MAX_OPS:  # simplify is slow on large expressions
+        r = sp.simplify(q)
+        return r == 0 or (period is not None and bool(r.is_integer))
     return False
 
 
