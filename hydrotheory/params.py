@@ -128,29 +128,58 @@ class FeatureParams:
 
 @dataclass(frozen=True)
 class LearnerParams:
-    """Hyperparameters of the natural actor-critic (owned by ``hydrotheory.nac``).
+    """Hyperparameters of the natural actor-critic (:mod:`hydrotheory.nac`, :mod:`hydrotheory.training`).
+
+    The paper does not print its hyperparameters (they are in its
+    supplementary material, not available to us); these defaults were chosen by
+    short phase-1 experiments (pursuer against the uniform-random evader, 3000
+    episodes, 3 seeds) so that the learned pursuer reaches the paper's
+    <T>/Tmax ~ 0.19-0.22 within the 5000 episodes of a phase; the log of those
+    experiments is in ``benchmarks/training.py``'s docstring.
 
     Attributes
     ----------
-    alpha_critic : step of the linear critic (TD(lambda)).
-    alpha_advantage : step of the compatible advantage weights w.
-    alpha_actor : step of the actor along w (natural gradient).
-    lam : eligibility-trace decay lambda of the critic.
-    gamma : discount (1 = undiscounted episodic return, as the paper's -T / +T).
+    alpha_critic : step of the linear critic v (TD(lambda)); stable for
+        alpha_critic |X|^2 / (1 - gamma lam) below about one.
+    alpha_advantage : step of the compatible advantage weights w (Bhatnagar et
+        al. 2009, algorithm 4).
+    alpha_actor : step of the actor xi along w (the natural gradient).  Larger
+        steps make the softmax deterministic before the advantage estimate is
+        reliable and lock in poor policies (circling).
+    lam : eligibility-trace decay lambda of both traces (critic and advantage).
+    ridge : Tikhonov damping eps of the Fisher matrix in the advantage fit
+        (w solves (F + eps I) w = grad J instead of F w = grad J).  Rhat and
+        its memory, omega and its memory are nearly collinear and Rhat is
+        nearly constant far from contact, so F has near-null directions in
+        which undamped w random-walks and the actor drifts into circling.
+    gamma : discount per decision.  Must be < 1: Tmax is a truncation (the
+        observation has no clock), so with gamma = 1 an evader that is never
+        caught has an unbounded value.  0.99 is a horizon of 100 decisions = T0.
+    scale_Rhat : scale c applied to F1 = Rhat and its memory F7 inside the
+        learner (Rhat = |D|/R^2 reaches 12 at contact).
+    scale_omega : scale c applied to F6 = omega and its memory F12 (omega
+        reaches +-24 at contact).  Powers of two make the fold of the scales
+        into the saved raw-feature weights exact in both directions.
     """
 
-    alpha_critic: float = 0.05
+    alpha_critic: float = 0.01
     alpha_advantage: float = 0.01
-    alpha_actor: float = 0.001
-    lam: float = 0.9
-    gamma: float = 1.0
+    alpha_actor: float = 1e-4
+    lam: float = 0.95
+    gamma: float = 0.99
+    ridge: float = 0.01
+    scale_Rhat: float = 0.125
+    scale_omega: float = 0.0625
 
     def validate(self, section: str = "learner") -> None:
-        _check(f"{section}.alpha_critic", self.alpha_critic, lo=0.0)
-        _check(f"{section}.alpha_advantage", self.alpha_advantage, lo=0.0)
-        _check(f"{section}.alpha_actor", self.alpha_actor, lo=0.0)
+        _check(f"{section}.alpha_critic", self.alpha_critic, lo=0.0, hi=1.0)
+        _check(f"{section}.alpha_advantage", self.alpha_advantage, lo=0.0, hi=1.0)
+        _check(f"{section}.alpha_actor", self.alpha_actor, lo=0.0, hi=1.0)
         _check(f"{section}.lam", self.lam, lo=0.0, hi=1.0)
-        _check(f"{section}.gamma", self.gamma, lo=0.0, hi=1.0)
+        _check(f"{section}.gamma", self.gamma, lo=0.0, hi=1.0, hi_open=True)
+        _check(f"{section}.ridge", self.ridge, lo=0.0, hi=1e3)
+        _check(f"{section}.scale_Rhat", self.scale_Rhat, lo=0.0, hi=1e6, lo_open=True)
+        _check(f"{section}.scale_omega", self.scale_omega, lo=0.0, hi=1e6, lo_open=True)
 
 
 _SECTIONS = ("pursuer", "evader", "game", "features", "learner")
