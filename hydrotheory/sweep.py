@@ -35,7 +35,8 @@ from hydrotheory.errors import HydrotheoryError
 from hydrotheory.io import atomic_write_bytes, atomic_write_text
 from hydrotheory.sweep_spec import SweepSpec, Task, expand, load_spec
 
-__all__ = ["run_sweep", "load_spec", "expand", "results_table", "execute_task"]
+__all__ = ["run_sweep", "run_studies", "pending_tasks", "load_spec", "expand", "results_table", "execute_task",
+           "local_cluster", "flat_params"]
 
 RESULT_FORMAT = "hydrotheory-sweep-task-v1"
 
@@ -72,32 +73,48 @@ def _write_record(out_dir: Path, task: Task, outcome: dict) -> dict:
     return rec
 
 
+def flat_params(params) -> dict:
+    """Every parameter as a column ``section.field`` (the varied ones included)."""
+    return {f"{sec}.{k}": v for sec, fields in params.to_dict().items() for k, v in fields.items()}
+
+
 def results_table(tasks: list[Task], records: dict[str, dict]) -> pd.DataFrame:
-    """One row per task: key, task, replicate, seed, the varied parameters, the result scalars."""
+    """One row per task: key, task, replicate, seed, every parameter, the result scalars."""
     rows = []
     for t in tasks:
-        rec = records[t.key]
         rows.append({"key": t.key, "task": t.task, "replicate": t.replicate, "seed": t.seed,
-                     "params_digest": t.params.digest(), **t.point, **rec["result"]})
+                     "params_digest": t.params.digest(), **flat_params(t.params), **records[t.key]["result"]})
     return pd.DataFrame(rows)
+
+
+def _usable_cores() -> int:
+    return max(1, len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1)
+
+
+@contextlib.contextmanager
+def local_cluster(workers: int | None = None):
+    """A LocalCluster of single-threaded worker processes (default: one per usable core), closed on exit."""
+    from distributed import LocalCluster
+
+    with LocalCluster(n_workers=workers or _usable_cores(), threads_per_worker=1, processes=True,
+                      dashboard_address=None, silence_logs=logging.ERROR) as cluster:
+        yield cluster
 
 
 @contextlib.contextmanager
 def _client(scheduler: str | None, workers: int | None):
     """A distributed Client on ``scheduler``, or on a fresh LocalCluster closed on exit."""
-    from distributed import Client, LocalCluster
+    from distributed import Client
 
     if scheduler:
         try:
             client = Client(scheduler, timeout="20s")
         except (OSError, TimeoutError) as exc:
-            raise HydrotheoryError(f"--scheduler {scheduler!r}: cannot connect ({exc})") from None
+            raise HydrotheoryError(f"scheduler {scheduler!r}: cannot connect ({exc})") from None
         with client:
             yield client
         return
-    n = workers or max(1, len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1)
-    with LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
-                      silence_logs=logging.ERROR) as cluster, Client(cluster) as client:
+    with local_cluster(workers) as cluster, Client(cluster) as client:
         yield client
 
 
@@ -156,6 +173,31 @@ def run_sweep(spec, out_dir, scheduler: str | None = None, workers: int | None =
     table = results_table(tasks, records)
     _write_parquet(out_dir / "results.parquet", table)
     return table
+
+
+def pending_tasks(spec, out_dir) -> list[Task]:
+    """The tasks of ``spec`` without a valid result under ``out_dir``."""
+    spec = spec if isinstance(spec, SweepSpec) else load_spec(spec)
+    return [t for t in expand(spec) if _read_record(Path(out_dir), t) is None]
+
+
+def run_studies(specs, out_root, scheduler: str | None = None, workers: int | None = None,
+                progress: bool = True) -> dict:
+    """Several sweeps on one cluster; ``out_root/<spec name>/`` each.  Returns {name: table}.
+
+    Every spec is loaded and expanded (validated) before anything runs; a
+    LocalCluster is started only if some task is pending.
+    """
+    specs = [s if isinstance(s, SweepSpec) else load_spec(s) for s in specs]
+    out_root = Path(out_root)
+    names = [s.name for s in specs]
+    if len(set(names)) != len(names):
+        raise HydrotheoryError(f"run_studies: two specs share a name ({names})")
+    pending = any(pending_tasks(s, out_root / s.name) for s in specs)
+    with contextlib.ExitStack() as stack:
+        if pending and not scheduler:
+            scheduler = stack.enter_context(local_cluster(workers)).scheduler_address
+        return {s.name: run_sweep(s, out_root / s.name, scheduler=scheduler, progress=progress) for s in specs}
 
 
 def _write_parquet(path: Path, table: pd.DataFrame) -> None:

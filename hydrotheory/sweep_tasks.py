@@ -38,6 +38,12 @@ def performance(T: np.ndarray, captured: np.ndarray, params: Params) -> dict:
             "capture_fraction": float(np.mean(captured)), "episodes": int(len(x))}
 
 
+def child_seed(seed: int, index: int) -> int:
+    """An independent integer seed: child ``index`` of ``SeedSequence(seed)`` (63 bits)."""
+    state = np.random.SeedSequence(seed, spawn_key=(index,)).generate_state(1, np.uint64)
+    return int(state[0] >> np.uint64(1))
+
+
 def pure_pursuit_phase(params: Params, seed: int, *, episodes: int = 1000, N_p: int = 400) -> dict:
     """Randomized pure pursuit with persistency N_p (Sec. III.A.1) against the random evader."""
     from hydrotheory.game import play_episodes
@@ -53,18 +59,19 @@ def learned_pursuer_phase1(params: Params, seed: int, *, episodes: int = 5000, e
 
     Reports the frozen learned pursuer on ``eval_episodes`` fresh episodes
     (the shared columns) and the mean T/Tmax of the last ``last`` training
-    episodes (``train_last_T_over_Tmax``, the paper's Fig. 2a measure).
+    episodes (``train_last_T_over_Tmax``, the paper's Fig. 2a measure).  The
+    learner is :func:`hydrotheory.training.train_learner` (training episode k
+    draws from ``SeedSequence(seed, spawn_key=(0, k))``); the evaluation games
+    use the independent seed ``child_seed(seed, 1)``.
     """
     from hydrotheory.game import play_episodes
-    from hydrotheory.learning_bridge import train_against
     from hydrotheory.policies import random_policy
+    from hydrotheory.training import train_learner
 
-    learned, T_train = train_against(params, "pursuer", random_policy(), episodes, seed)
-    # Evaluation episodes use a stream disjoint from training: a child seed.
-    eval_seed = int(np.random.SeedSequence(seed, spawn_key=(1,)).generate_state(1, np.uint64)[0] >> np.uint64(1))
-    T, cap = play_episodes(params, learned, random_policy(), eval_episodes, seed=eval_seed)
+    learned = train_learner(params, "pursuer", random_policy(), episodes, seed=seed, key=(0,))
+    T, cap = play_episodes(params, learned.policy, random_policy(), eval_episodes, seed=child_seed(seed, 1))
     out = performance(T, cap, params)
-    tail = np.asarray(T_train[-min(last, len(T_train)):], dtype=np.float64) / params.max_decisions
+    tail = np.asarray(learned.T[-min(last, episodes):], dtype=np.float64) / params.max_decisions
     out["train_last_T_over_Tmax"] = float(tail.mean())
     out["train_episodes"] = int(episodes)
     return out
