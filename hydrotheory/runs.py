@@ -40,7 +40,7 @@ from hydrotheory.game import TRAJECTORY_COLUMNS
 from hydrotheory.io import atomic_savez, atomic_write_bytes, atomic_write_text
 
 __all__ = ["RUN_FORMAT", "CHECKPOINT_FORMAT", "EPISODE_COLUMNS", "ROLES", "role_of_phase", "RunPlan",
-           "Checkpoint", "Trajectory", "RunData", "load_run", "load_runs", "run_dir"]
+           "Checkpoint", "Trajectory", "RunData", "load_run", "load_runs", "run_dir", "phase_summary"]
 
 RUN_FORMAT = "hydrotheory-run-v1"
 CHECKPOINT_FORMAT = "hydrotheory-checkpoint-v1"
@@ -369,3 +369,28 @@ def load_runs(out_dir) -> list[RunData]:
         raise HydrotheoryError(f"{out_dir}: no run directories (run0, run1, ...) with a manifest")
     runs = [load_run(p) for p in dirs]
     return sorted(runs, key=lambda r: r.run)
+
+
+# -- summaries ----------------------------------------------------------------------------------
+def phase_summary(episodes, last: int = 500):
+    """Mean T/Tmax over the last ``last`` episodes of every (run, phase), with its standard error.
+
+    ``episodes``: a DataFrame with :data:`EPISODE_COLUMNS` (one or more runs).
+    Returns a DataFrame with columns run, phase, learner, episodes, mean_T_over_Tmax,
+    sem (sample std / sqrt(n); NaN for a single episode), sorted by run and phase.
+    A phase still in progress uses the episodes it has.
+    """
+    import pandas as pd
+
+    if isinstance(last, bool) or not isinstance(last, (int, np.integer)) or last < 1:
+        raise HydrotheoryError(f"last must be an integer >= 1, got {last!r}")
+    missing = [c for c in ("run", "phase", "episode", "T_over_Tmax") if c not in episodes]
+    if missing:
+        raise HydrotheoryError(f"episode table lacks column(s) {', '.join(missing)}")
+    cols = ["run", "phase", "learner", "episodes", "mean_T_over_Tmax", "sem"]
+    rows = []
+    for (run, phase), g in episodes.groupby(["run", "phase"], sort=True):
+        x = g.sort_values("episode")["T_over_Tmax"].to_numpy(dtype=np.float64)[-last:]
+        sem = x.std(ddof=1) / np.sqrt(len(x)) if len(x) > 1 else float("nan")
+        rows.append((int(run), int(phase), role_of_phase(int(phase)), len(x), float(x.mean()), float(sem)))
+    return pd.DataFrame(rows, columns=cols)
