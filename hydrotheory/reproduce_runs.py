@@ -1,0 +1,204 @@
+"""Adapters between :mod:`hydrotheory.reproduce` and the runs (issue 5) and baselines (issue 4).
+
+* :func:`train` / :func:`check_runs`: the training runs of Fig. 2 (Sec. III.B)
+  through :func:`hydrotheory.training.train_runs`, in parallel processes;
+* :func:`learned_phase1`: the phase-1 pursuer's <T>/Tmax over the last episodes
+  of phase 1 (the red dashed line of Fig. 4, paper ~0.19);
+* :func:`fig4`, :func:`fig2a`: the figures of the baseline and learner helpers
+  fed from the cached data;
+* :func:`gallery_picks`: Fig. 2(b)-(m) episodes chosen by strategy recognition;
+* :func:`find_switching`: a tailgating -> mirroring episode for Fig. 3, from the
+  stored trajectories or else from fresh games of a phase-1 pursuer.
+"""
+from __future__ import annotations
+
+import json
+import math
+import shutil
+from pathlib import Path
+
+import numpy as np
+
+from hydrotheory.errors import HydrotheoryError
+from hydrotheory.io import atomic_savez, atomic_write_text
+
+__all__ = ["train", "check_runs", "load", "learned_phase1", "scan_table", "fig4", "fig2a",
+           "gallery_picks", "find_switching", "LAST"]
+
+#: Episodes at the end of a phase averaged for its performance (Fig. 2a plateaus, Fig. 4 red line).
+LAST = 500
+
+
+# -- training -----------------------------------------------------------------------------------
+def train(ctx, path, resume):
+    """Train ``plan.runs`` runs into ``path/run<r>``; ``resume`` continues interrupted ones."""
+    from hydrotheory.training import train_runs
+
+    path = Path(path)
+    if resume:  # a run folder killed before its manifest was written cannot resume: start it again
+        for d in path.glob("run*"):
+            if d.is_dir() and not (d / "manifest.json").exists():
+                shutil.rmtree(d)
+    p = ctx.plan
+    train_runs(ctx.params, path, runs_=p.runs, seed=p.seed, phases=p.phases,
+               episodes_per_phase=p.episodes_per_phase, resume=resume, workers=ctx.workers,
+               progress=ctx.progress)
+    check_runs(ctx, path)
+
+
+def check_runs(ctx, path):
+    """Refuse runs that are unfinished or were made with other parameters (never mix)."""
+    from hydrotheory.runs import load_runs
+
+    runs = load_runs(path)
+    p = ctx.plan
+    if len(runs) != p.runs:
+        raise HydrotheoryError(f"{path}: {len(runs)} runs, the plan asks for {p.runs}; rerun with --force")
+    for r in runs:
+        plan = r.manifest.get("plan", {})
+        if not r.complete or plan.get("phases") != p.phases or plan.get("episodes_per_phase") != p.episodes_per_phase:
+            raise HydrotheoryError(f"{r.path}: run unfinished or of another size; rerun with --force")
+        digest = r.manifest.get("param_hash") or r.manifest.get("params_digest")
+        if digest is not None and digest != ctx.params.digest():
+            raise HydrotheoryError(f"{r.path}: trained with other parameters ({digest}); rerun with --force")
+    return runs
+
+
+def load(ctx):
+    """The cached runs (read once per reproduce call)."""
+    if "_runs" not in ctx.__dict__:
+        from hydrotheory.runs import load_runs
+
+        ctx.__dict__["_runs"] = load_runs(ctx.work["training"].path)
+    return ctx.__dict__["_runs"]
+
+
+def episodes_table(ctx):
+    import pandas as pd
+
+    return pd.concat([r.episodes for r in load(ctx)], ignore_index=True)
+
+
+def learned_phase1(episodes, episodes_per_phase, last=LAST):
+    """(mean, sem) of T/Tmax over the last ``last`` episodes of phase 1, all runs pooled."""
+    last = min(last, episodes_per_phase)
+    sel = episodes[(episodes["phase"] == 1) & (episodes["episode"] >= episodes_per_phase - last)]
+    x = sel["T_over_Tmax"].to_numpy(dtype=float)
+    if len(x) == 0:
+        return None
+    sem = float(x.std(ddof=1) / math.sqrt(len(x))) if len(x) > 1 else float("nan")
+    return float(x.mean()), sem
+
+
+def scan_table(ctx):
+    import pandas as pd
+
+    return pd.read_csv(ctx.work["scan"].path / "pure_pursuit_scan.csv")
+
+
+# -- figures fed from the cache -----------------------------------------------------------------
+def fig4(ctx):
+    """Fig. 4: the scan, with the phase-1 pursuer's <T>/Tmax when the runs exist."""
+    from hydrotheory.figures.fig4_pure_pursuit import fig4_pure_pursuit_scan
+
+    learned = None
+    if "training" in ctx.work:
+        learned = learned_phase1(episodes_table(ctx), ctx.plan.episodes_per_phase)
+    return fig4_pure_pursuit_scan(scan_table(ctx), learned, label_learned="phase-1 pursuer")
+
+
+def fig2a(ctx):
+    """Fig. 2(a): co-evolution of <T>/Tmax over the phases, the best pure pursuit dashed."""
+    from hydrotheory.baseline import best_persistency
+    from hydrotheory.figures.fig2_coevolution import fig2a_coevolution
+
+    baseline = float(best_persistency(scan_table(ctx))["mean_T_over_Tmax"]) if "scan" in ctx.work else None
+    window = max(1, min(100, ctx.plan.episodes_per_phase // 5))
+    return fig2a_coevolution(episodes_table(ctx), episodes_per_phase=ctx.plan.episodes_per_phase,
+                             baseline=baseline, window=window)
+
+
+def gallery_picks(ctx):
+    """Fig. 2(b)-(m): {letter: (EpisodeSummary, trajectory) or None}, and how many were labelled."""
+    from hydrotheory.figures.gallery_picker import describe_episode, pick_gallery
+
+    trajs = {}
+    summaries = []
+    for r in load(ctx):
+        for t in r.trajectories:
+            s = describe_episode(t.data, ctx.params, t.run, t.phase, t.episode, t.captured)
+            summaries.append(s)
+            trajs[s.key] = t.data
+    chosen = pick_gallery(summaries)
+    return {k: (None if s is None else (s, trajs[s.key])) for k, s in chosen.items()}, len(summaries)
+
+
+# -- Fig. 3: an episode switching tailgating -> mirroring ---------------------------------------
+def _switch_score(traj, params, sw, captured):
+    """Prefer captured games whose switch is neither at the very start nor at the end."""
+    frac = sw.index / max(len(traj) - 1, 1)
+    return (bool(captured), 0.1 <= frac <= 0.9, -abs(frac - 0.5))
+
+
+def _stored_switch(ctx):
+    from hydrotheory.figures.fig3_switching import tail_to_mirror_switch
+
+    best = None
+    for r in load(ctx):
+        for t in r.trajectories:
+            sw = tail_to_mirror_switch(t.data, ctx.params)
+            if sw is None:
+                continue
+            score = _switch_score(t.data, ctx.params, sw, t.captured)
+            if best is None or score > best[0]:
+                best = (score, t.data, f"run{t.run + 1} phase {t.phase} episode {t.episode} (stored)")
+    return best
+
+
+def _fresh_switch(ctx):
+    """Fresh games of run 0's phase-1 pursuer against the (still uniform) phase-1 evader."""
+    from tqdm import tqdm
+
+    from hydrotheory.figures.fig3_switching import tail_to_mirror_switch
+    from hydrotheory.game import play_episode
+
+    run = load(ctx)[0]
+    pursuer, evader = run.policies.get((1, "pursuer")), run.policies.get((1, "evader"))
+    if pursuer is None or evader is None:
+        return None
+    best = None
+    for k in tqdm(range(ctx.plan.switch_search), desc="fig3: searching a switch", unit="game",
+                  disable=not ctx.progress, leave=False):
+        res = play_episode(ctx.params, pursuer, evader, seed=ctx.plan.seed, episode=k, trajectory=True)
+        sw = tail_to_mirror_switch(res.trajectory, ctx.params)
+        if sw is None:
+            continue
+        score = _switch_score(res.trajectory, ctx.params, sw, res.captured)
+        if best is None or score > best[0]:
+            best = (score, res.trajectory,
+                    f"run{run.run + 1} phase-1 pursuer vs phase-1 evader, seed {ctx.plan.seed}, game {k}")
+        if score[0] and score[1]:
+            break
+    return best
+
+
+def find_switching(ctx, path):
+    """Write ``episode.json`` (found, label, switch) and ``trajectory.npz`` into ``path``."""
+    from hydrotheory.figures.fig3_switching import tail_to_mirror_switch
+
+    best = _stored_switch(ctx)
+    if best is None or not (best[0][0] and best[0][1]):
+        fresh = _fresh_switch(ctx)
+        if fresh is not None and (best is None or fresh[0] > best[0]):
+            best = fresh
+    if best is None:
+        info = {"found": False, "reason": f"no tailgating -> mirroring switch in the stored trajectories "
+                                          f"nor in {ctx.plan.switch_search} fresh phase-1 games"}
+    else:
+        _, traj, label = best
+        sw = tail_to_mirror_switch(traj, ctx.params)
+        atomic_savez(Path(path) / "trajectory.npz", trajectory=np.asarray(traj, dtype=float))
+        info = {"found": True, "label": label, "switch_t_over_Tmax": float(sw.t / ctx.params.Tmax),
+                "switch_index": int(sw.index), "captured": bool(best[0][0])}
+    atomic_write_text(Path(path) / "episode.json", json.dumps(info, indent=2) + "\n")
+    return info
