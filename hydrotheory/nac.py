@@ -40,15 +40,24 @@ TD error is replaced by its backward-view sum: sum_k (gamma lam)^k delta_{t+k}
 is the lambda-return advantage, and E[psi_t sum_k (gamma lam)^k delta_{t+k}] =
 E[delta_t z_t], so this is stochastic descent on E[(A^lambda_t - psi_t . w)^2],
 whose minimiser is the natural gradient F^{-1} grad J (Fisher matrix
-F = E[psi psi^T]); for lam = 0 it is exactly algorithm 4::
+F = E[psi psi^T]); for lam = 0 and ridge = 0 it is exactly algorithm 4.  A
+Tikhonov term (``ridge`` = eps) damps the near-null directions of F (collinear
+features), so that w tends to (F + eps I)^{-1} grad J::
 
-    w <- w + alpha_advantage * (delta_t * z_t - psi_t * (psi_t . w))
+    w <- w + alpha_advantage * (delta_t * z_t - psi_t * (psi_t . w) - eps * w)
+
+(psi_t . w is the Frobenius product sum_{b,j} psi_t[b, j] w[b, j], taken with
+the w of before the update.)
 
 Actor along the natural gradient (Bhatnagar et al., algorithm 4, "theta_{t+1} =
 Gamma(theta_t + beta_t w_{t+1})"; the projection Gamma of the convergence proof is
 not used, a deterministic policy makes psi vanish and stops the growth)::
 
     xi <- xi + alpha_actor * w
+
+Order within one decision: traces e, z; critic v; advantage w; actor xi with
+the new w.  delta_t is computed with the v of before the update, psi_t with
+the policy that chose a_t (xi of before the update).
 
 All step sizes are constant (the paper, footnote 41: "a fixed learning rate").
 Algorithm 3 of the same paper (an explicit running inverse of the Fisher matrix,
