@@ -1,0 +1,159 @@
+"""Run directories: manifest, checkpoint refusal (corrupted / foreign), phase summary, reading back."""
+import json
+import zipfile
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from hydrotheory import runs
+from hydrotheory.errors import HydrotheoryError
+from hydrotheory.params import Params
+from hydrotheory.training import train_run, train_runs
+
+SHORT = Params().with_overrides(["game.Tmax_over_T0=4"])
+PLAN = dict(episodes_per_phase=20, checkpoint_every=10, trajectory_every=10, trajectory_last=2, progress=False)
+
+
+@pytest.fixture(scope="module")
+def two_runs(tmp_path_factory):
+    out = tmp_path_factory.mktemp("runs") / "out"
+    train_runs(SHORT, out, runs_=2, seed=5, phases=1, workers=1, **PLAN)
+    return out
+
+
+def _snapshot(d):
+    return {str(p): (p.read_bytes(), p.stat().st_mtime_ns) for p in sorted(d.rglob("*")) if p.is_file()}
+
+
+def test_manifest_records_parameters_seed_versions_git_and_times(two_runs):
+    m = json.loads((two_runs / "run1" / "manifest.json").read_text())
+    assert m["format"] == runs.RUN_FORMAT
+    assert Params.from_dict(m["params"]) == SHORT and m["params_digest"] == SHORT.digest()
+    assert m["plan"]["seed"] == 5 and m["plan"]["run"] == 1 and m["plan"]["episodes_per_phase"] == 20
+    assert {"python", "numpy", "numba", "pyarrow"} <= set(m["versions"])
+    assert set(m["git"]) == {"commit", "dirty"}
+    assert m["git"]["commit"] is None or len(m["git"]["commit"]) == 40
+    assert m["started"] <= m["finished"]
+
+
+def test_independent_runs_have_independent_logs(two_runs):
+    a, b = runs.load_runs(two_runs)
+    assert (a.run, b.run) == (0, 1)
+    assert not np.array_equal(a.episodes["T"], b.episodes["T"])
+
+
+def test_trajectories_are_sampled_every_k_and_at_the_end(two_runs):
+    data = runs.load_run(two_runs / "run0")
+    assert sorted(t.episode for t in data.trajectories) == [0, 10, 18, 19]
+    for t in data.trajectories:
+        row = data.episodes[(data.episodes.phase == t.phase) & (data.episodes.episode == t.episode)].iloc[0]
+        assert t.T == row["T"] and t.captured == row["captured"] and t.data.shape == (t.T + 1, 12)
+        R = np.hypot(t.data[:, 4] - t.data[:, 1], t.data[:, 5] - t.data[:, 2])
+        np.testing.assert_allclose(R[0], SHORT.game.R0, rtol=1e-6)            # start at R0 (float32 store)
+        assert (R[-1] <= SHORT.Rc * (1 + 1e-5)) == t.captured
+
+
+def _resume(d):
+    train_run(SHORT, d, seed=5, phases=2, resume=True, **PLAN)
+
+
+def test_corrupted_checkpoint_is_refused_and_nothing_is_touched(two_runs, tmp_path):
+    import shutil
+
+    d = tmp_path / "run0"
+    shutil.copytree(two_runs / "run0", d)
+    ck = d / "checkpoint.npz"
+    raw = bytearray(ck.read_bytes())
+    raw[len(raw) // 2] ^= 0xFF                                   # flip one byte inside the stored arrays
+    ck.write_bytes(bytes(raw))
+    before = _snapshot(d)
+    with pytest.raises(HydrotheoryError, match="corrupted checkpoint"):
+        _resume(d)
+    assert _snapshot(d) == before
+    ck.write_bytes(bytes(raw[: len(raw) // 3]))                  # truncated
+    before = _snapshot(d)
+    with pytest.raises(HydrotheoryError, match="corrupted checkpoint"):
+        _resume(d)
+    assert _snapshot(d) == before
+
+
+def test_checkpoint_with_valid_zip_but_edited_array_fails_the_checksum(two_runs, tmp_path):
+    import shutil
+
+    d = tmp_path / "run0"
+    shutil.copytree(two_runs / "run0", d)
+    with np.load(d / "checkpoint.npz") as z:
+        arrays = {k: z[k] for k in z.files}
+    arrays["pursuer_xi"] = arrays["pursuer_xi"] + 1e-9
+    np.savez(d / "checkpoint.npz", **arrays)
+    before = _snapshot(d)
+    with pytest.raises(HydrotheoryError, match="checksum"):
+        _resume(d)
+    assert _snapshot(d) == before
+
+
+def test_foreign_checkpoint_is_refused(two_runs, tmp_path):
+    import shutil
+
+    d = tmp_path / "run0"
+    shutil.copytree(two_runs / "run0", d)
+    shutil.copy(two_runs / "run1" / "checkpoint.npz", d / "checkpoint.npz")   # another run's checkpoint
+    before = _snapshot(d)
+    with pytest.raises(HydrotheoryError, match="belongs to another run"):
+        _resume(d)
+    assert _snapshot(d) == before
+    shutil.copy(d / "policies" / "phase01_pursuer.npz", d / "checkpoint.npz")  # not a checkpoint at all
+    before = _snapshot(d)
+    with pytest.raises(HydrotheoryError, match="not a hydrotheory checkpoint"):
+        _resume(d)
+    assert _snapshot(d) == before
+
+
+def test_resume_with_other_parameters_or_plan_is_refused(two_runs):
+    d = two_runs / "run0"
+    before = _snapshot(d)
+    with pytest.raises(HydrotheoryError, match="other parameters"):
+        train_run(Params(), d, seed=5, phases=2, resume=True, **PLAN)
+    with pytest.raises(HydrotheoryError, match="seed"):
+        train_run(SHORT, d, seed=6, phases=2, resume=True, **PLAN)
+    with pytest.raises(HydrotheoryError, match="already exists"):
+        train_run(SHORT, d, seed=5, phases=2, **PLAN)
+    assert _snapshot(d) == before
+
+
+def test_policy_files_hold_no_pickle_and_load(two_runs):
+    from hydrotheory.policies import load_policy
+
+    for path in (two_runs / "run0" / "policies").glob("*.npz"):
+        with zipfile.ZipFile(path) as z:
+            for name in z.namelist():
+                np.load(z.open(name), allow_pickle=False)          # raises on object arrays
+        assert load_policy(path).weights.shape == (3, 13)
+
+
+def test_phase_summary_against_a_direct_computation():
+    rng = np.random.default_rng(0)
+    rows = []
+    for run in range(2):
+        for phase in (1, 2):
+            x = rng.random(30)
+            rows += [(run, phase, runs.role_of_phase(phase), k, 0, x[k], False) for k in range(30)]
+    df = pd.DataFrame(rows, columns=list(runs.EPISODE_COLUMNS)).sample(frac=1, random_state=1)   # shuffled
+    table = runs.phase_summary(df, last=7)
+    assert list(table.columns) == ["run", "phase", "learner", "episodes", "mean_T_over_Tmax", "sem"]
+    for row in table.itertuples():
+        g = df[(df.run == row.run) & (df.phase == row.phase)].sort_values("episode")
+        x = g.T_over_Tmax.to_numpy()[-7:]
+        assert row.mean_T_over_Tmax == pytest.approx(x.mean())
+        assert row.sem == pytest.approx(np.std(x, ddof=1) / np.sqrt(7))
+        assert row.learner == ("pursuer" if row.phase == 1 else "evader") and row.episodes == 7
+    with pytest.raises(HydrotheoryError, match="last"):
+        runs.phase_summary(df, last=0)
+
+
+def test_plan_validation_names_the_field():
+    with pytest.raises(HydrotheoryError, match="episodes_per_phase must be an integer >= 1"):
+        runs.RunPlan(episodes_per_phase=0).validate()
+    with pytest.raises(HydrotheoryError, match="seed"):
+        runs.RunPlan(seed=-1).validate()
