@@ -33,7 +33,8 @@ class Plan:
     scan_np / scan_episodes: persistencies and games per point of Fig. 4 (Sec. III.A.1);
     runs / phases / episodes_per_phase: the training of Fig. 2a (Sec. III.B, M = 5000);
     switch_search: fresh games of a phase-1 pursuer searched for Fig. 3 when no
-    stored trajectory switches; seed: root seed of every step.
+    stored trajectory switches; studies: sweep specs (packaged names or TOML paths)
+    of the supplementary figures, ``()`` for none; seed: root seed of every step.
     """
 
     seed: int = 0
@@ -43,7 +44,7 @@ class Plan:
     phases: int = 6
     episodes_per_phase: int = 5000
     switch_search: int = 400
-    supplementary: bool = True
+    studies: tuple = ("noise_small", "speed_ratio_small", "dipole_small")
 
     def validate(self) -> "Plan":
         for name in ("scan_episodes", "runs", "phases", "episodes_per_phase", "switch_search"):
@@ -52,6 +53,8 @@ class Plan:
                 raise HydrotheoryError(f"plan.{name} must be an integer >= 1, got {value!r}")
         if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
             raise HydrotheoryError(f"plan.seed must be an integer >= 0, got {self.seed!r}")
+        if isinstance(self.studies, str) or not all(isinstance(s, str) and s for s in self.studies):
+            raise HydrotheoryError(f"plan.studies must be a tuple of study names or TOML paths, got {self.studies!r}")
         if not self.scan_np or any(isinstance(n, bool) or not isinstance(n, int) or n < 1 for n in self.scan_np):
             raise HydrotheoryError(f"plan.scan_np must be integers >= 1, got {self.scan_np!r}")
         return self
@@ -119,6 +122,7 @@ def reproduce(out_dir, params=None, plan: Plan = PAPER, data_dir="data", force=F
     out_dir, data_dir = Path(out_dir), Path(data_dir)
     _check_folder(out_dir, "--out")
     _check_folder(data_dir, "--data")
+    _check_studies(plan)
     ctx = Context(params, plan, data_dir, out_dir, command, force, max(1, int(workers)), progress, log)
     t0 = time.perf_counter()
     steps = reproduce_steps.STEPS + reproduce_render.RENDERERS
@@ -132,6 +136,18 @@ def reproduce(out_dir, params=None, plan: Plan = PAPER, data_dir="data", force=F
     log(f"reproduce: {len(ctx.files)} files in {out_dir} in {time.perf_counter() - t0:.1f} s"
         + (f"; skipped: {', '.join(sorted(ctx.skipped))}" if ctx.skipped else ""))
     return ctx
+
+
+def _check_studies(plan: Plan) -> None:
+    """Load every study spec now, so a bad name fails before any file is written."""
+    if plan.studies:
+        from hydrotheory.reproduce_steps import available
+
+        if available("hydrotheory.sweep_spec"):
+            from hydrotheory.sweep_spec import load_spec
+
+            for s in plan.studies:
+                load_spec(s)
 
 
 def _bar(total, progress):

@@ -23,7 +23,7 @@ from hydrotheory.errors import HydrotheoryError
 from hydrotheory.io import atomic_savez, atomic_write_text
 
 __all__ = ["train", "check_runs", "load", "learned_phase1", "scan_table", "fig4", "fig2a",
-           "gallery_picks", "find_switching", "LAST"]
+           "gallery_from_runs", "gallery_picks", "switching_episode", "find_switching", "LAST"]
 
 #: Episodes at the end of a phase averaged for its performance (Fig. 2a plateaus, Fig. 4 red line).
 LAST = 500
@@ -118,87 +118,102 @@ def fig2a(ctx):
                              baseline=baseline, window=window)
 
 
-def gallery_picks(ctx):
-    """Fig. 2(b)-(m): {letter: (EpisodeSummary, trajectory) or None}, and how many were labelled."""
+def gallery_from_runs(runs, params):
+    """Fig. 2(b)-(m) from loaded runs: ({letter: (EpisodeSummary, trajectory) or None}, n labelled)."""
     from hydrotheory.figures.gallery_picker import describe_episode, pick_gallery
 
     trajs = {}
     summaries = []
-    for r in load(ctx):
+    for r in runs:
         for t in r.trajectories:
-            s = describe_episode(t.data, ctx.params, t.run, t.phase, t.episode, t.captured)
+            s = describe_episode(t.data, params, t.run, t.phase, t.episode, t.captured)
             summaries.append(s)
             trajs[s.key] = t.data
     chosen = pick_gallery(summaries)
     return {k: (None if s is None else (s, trajs[s.key])) for k, s in chosen.items()}, len(summaries)
 
 
+def gallery_picks(ctx):
+    """:func:`gallery_from_runs` on the cached runs."""
+    return gallery_from_runs(load(ctx), ctx.params)
+
+
 # -- Fig. 3: an episode switching tailgating -> mirroring ---------------------------------------
-def _switch_score(traj, params, sw, captured):
+def _switch_score(traj, sw, captured):
     """Prefer captured games whose switch is neither at the very start nor at the end."""
     frac = sw.index / max(len(traj) - 1, 1)
     return (bool(captured), 0.1 <= frac <= 0.9, -abs(frac - 0.5))
 
 
-def _stored_switch(ctx):
+def _stored_switch(runs, params):
     from hydrotheory.figures.fig3_switching import tail_to_mirror_switch
 
     best = None
-    for r in load(ctx):
+    for r in runs:
         for t in r.trajectories:
-            sw = tail_to_mirror_switch(t.data, ctx.params)
+            sw = tail_to_mirror_switch(t.data, params)
             if sw is None:
                 continue
-            score = _switch_score(t.data, ctx.params, sw, t.captured)
+            score = _switch_score(t.data, sw, t.captured)
             if best is None or score > best[0]:
                 best = (score, t.data, f"run{t.run + 1} phase {t.phase} episode {t.episode} (stored)")
     return best
 
 
-def _fresh_switch(ctx):
-    """Fresh games of run 0's phase-1 pursuer against the (still uniform) phase-1 evader."""
+def _fresh_switch(run, params, search, seed, progress):
+    """Fresh games of ``run``'s phase-1 pursuer against the (still uniform) phase-1 evader."""
     from tqdm import tqdm
 
     from hydrotheory.figures.fig3_switching import tail_to_mirror_switch
     from hydrotheory.game import play_episode
 
-    run = load(ctx)[0]
     pursuer, evader = run.policies.get((1, "pursuer")), run.policies.get((1, "evader"))
     if pursuer is None or evader is None:
         return None
     best = None
-    for k in tqdm(range(ctx.plan.switch_search), desc="fig3: searching a switch", unit="game",
-                  disable=not ctx.progress, leave=False):
-        res = play_episode(ctx.params, pursuer, evader, seed=ctx.plan.seed, episode=k, trajectory=True)
-        sw = tail_to_mirror_switch(res.trajectory, ctx.params)
+    for k in tqdm(range(search), desc="fig3: searching a switch", unit="game", disable=not progress, leave=False):
+        res = play_episode(params, pursuer, evader, seed=seed, episode=k, trajectory=True)
+        sw = tail_to_mirror_switch(res.trajectory, params)
         if sw is None:
             continue
-        score = _switch_score(res.trajectory, ctx.params, sw, res.captured)
+        score = _switch_score(res.trajectory, sw, res.captured)
         if best is None or score > best[0]:
             best = (score, res.trajectory,
-                    f"run{run.run + 1} phase-1 pursuer vs phase-1 evader, seed {ctx.plan.seed}, game {k}")
+                    f"run{run.run + 1} phase-1 pursuer vs phase-1 evader, seed {seed}, game {k}")
         if score[0] and score[1]:
             break
     return best
 
 
-def find_switching(ctx, path):
-    """Write ``episode.json`` (found, label, switch) and ``trajectory.npz`` into ``path``."""
+def switching_episode(runs, params, search=400, seed=0, progress=False):
+    """A tailgating -> mirroring episode for Fig. 3: ``(trajectory, label, info)``, trajectory None if none.
+
+    The stored trajectories are searched first; unless one is a captured game
+    switching away from its ends, ``search`` fresh games of the first run's
+    phase-1 pursuer are played (``seed``, episodes 0, 1, ...), stopping at the
+    first such game.
+    """
     from hydrotheory.figures.fig3_switching import tail_to_mirror_switch
 
-    best = _stored_switch(ctx)
+    best = _stored_switch(runs, params)
     if best is None or not (best[0][0] and best[0][1]):
-        fresh = _fresh_switch(ctx)
+        fresh = _fresh_switch(runs[0], params, search, seed, progress)
         if fresh is not None and (best is None or fresh[0] > best[0]):
             best = fresh
     if best is None:
-        info = {"found": False, "reason": f"no tailgating -> mirroring switch in the stored trajectories "
-                                          f"nor in {ctx.plan.switch_search} fresh phase-1 games"}
-    else:
-        _, traj, label = best
-        sw = tail_to_mirror_switch(traj, ctx.params)
+        return None, "", {"found": False, "reason": f"no tailgating -> mirroring switch in the stored "
+                                                    f"trajectories nor in {search} fresh phase-1 games"}
+    _, traj, label = best
+    sw = tail_to_mirror_switch(traj, params)
+    return traj, label, {"found": True, "label": label, "switch_t_over_Tmax": float(sw.t / params.Tmax),
+                         "switch_index": int(sw.index), "captured": bool(best[0][0])}
+
+
+def find_switching(ctx, path):
+    """Write ``episode.json`` (found, label, switch) and ``trajectory.npz`` into ``path``."""
+    traj, _, info = switching_episode(load(ctx), ctx.params, ctx.plan.switch_search, ctx.plan.seed,
+                                      ctx.progress)
+    if traj is not None:
         atomic_savez(Path(path) / "trajectory.npz", trajectory=np.asarray(traj, dtype=float))
-        info = {"found": True, "label": label, "switch_t_over_Tmax": float(sw.t / ctx.params.Tmax),
-                "switch_index": int(sw.index), "captured": bool(best[0][0])}
     atomic_write_text(Path(path) / "episode.json", json.dumps(info, indent=2) + "\n")
     return info

@@ -7,6 +7,8 @@ audit          :mod:`hydrotheory.symbolic.audit` (issue 3)     ``equation_audit.
 scan           :func:`hydrotheory.baseline.pure_pursuit_scan`  Fig. 4, dashed line of Fig. 2a
 training       :mod:`hydrotheory.training` runs (Sec. III.B)   Figs. 2a, 2(b)-(m), 3
 switching      a tailgating -> mirroring episode               Fig. 3
+supplementary  :func:`hydrotheory.sweep.run_studies` on the    supplementary figures
+               ``*_small`` studies (issue 7)
 =============  ==============================================  ============================
 
 Each spec holds the parameters, the sizes and seeds of the plan, and a
@@ -114,5 +116,29 @@ def step_switching(ctx):
     _run(ctx, "switching", spec, lambda path, resume: reproduce_runs.find_switching(ctx, path))
 
 
+# -- supplementary studies (issue 7), at the *_small size -------------------------------------
+def supplementary_spec(ctx) -> dict:
+    from hydrotheory.sweep_spec import load_spec
+
+    specs = [load_spec(s) for s in ctx.plan.studies]
+    return {"studies": {s.name: s.source for s in specs},
+            "code": code_fingerprint("hydrotheory.sweep", "hydrotheory.sweep_spec", "hydrotheory.sweep_tasks",
+                                     "hydrotheory.training", "hydrotheory.nac", "hydrotheory.baseline", *_SIM)}
+
+
+def step_supplementary(ctx):
+    if not ctx.plan.studies:
+        return ctx.skip("supplementary", "plan.studies is empty")
+    if not available("hydrotheory.sweep"):
+        return ctx.skip("supplementary", "hydrotheory.sweep (issue 7) is not installed")
+
+    def compute(path, resume):  # the sweep resumes task by task on its own
+        from hydrotheory.sweep import run_studies
+
+        run_studies(list(ctx.plan.studies), path, workers=ctx.workers, progress=ctx.progress)
+
+    _run(ctx, "supplementary", supplementary_spec(ctx), compute, resumable=True)
+
+
 STEPS = [("audit", step_audit), ("scan", step_scan), ("training", step_training),
-         ("switching", step_switching)]
+         ("switching", step_switching), ("supplementary", step_supplementary)]

@@ -8,7 +8,8 @@ from __future__ import annotations
 
 import matplotlib
 
-if matplotlib.get_backend().lower() not in ("module://matplotlib_inline.backend_inline", "nbagg", "widget"):
+# Notebook backends report themselves as "inline" (matplotlib >= 3.9) or by module path.
+if not any(k in matplotlib.get_backend().lower() for k in ("inline", "nbagg", "widget", "ipympl")):
     matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
