@@ -8,7 +8,7 @@ Layout of one run directory (every file written to a temporary name and renamed)
                                    episode (0-based within its phase), T, T_over_Tmax, captured
     policies/phaseNN_pursuer.npz   both agents' policies at the end of phase NN (1-based),
     policies/phaseNN_evader.npz    loadable by hydrotheory.policies.load_policy
-    trajectories/phaseNN_SSSSS.npz sampled trajectories of episodes SSSSS.. of phase NN
+    trajectories/phaseNN_KKKKK.npz the sampled trajectory of episode KKKKK (0-based) of phase NN
     checkpoint.npz                 learner states + episode log so far (the commit point)
 
 The checkpoint is written last at every save, so a run killed at any moment
@@ -102,8 +102,8 @@ def policy_path(d, phase: int, role: str) -> Path:
     return Path(d) / "policies" / f"phase{phase:02d}_{role}.npz"
 
 
-def trajectory_path(d, phase: int, start: int) -> Path:
-    return Path(d) / "trajectories" / f"phase{phase:02d}_{start:05d}.npz"
+def trajectory_path(d, phase: int, episode: int) -> Path:
+    return Path(d) / "trajectories" / f"phase{phase:02d}_{episode:05d}.npz"
 
 
 # -- manifest ---------------------------------------------------------------------------------
@@ -266,10 +266,17 @@ def write_phase_policies(d, phase: int, states: dict, scale: np.ndarray, plan: R
                     seed=np.array(plan.seed, dtype=np.uint64), learner=np.array(role_of_phase(phase)))
 
 
-def write_trajectories(d, phase: int, start: int, items: list) -> None:
-    """Sampled trajectories ``items = [(episode, T, captured, rows), ...]`` of one checkpoint chunk."""
-    if not items:
-        return
+def write_trajectories(d, phase: int, items: list) -> None:
+    """Sampled trajectories ``items = [(episode, T, captured, rows), ...]``, one file per episode.
+
+    One file per episode (not per checkpoint chunk) keeps the directory the same
+    whatever the checkpoint spacing, before and after a resume.
+    """
+    for item in items:
+        _write_trajectory_file(trajectory_path(d, phase, item[0]), phase, [item])
+
+
+def _write_trajectory_file(path, phase: int, items: list) -> None:
     lengths = np.array([len(it[3]) for it in items], dtype=np.int64)
     arrays = {"format": np.array(TRAJECTORY_FORMAT), "columns": np.array(TRAJECTORY_COLUMNS),
               "phase": np.array(phase, dtype=np.int64),
@@ -280,7 +287,7 @@ def write_trajectories(d, phase: int, start: int, items: list) -> None:
               "rows": np.concatenate([it[3] for it in items]).astype(np.float32)}
     buf = io.BytesIO()
     np.savez_compressed(buf, **arrays)
-    atomic_write_bytes(trajectory_path(d, phase, start), buf.getvalue())
+    atomic_write_bytes(path, buf.getvalue())
 
 
 def remove_after(d, done: int, episodes_per_phase: int) -> None:

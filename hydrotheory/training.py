@@ -366,7 +366,7 @@ def _train_locked(params, d, plan, manifest, ckpt, progress) -> Path:
 def _save(params, d, plan, phase, start, done, states, T_log, cap_log, trajs, c) -> None:
     """Write the chunk's trajectories, the log, the phase-end policies; the checkpoint last."""
     M = plan.episodes_per_phase
-    runs.write_trajectories(d, phase, start, trajs)
+    runs.write_trajectories(d, phase, trajs)
     T_all, cap_all = np.concatenate(T_log), np.concatenate(cap_log)
     runs.write_episode_log(d, runs.episode_table(plan.run, M, T_all, cap_all, params.max_decisions))
     if done % M == 0:

@@ -1,0 +1,105 @@
+"""``hydrotheory train``: refusals write nothing, kill -9 + --resume is byte-identical, policies feed simulate."""
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from hydrotheory.cli import main
+
+QUICK = ["--set", "game.Tmax_over_T0=4"]                    # 400 decisions per game
+SMALL = ["--phases", "2", "--episodes-per-phase", "150", "--checkpoint-every", "15", "--trajectory-every", "50",
+         "--trajectory-last", "3", *QUICK]
+
+
+def _files(out):
+    return {str(p.relative_to(out)): p.read_bytes() for p in sorted(out.rglob("*"))
+            if p.is_file() and p.name not in ("manifest.json", "run.lock")}
+
+
+def _done(ckpt):
+    try:
+        with np.load(ckpt) as z:
+            return int(z["done"])
+    except Exception:                                       # not there yet, or being replaced
+        return -1
+
+
+@pytest.mark.parametrize("args", [
+    ["--runs", "0"], ["--runs", "-2"], ["--phases", "0"], ["--episodes-per-phase", "0"], ["--seed", "-1"],
+    ["--checkpoint-every", "0"], ["--workers", "0"], ["--set", "learner.gamma=1.0"], ["--set", "learner.nope=1"],
+])
+def test_bad_input_is_refused_before_anything_is_written(tmp_path, capsys, args):
+    out = tmp_path / "out"
+    assert main(["train", "--out", str(out), *args]) == 2
+    assert "error" in capsys.readouterr().err
+    assert not out.exists()
+
+
+def test_existing_folder_without_resume_and_missing_folders_are_refused(tmp_path, capsys):
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "notes.txt").write_text("mine")
+    assert main(["train", "--out", str(out), "--runs", "1", *SMALL]) == 2
+    assert "--resume" in capsys.readouterr().err
+    assert [p.name for p in out.iterdir()] == ["notes.txt"]
+    assert main(["train", "--out", str(tmp_path / "none"), "--resume"]) == 2
+    assert "nothing to resume" in capsys.readouterr().err
+    assert main(["train", "--out", str(tmp_path / "a" / "b"), "--runs", "1", *SMALL]) == 2
+    assert not (tmp_path / "a").exists()
+
+
+def test_kill_9_mid_phase_then_resume_gives_identical_files(tmp_path):
+    ref, hit = tmp_path / "ref", tmp_path / "hit"
+    common = ["--runs", "2", "--seed", "3", *SMALL]
+    assert main(["train", "--out", str(ref), "--workers", "1", *common]) == 0
+
+    cmd = [sys.executable, "-m", "hydrotheory.cli", "train", "--out", str(hit), "--workers", "2", *common]
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
+    ckpt, deadline, killed_at = hit / "run0" / "checkpoint.npz", time.time() + 120, None
+    try:
+        while time.time() < deadline and proc.poll() is None:
+            done = _done(ckpt)
+            if done > 150 and done % 150 != 0:              # inside phase 2, between checkpoints
+                time.sleep(0.05)
+                os.killpg(proc.pid, signal.SIGKILL)
+                killed_at = done
+                break
+            time.sleep(0.01)
+    finally:
+        if proc.poll() is None and killed_at is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+        proc.wait()
+    assert killed_at is not None, "the run finished or never checkpointed before it could be killed"
+    assert _done(ckpt) < 300                                # it really was interrupted
+    assert main(["train", "--out", str(hit), "--resume", "--workers", "2"]) == 0   # plan and params from disk
+    a, b = _files(ref), _files(hit)
+    assert sorted(a) == sorted(b)
+    for name in a:
+        assert a[name] == b[name], name
+
+
+def test_trained_policies_load_into_simulate(tmp_path, capsys):
+    from hydrotheory.game import play_episodes
+    from hydrotheory.params import Params
+    from hydrotheory.policies import load_policy
+
+    out = tmp_path / "out"
+    assert main(["train", "--out", str(out), "--runs", "1", "--seed", "1", "--workers", "1", *SMALL]) == 0
+    table = capsys.readouterr().out
+    assert "mean T/Tmax over the last 150 episodes" in table and "evader" in table
+    ep = pd.read_parquet(out / "run0" / "episodes.parquet")
+    last = ep[ep.phase == 2].T_over_Tmax.mean()
+    assert f"{last:.3f}" in table
+    pol_p, pol_e = out / "run0/policies/phase01_pursuer.npz", out / "run0/policies/phase02_evader.npz"
+    csv = tmp_path / "games.csv"
+    assert main(["simulate", "--pursuer", str(pol_p), "--evader", str(pol_e), "--episodes", "20", "--seed", "8",
+                 "--workers", "1", "--out", str(csv), *QUICK]) == 0
+    params = Params().with_overrides(["game.Tmax_over_T0=4"])
+    T, _ = play_episodes(params, load_policy(pol_p), load_policy(pol_e), 20, seed=8)
+    assert np.array_equal(pd.read_csv(csv)["T"].to_numpy(), T)
+    assert np.any(load_policy(pol_e).weights != 0) and np.any(load_policy(pol_p).weights != 0)
