@@ -34,7 +34,10 @@ class Plan:
     runs / phases / episodes_per_phase: the training of Fig. 2a (Sec. III.B, M = 5000);
     switch_search: fresh games of a phase-1 pursuer searched for Fig. 3 when no
     stored trajectory switches; studies: sweep specs (packaged names or TOML paths)
-    of the supplementary figures, ``()`` for none; seed: root seed of every step.
+    of the supplementary figures, ``()`` for none; first_passage: games per survival
+    curve of the reduced-model figure; exploit_episodes / exploit_eval: best-response
+    training and evaluation games per policy of run 0 (exploitability figure);
+    seed: root seed of every step.
     """
 
     seed: int = 0
@@ -45,9 +48,13 @@ class Plan:
     episodes_per_phase: int = 5000
     switch_search: int = 400
     studies: tuple = ("noise_small", "speed_ratio_small", "dipole_small")
+    first_passage: int = 300
+    exploit_episodes: int = 500
+    exploit_eval: int = 300
 
     def validate(self) -> "Plan":
-        for name in ("scan_episodes", "runs", "phases", "episodes_per_phase", "switch_search"):
+        for name in ("scan_episodes", "runs", "phases", "episodes_per_phase", "switch_search", "first_passage",
+                     "exploit_episodes", "exploit_eval"):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, int) or value < 1:
                 raise HydrotheoryError(f"plan.{name} must be an integer >= 1, got {value!r}")
@@ -63,7 +70,7 @@ class Plan:
 PAPER = Plan()
 #: A few minutes on two cores; every figure still drawn, from less data.
 QUICK = Plan(scan_np=(1, 20, 100, 400, 1600, 5000), scan_episodes=200, episodes_per_phase=300,
-             switch_search=100)
+             switch_search=100, first_passage=100, exploit_episodes=200, exploit_eval=100)
 
 
 @dataclass

@@ -9,6 +9,10 @@ training       :mod:`hydrotheory.training` runs (Sec. III.B)   Figs. 2a, 2(b)-(m
 switching      a tailgating -> mirroring episode               Fig. 3
 supplementary  :func:`hydrotheory.sweep.run_studies` on the    supplementary figures
                ``*_small`` studies (issue 7)
+reduced        reduced-model comparison and first-passage       reduced-model figures
+               survival (:mod:`hydrotheory.figures.reduced_model`)
+exploit        best-response value gaps of run 0's policies     exploitability figure
+               (:func:`hydrotheory.exploit.run_exploitability`)
 =============  ==============================================  ============================
 
 Each spec holds the parameters, the sizes and seeds of the plan, and a
@@ -24,7 +28,7 @@ import json
 from hydrotheory.io import atomic_write_text
 from hydrotheory.workcache import cached, code_fingerprint
 
-__all__ = ["STEPS", "available"]
+__all__ = ["STEPS", "available", "unflatten"]
 
 _SIM = ("hydrotheory.game", "hydrotheory.dynamics", "hydrotheory.policies", "hydrotheory.sensing",
         "hydrotheory.fields", "hydrotheory.geometry")
@@ -140,5 +144,86 @@ def step_supplementary(ctx):
     _run(ctx, "supplementary", supplementary_spec(ctx), compute, resumable=True)
 
 
+# -- reduced model (Eqs. 6-7) against the full simulator ----------------------------------------
+def _flatten(data: dict, prefix="") -> dict:
+    """Nested dicts of arrays / DataFrames / scalars -> flat ``{"a::b": array}`` for npz (no pickle)."""
+    import numpy as np
+
+    out = {}
+    for key, value in data.items():
+        name = f"{prefix}{key}"
+        if isinstance(value, dict):
+            out.update(_flatten(value, name + "::"))
+        elif hasattr(value, "columns"):
+            out.update({f"{name}::{c}": value[c].to_numpy() for c in value.columns})
+            out[f"{name}::__frame__"] = np.array(list(value.columns))
+        else:
+            out[name] = np.asarray(value)
+    return out
+
+
+def unflatten(z) -> dict:
+    """Inverse of :func:`_flatten` for a loaded npz (frames come back as DataFrames)."""
+    import pandas as pd
+
+    tree: dict = {}
+    for key in z.files:
+        *path, leaf = key.split("::")
+        node = tree
+        for p in path:
+            node = node.setdefault(p, {})
+        node[leaf] = z[key][()] if z[key].ndim == 0 else z[key]
+
+    def build(node):
+        if isinstance(node, dict) and "__frame__" in node:
+            return pd.DataFrame({c: node[c] for c in node["__frame__"]})
+        if isinstance(node, dict):
+            return {k: build(v) for k, v in node.items()}
+        return node.item() if hasattr(node, "item") and getattr(node, "ndim", 1) == 0 else node
+    return build(tree)
+
+
+def step_reduced(ctx):
+    if not available("hydrotheory.figures.reduced_model"):
+        return ctx.skip("reduced", "hydrotheory.figures.reduced_model is not installed")
+    spec = {"params": ctx.params.to_dict(), "seed": ctx.plan.seed, "n": ctx.plan.first_passage,
+            "code": code_fingerprint("hydrotheory.figures.reduced_model", "hydrotheory.reduced",
+                                     "hydrotheory.first_passage", "hydrotheory.kinematic", *_SIM)}
+
+    def compute(path, resume):
+        from hydrotheory.figures.reduced_model import first_passage_data, reduced_comparison_data
+        from hydrotheory.io import atomic_savez
+
+        atomic_savez(path / "reduced.npz", **_flatten(reduced_comparison_data(ctx.params, seed=ctx.plan.seed)))
+        atomic_savez(path / "first_passage.npz", **_flatten(first_passage_data(
+            ctx.params, ctx.plan.first_passage, seed=ctx.plan.seed, workers=ctx.workers)))
+
+    _run(ctx, "reduced", spec, compute)
+
+
+# -- exploitability of the trained policies -----------------------------------------------------
+def step_exploit(ctx):
+    if "training" not in ctx.work:
+        return ctx.skip("exploit", "needs the training runs")
+    if not available("hydrotheory.exploit"):
+        return ctx.skip("exploit", "hydrotheory.exploit is not installed")
+    p = ctx.plan
+    spec = {"training": ctx.work["training"].spec, "episodes": p.exploit_episodes, "eval": p.exploit_eval,
+            "seed": p.seed, "code": code_fingerprint("hydrotheory.exploit", "hydrotheory.training", *_SIM)}
+
+    def compute(path, resume):
+        from hydrotheory.exploit import run_exploitability
+        from hydrotheory.io import atomic_write_text as write
+        from hydrotheory.runs import run_dir
+
+        table = run_exploitability(run_dir(ctx.work["training"].path, 0), episodes=p.exploit_episodes,
+                                   eval_episodes=p.exploit_eval, seed=p.seed, last=min(500, p.episodes_per_phase),
+                                   workers=ctx.workers, progress=ctx.progress)
+        write(path / "exploitability.csv", table.to_csv(index=False, float_format="%.17g"))
+
+    _run(ctx, "exploit", spec, compute)
+
+
 STEPS = [("audit", step_audit), ("scan", step_scan), ("training", step_training),
-         ("switching", step_switching), ("supplementary", step_supplementary)]
+         ("switching", step_switching), ("supplementary", step_supplementary), ("reduced", step_reduced),
+         ("exploit", step_exploit)]
