@@ -18,7 +18,8 @@ and a task that ran twice (Dask retries the tasks of a worker that dies)
 simply rewrites the same file with the same bytes.  Tasks are deterministic
 in their seed, so the table does not depend on worker count, order or
 retries.  Result files are written by the client, so remote workers need no
-shared file system.
+shared file system.  :func:`run_studies` runs several specs on one cluster
+and computes a task that several of them share (same key and seed) once.
 """
 from __future__ import annotations
 
@@ -79,7 +80,7 @@ def flat_params(params) -> dict:
 
 
 def results_table(tasks: list[Task], records: dict[str, dict]) -> pd.DataFrame:
-    """One row per task: key, task, replicate, seed, every parameter, the result scalars."""
+    """One row per task: key, task, replicate, seed, every parameter, the result scalars (timings stay in tasks/*.json)."""
     rows = []
     for t in tasks:
         rows.append({"key": t.key, "task": t.task, "replicate": t.replicate, "seed": t.seed,
@@ -118,9 +119,16 @@ def _client(scheduler: str | None, workers: int | None):
         yield client
 
 
-def _compute(todo: list[Task], out_dir: Path, scheduler, workers, progress) -> tuple[dict, list]:
+def _compute(todo: list[Task], dest, scheduler, workers, progress) -> tuple[dict, list]:
+    """Run ``todo`` once each; write each finished record under every folder of ``dest``.
+
+    ``dest`` is one folder, or ``{(key, seed): [folders]}`` when several sweeps
+    share a task.  Returns ({(key, seed): record}, [(key, error), ...]).
+    """
     from distributed import as_completed
 
+    if not isinstance(dest, dict):
+        dest = {(t.key, t.seed): [Path(dest)] for t in todo}
     records, failures = {}, []
     bar = None
     if progress:
@@ -128,12 +136,14 @@ def _compute(todo: list[Task], out_dir: Path, scheduler, workers, progress) -> t
         bar = tqdm(total=len(todo), unit="task", desc="sweep")
     try:
         with _client(scheduler, workers) as client:
-            futures = {client.submit(execute_task, t.task, t.params, t.seed, t.args, key=f"hydrotheory-{t.key}",
-                                     pure=False): t for t in todo}
+            futures = {client.submit(execute_task, t.task, t.params, t.seed, t.args,
+                                     key=f"hydrotheory-{t.key}-s{t.seed}", pure=False): t for t in todo}
             for fut in as_completed(futures):
                 task = futures[fut]
                 try:
-                    records[task.key] = _write_record(out_dir, task, fut.result())
+                    outcome = fut.result()
+                    for folder in dest[(task.key, task.seed)]:
+                        records[(task.key, task.seed)] = _write_record(folder, task, outcome)
                 except Exception as exc:  # noqa: BLE001 - reported below, the sweep goes on
                     failures.append((task.key, f"{type(exc).__name__}: {exc}"))
                 if bar is not None:
@@ -142,6 +152,22 @@ def _compute(todo: list[Task], out_dir: Path, scheduler, workers, progress) -> t
         if bar is not None:
             bar.close()
     return records, failures
+
+
+def _prepare(spec: SweepSpec, out_dir: Path) -> tuple[list[Task], dict]:
+    """Create ``out_dir`` with the spec; return (tasks, {(key, seed): stored record})."""
+    if out_dir.exists() and not out_dir.is_dir():
+        raise HydrotheoryError(f"--out {str(out_dir)!r} exists and is not a folder")
+    tasks = expand(spec)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    atomic_write_text(out_dir / "spec.toml", spec.source)
+    return tasks, {(t.key, t.seed): rec for t in tasks if (rec := _read_record(out_dir, t)) is not None}
+
+
+def _raise_failures(failures, n) -> None:
+    if failures:
+        raise HydrotheoryError(f"{len(failures)} of {n} tasks failed (rerun to retry them); "
+                               f"first: {failures[0][0]}: {failures[0][1]}")
 
 
 def run_sweep(spec, out_dir, scheduler: str | None = None, workers: int | None = None,
@@ -154,23 +180,24 @@ def run_sweep(spec, out_dir, scheduler: str | None = None, workers: int | None =
     (default: all usable cores) is started and closed.
     """
     spec = spec if isinstance(spec, SweepSpec) else load_spec(spec)
-    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
-        raise HydrotheoryError(f"workers must be an integer >= 1, got {workers!r}")
-    tasks = expand(spec)
+    _check_workers(workers)
     out_dir = Path(out_dir)
-    if out_dir.exists() and not out_dir.is_dir():
-        raise HydrotheoryError(f"--out {str(out_dir)!r} exists and is not a folder")
-    out_dir.mkdir(parents=True, exist_ok=True)
-    atomic_write_text(out_dir / "spec.toml", spec.source)
-    records = {t.key: rec for t in tasks if (rec := _read_record(out_dir, t)) is not None}
-    todo = [t for t in tasks if t.key not in records]
+    tasks, records = _prepare(spec, out_dir)
+    todo = [t for t in tasks if (t.key, t.seed) not in records]
     if todo:
         done, failures = _compute(todo, out_dir, scheduler, workers, progress)
         records.update(done)
-        if failures:
-            raise HydrotheoryError(f"{len(failures)} of {len(todo)} tasks failed (rerun to retry them); "
-                                   f"first: {failures[0][0]}: {failures[0][1]}")
-    table = results_table(tasks, records)
+        _raise_failures(failures, len(todo))
+    return _finish(out_dir, tasks, records)
+
+
+def _check_workers(workers) -> None:
+    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
+        raise HydrotheoryError(f"workers must be an integer >= 1, got {workers!r}")
+
+
+def _finish(out_dir: Path, tasks: list[Task], records: dict) -> pd.DataFrame:
+    table = results_table(tasks, {t.key: records[(t.key, t.seed)] for t in tasks})
     _write_parquet(out_dir / "results.parquet", table)
     return table
 
@@ -185,19 +212,33 @@ def run_studies(specs, out_root, scheduler: str | None = None, workers: int | No
                 progress: bool = True) -> dict:
     """Several sweeps on one cluster; ``out_root/<spec name>/`` each.  Returns {name: table}.
 
-    Every spec is loaded and expanded (validated) before anything runs; a
+    Every spec is loaded and expanded (validated) before anything runs.  A
+    task shared by several specs (same key and seed, e.g. the paper's point
+    on every axis) runs once and its record is written into each folder.  A
     LocalCluster is started only if some task is pending.
     """
     specs = [s if isinstance(s, SweepSpec) else load_spec(s) for s in specs]
+    _check_workers(workers)
     out_root = Path(out_root)
     names = [s.name for s in specs]
     if len(set(names)) != len(names):
         raise HydrotheoryError(f"run_studies: two specs share a name ({names})")
-    pending = any(pending_tasks(s, out_root / s.name) for s in specs)
-    with contextlib.ExitStack() as stack:
-        if pending and not scheduler:
-            scheduler = stack.enter_context(local_cluster(workers)).scheduler_address
-        return {s.name: run_sweep(s, out_root / s.name, scheduler=scheduler, progress=progress) for s in specs}
+    for s in specs:
+        if (out_root / s.name).exists() and not (out_root / s.name).is_dir():
+            raise HydrotheoryError(f"{str(out_root / s.name)!r} exists and is not a folder")
+    prepared = [(out_root / s.name, *_prepare(s, out_root / s.name)) for s in specs]
+    todo, dest = {}, {}
+    for folder, tasks, records in prepared:
+        for t in tasks:
+            if (t.key, t.seed) not in records:
+                todo.setdefault((t.key, t.seed), t)
+                dest.setdefault((t.key, t.seed), []).append(folder)
+    if todo:
+        done, failures = _compute(list(todo.values()), dest, scheduler, workers, progress)
+        _raise_failures(failures, len(todo))
+        for _, _, records in prepared:
+            records.update(done)
+    return {s.name: _finish(folder, tasks, records) for s, (folder, tasks, records) in zip(specs, prepared)}
 
 
 def _write_parquet(path: Path, table: pd.DataFrame) -> None:

@@ -102,7 +102,7 @@ def test_killed_worker_changes_nothing(cluster, tmp_path):
     assert table.equals(clean)
     assert len(list((tmp_path / "killed" / "tasks").glob("*.json"))) == 4
     finished = set(table["key"])
-    assert {k.removeprefix("hydrotheory-") for k in killed["keys"]} <= finished
+    assert {k.removeprefix("hydrotheory-").rsplit("-s", 1)[0] for k in killed["keys"]} <= finished
     client.wait_for_workers(2, timeout=30)
 
 
@@ -153,3 +153,30 @@ def test_cli_refuses_bad_spec_before_writing(tmp_path):
                          capture_output=True, text=True)
     assert res.returncode == 2 and "game.D_r" in res.stderr and len(res.stderr.strip().splitlines()) == 1
     assert not out.exists()
+
+
+def test_studies_share_common_tasks(cluster, tmp_path, monkeypatch):
+    """Two specs with one grid point in common: it runs once, both tables hold it, as a lone sweep would."""
+    import hydrotheory.sweep as sweep_mod
+    from hydrotheory.sweep import run_studies
+
+    a = parse_spec(TINY.format(tmax=2.0, episodes=6))
+    b = parse_spec(TINY.format(tmax=2.0, episodes=6).replace("[0.0, 0.2]", "[0.2, 0.4]").replace("tiny", "tiny_b"))
+    submitted = []
+    real = sweep_mod._compute
+
+    def spy(todo, *args, **kwargs):
+        submitted.append(sorted(t.key for t in todo))
+        return real(todo, *args, **kwargs)
+
+    monkeypatch.setattr(sweep_mod, "_compute", spy)
+    lc, _ = cluster
+    tables = run_studies([a, b], tmp_path / "studies", scheduler=lc.scheduler_address, progress=False)
+    keys_a, keys_b = set(tables["tiny"]["key"]), set(tables["tiny_b"]["key"])
+    shared = keys_a & keys_b
+    assert len(shared) == 2 and len(submitted) == 1 and submitted[0] == sorted(keys_a | keys_b)
+    ref = direct(b)
+    assert dict(zip(tables["tiny_b"]["key"], tables["tiny_b"]["T_over_Tmax"])) == ref
+    for name in ("tiny", "tiny_b"):
+        assert pd.read_parquet(tmp_path / "studies" / name / "results.parquet").equals(tables[name])
+        assert len(list((tmp_path / "studies" / name / "tasks").glob("*.json"))) == 4
