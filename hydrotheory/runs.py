@@ -17,6 +17,12 @@ last checkpoint is recomputed identically and overwritten.  Checkpoints carry a
 SHA-256 checksum of their arrays, the parameter digest, seed, run and phase
 length; a corrupted or foreign one is refused before anything is touched.
 
+Random generators: every learning episode draws from its own stream
+``SeedSequence(seed, spawn_key=(run, phase, episode))`` and checkpoints fall
+between episodes, so the generator state at a checkpoint is fully determined
+by (seed, run, done), which the checkpoint stores; no bit-generator state
+needs to be pickled.
+
 This module only reads and writes; the learning itself is in
 :mod:`hydrotheory.training`, which imports it.
 """

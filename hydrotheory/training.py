@@ -426,6 +426,9 @@ def train_runs(params: Params, out_dir, *, runs_: int = 3, seed: int = 0, phases
                progress: bool = True, **options) -> list[Path]:
     """Train runs 0 .. runs_-1 into ``out_dir/run<r>`` in parallel processes (one tqdm bar each).
 
+    ``workers`` defaults to one process per run, up to 4 per core: a run is
+    sequential, so 3 runs on 2 cores finish in 1.5 run-times when the cores are
+    shared by 3 processes, against 2 run-times with 2 processes (run 2 waiting).
     Every run is validated (parameters, existing directories, checkpoints) before
     any process starts.  Run r is the same whatever ``workers``: its streams are
     (seed, r, phase, episode).  Extra ``options`` go to :func:`train_run`.
@@ -444,7 +447,9 @@ def train_runs(params: Params, out_dir, *, runs_: int = 3, seed: int = 0, phases
         _start_or_resume(params, runs.run_dir(out, r), plan, resume)
         jobs.append((params, runs.run_dir(out, r), kw))
     out.mkdir(exist_ok=True)
-    workers = max(1, min(workers or len(os.sched_getaffinity(0)), runs_))
+    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
+        raise HydrotheoryError(f"workers must be an integer >= 1, got {workers!r}")
+    workers = max(1, min(workers or 4 * len(os.sched_getaffinity(0)), runs_))
     if workers == 1:
         for params_, d, kw in jobs:
             train_run(params_, d, progress=progress, **kw)

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import argparse
 
-from hydrotheory.commands._common import add_param_options, default_workers, params_from_args
+from hydrotheory.commands._common import add_param_options, params_from_args
 from hydrotheory.errors import HydrotheoryError
 
 #: The paper's plan (Sec. III.B, Fig. 2a): 3 runs x 6 phases x M = 5000 episodes.
@@ -25,7 +25,8 @@ def register(sub) -> None:
     p.add_argument("--seed", type=int, default=None, help="root seed (default 0)")
     p.add_argument("--out", required=True, metavar="DIR", help="folder of the run directories")
     p.add_argument("--resume", action="store_true", help="continue the runs in DIR")
-    p.add_argument("--workers", type=int, default=None, help="processes (default: all cores)")
+    p.add_argument("--workers", type=int, default=None,
+                   help="processes (default: one per run, at most 4 per core)")
     p.add_argument("--checkpoint-every", type=int, default=250, metavar="K",
                    help="episodes between checkpoints (default 250; phase ends always)")
     p.add_argument("--trajectory-every", type=int, default=250, metavar="K",
@@ -93,7 +94,7 @@ def run(args: argparse.Namespace) -> int:
 
     train_runs(params, out, runs_=plan["runs"], seed=plan["seed"], phases=plan["phases"],
                episodes_per_phase=plan["episodes_per_phase"], resume=args.resume,
-               workers=args.workers or default_workers(), progress=True,
+               workers=args.workers, progress=True,
                checkpoint_every=args.checkpoint_every, trajectory_every=plan["trajectory_every"],
                trajectory_last=plan["trajectory_last"])
     print(summary_text(out, last=min(500, plan["episodes_per_phase"])))
