@@ -37,7 +37,7 @@ class Plan:
     of the supplementary figures, ``()`` for none; first_passage: games per survival
     curve of the reduced-model figure; exploit_episodes / exploit_eval: best-response
     training and evaluation games per policy of run 0 (exploitability figure);
-    seed: root seed of every step.
+    audit_equations: the equations audited (``()``: all of them); seed: root seed of every step.
     """
 
     seed: int = 0
@@ -51,6 +51,7 @@ class Plan:
     first_passage: int = 300
     exploit_episodes: int = 500
     exploit_eval: int = 300
+    audit_equations: tuple = ()
 
     def validate(self) -> "Plan":
         for name in ("scan_episodes", "runs", "phases", "episodes_per_phase", "switch_search", "first_passage",
@@ -60,6 +61,9 @@ class Plan:
                 raise HydrotheoryError(f"plan.{name} must be an integer >= 1, got {value!r}")
         if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
             raise HydrotheoryError(f"plan.seed must be an integer >= 0, got {self.seed!r}")
+        if isinstance(self.audit_equations, str) or not all(isinstance(e, str) for e in self.audit_equations):
+            raise HydrotheoryError(f"plan.audit_equations must be a tuple of labels like '(A5)', "
+                                   f"got {self.audit_equations!r}")
         if isinstance(self.studies, str) or not all(isinstance(s, str) and s for s in self.studies):
             raise HydrotheoryError(f"plan.studies must be a tuple of study names or TOML paths, got {self.studies!r}")
         if not self.scan_np or any(isinstance(n, bool) or not isinstance(n, int) or n < 1 for n in self.scan_np):

@@ -157,7 +157,12 @@ def render_supplementary(ctx):
         t0 = time.perf_counter()
         spec = load_spec(study)
         table = pd.read_parquet(ctx.work["supplementary"].path / spec.name / "results.parquet")
-        _save(ctx, supplementary_figure(spec.name, table), f"supplementary_{spec.name}", ["supplementary"],
+        try:
+            fig = supplementary_figure(spec.name, table)
+        except ValueError as exc:  # a study the figure module does not know how to draw
+            ctx.skip(f"supplementary_{spec.name}", str(exc))
+            continue
+        _save(ctx, fig, f"supplementary_{spec.name}", ["supplementary"],
               {"root_seed": spec.root_seed, "replicates": spec.replicates}, t0, f"study {spec.name}")
 
 

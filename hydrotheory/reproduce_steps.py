@@ -59,11 +59,14 @@ def step_audit(ctx):
     def compute(path, resume):
         from hydrotheory.symbolic.audit import as_records, render_markdown, run_audit
 
-        entries = run_audit()
+        entries = run_audit(list(ctx.plan.audit_equations) or None)
         atomic_write_text(path / "equation_audit.md", render_markdown(entries))
         atomic_write_text(path / "audit.json", json.dumps(as_records(entries), indent=2) + "\n")
 
-    _run(ctx, "audit", {"code": code_fingerprint("hydrotheory.symbolic")}, compute)
+    spec = {"code": code_fingerprint("hydrotheory.symbolic")}
+    if ctx.plan.audit_equations:  # the full audit keeps the key it always had
+        spec["equations"] = list(ctx.plan.audit_equations)
+    _run(ctx, "audit", spec, compute)
 
 
 # -- randomized pure-pursuit scan, Fig. 4 (issue 4) ---------------------------------------------

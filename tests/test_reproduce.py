@@ -1,0 +1,146 @@
+"""``reproduce`` on a tiny plan: every file, a manifest that tells the truth, reuse, and recompute on change."""
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from hydrotheory.errors import HydrotheoryError
+from hydrotheory.reproduce import PAPER, Plan, plan_with, reproduce
+from hydrotheory.workcache import cached, work_key
+
+TINY_STUDY = """
+name = "noise_small"   # a tiny spec under the packaged study's name (the figure knows it)
+root_seed = 7
+replicates = 1
+tasks = ["pure_pursuit_phase"]
+[grid]
+"game.D_r" = [0.0, 1.0]
+[args.pure_pursuit_phase]
+episodes = 4
+N_p = 400
+"""
+
+FIGURES = ("fig1_model", "fig5_angles", "fig4_pure_pursuit", "fig2a_coevolution", "fig2_strategies",
+           "fig3_switching", "reduced_model", "first_passage", "exploitability", "supplementary_noise_small")
+TABLES = ("table1.md", "table1.tex", "equation_audit.md", "README.md")
+
+
+def tiny_plan(tmp_path, **changes):
+    spec = tmp_path / "tiny_noise.toml"
+    spec.write_text(TINY_STUDY)
+    plan = Plan(scan_np=(1, 400), scan_episodes=6, runs=2, phases=2, episodes_per_phase=12, switch_search=3,
+                first_passage=5, exploit_episodes=5, exploit_eval=5, audit_equations=("(4)", "(C2)"),
+                studies=(str(spec),))
+    return plan_with(plan, **changes)
+
+
+def run(tmp_path, plan, out="out"):
+    return reproduce(tmp_path / out, plan=plan, data_dir=tmp_path / "data", workers=1, progress=False,
+                     log=lambda msg: None)
+
+
+@pytest.fixture(scope="module")
+def first(tmp_path_factory):
+    tmp = tmp_path_factory.mktemp("reproduce")
+    plan = tiny_plan(tmp)
+    ctx = run(tmp, plan)
+    return tmp, plan, ctx, json.loads((tmp / "out" / "MANIFEST.json").read_text())
+
+
+def test_every_file_is_written_or_its_absence_explained(first):
+    tmp, _, ctx, manifest = first
+    out = tmp / "out"
+    for stem in FIGURES:
+        drawn = (out / f"{stem}.pdf").exists() and (out / f"{stem}.png").exists()
+        if not drawn:   # only Fig. 3 may lack data: no switch in so few games, and the manifest says so
+            assert stem == "fig3_switching" and stem in manifest["skipped"], stem
+    for name in TABLES:
+        assert (out / name).stat().st_size > 0, name
+    listed = set(manifest["files"])
+    on_disk = {p.name for p in out.iterdir()} - {"MANIFEST.json"}
+    assert listed == on_disk
+
+
+def test_manifest_entries_carry_command_hash_seeds_data_and_time(first):
+    tmp, plan, ctx, manifest = first
+    assert manifest["param_hash"] == ctx.params.digest()
+    assert manifest["plan"]["episodes_per_phase"] == plan.episodes_per_phase
+    entry = manifest["files"]["fig4_pure_pursuit.pdf"]
+    assert entry["command"] == "hydrotheory reproduce" and entry["param_hash"] == ctx.params.digest()
+    assert entry["seeds"] == {"seed": plan.seed} and entry["wall_s"] >= 0
+    assert any("scan-" in d for d in entry["data"]) and any("training-" in d for d in entry["data"])
+    assert set(manifest["work"]) == {"audit", "scan", "training", "switching", "supplementary", "reduced", "exploit"}
+    assert not any(w["reused"] for w in manifest["work"].values())
+
+
+def test_readme_reports_the_numbers_of_the_data(first):
+    import pandas as pd
+
+    tmp, _, ctx, _ = first
+    text = (tmp / "out" / "README.md").read_text()
+    scan = pd.read_csv(ctx.work["scan"].path / "pure_pursuit_scan.csv")
+    best = scan.loc[scan["mean_T_over_Tmax"].idxmin()]
+    assert f"{best['mean_T_over_Tmax']:.3f}" in text and f"N_p = {int(best['N_p'])}" in text
+    assert "~0.4 at N_p ~ 400" in text and "~0.19" in text
+    assert "![Fig. 4 - randomized pure pursuit](fig4_pure_pursuit.png)" in text
+
+
+def test_second_call_reuses_and_a_change_recomputes_only_what_depends_on_it(first):
+    tmp, plan, ctx, _ = first
+    again = run(tmp, plan, out="out2")
+    assert all(w.reused for w in again.work.values())
+    assert {k: w.path for k, w in again.work.items()} == {k: w.path for k, w in ctx.work.items()}
+    # more scan games: the scan is recomputed, training (and what follows it) reused
+    changed = run(tmp, plan_with(plan, scan_episodes=7), out="out3")
+    assert not changed.work["scan"].reused and changed.work["scan"].path != ctx.work["scan"].path
+    assert all(changed.work[k].reused for k in ("audit", "training", "switching", "reduced", "exploit",
+                                                 "supplementary"))
+
+
+def test_a_different_parameter_recomputes_the_simulations(tmp_path, first):
+    tmp, plan, ctx, _ = first
+    from hydrotheory.params import Params
+
+    faster = Params().with_overrides(["pursuer.v=0.12"])
+    new = reproduce(tmp / "out4", faster, plan_with(plan, studies=()), data_dir=tmp / "data", workers=1,
+                    progress=False, log=lambda m: None)
+    assert new.work["audit"].reused                       # symbolic: independent of the numbers
+    assert not new.work["scan"].reused and not new.work["training"].reused
+    manifest = json.loads((tmp / "out4" / "MANIFEST.json").read_text())
+    assert manifest["param_hash"] == faster.digest() != ctx.params.digest()
+
+
+def test_bad_input_fails_before_any_file(tmp_path):
+    with pytest.raises(HydrotheoryError, match="studies"):
+        reproduce(tmp_path / "o", plan=plan_with(PAPER, studies=("no_such_study",)), data_dir=tmp_path / "d",
+                  progress=False, log=lambda m: None)
+    with pytest.raises(HydrotheoryError, match="episodes_per_phase"):
+        plan_with(PAPER, episodes_per_phase=0)
+    (tmp_path / "file").write_text("x")
+    with pytest.raises(HydrotheoryError, match="--out"):
+        reproduce(tmp_path / "file", plan=PAPER, data_dir=tmp_path / "d", progress=False, log=lambda m: None)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["file"]
+
+
+def test_cache_never_mixes_specs(tmp_path):
+    calls = []
+
+    def compute(path, resume):
+        calls.append(resume)
+        (path / "value.txt").write_text(str(len(calls)))
+
+    a = cached(tmp_path, "w", {"x": 1}, compute, log=lambda m: None)
+    assert not a.reused and cached(tmp_path, "w", {"x": (1,)[0]}, compute, log=lambda m: None).reused
+    # a folder whose marker holds another spec (edited, or a key collision) is wiped and recomputed
+    marker = json.loads((a.path / "work.json").read_text())
+    marker["spec"] = {"x": 2}
+    (a.path / "work.json").write_text(json.dumps(marker))
+    (a.path / "stale.txt").write_text("old")
+    b = cached(tmp_path, "w", {"x": 1}, compute, log=lambda m: None)
+    assert not b.reused and not (b.path / "stale.txt").exists()
+    # interrupted (no marker): resumed only if the work is resumable
+    (b.path / "work.json").unlink()
+    cached(tmp_path, "w", {"x": 1}, compute, resumable=True, log=lambda m: None)
+    assert calls[-1] is True
+    assert work_key({"a": [1, 2]}) == work_key({"a": (1, 2)}) != work_key({"a": [2, 1]})
