@@ -157,3 +157,34 @@ def test_plan_validation_names_the_field():
         runs.RunPlan(episodes_per_phase=0).validate()
     with pytest.raises(HydrotheoryError, match="seed"):
         runs.RunPlan(seed=-1).validate()
+
+
+def test_fig2a_running_mean_and_markings():
+    import matplotlib
+
+    from hydrotheory.figures.fig2_coevolution import fig2a_coevolution, running_mean
+
+    x = np.random.default_rng(2).random(37)
+    direct = [x[max(0, i - 5):i + 5].mean() for i in range(37)]          # previous 5 and next 4 + itself
+    np.testing.assert_allclose(running_mean(x, 10), direct, rtol=1e-12)
+    rows = [(run, p, runs.role_of_phase(p), k, 0, 0.1 * p + 0.01 * run, False)
+            for run in range(3) for p in (1, 2, 3) for k in range(40)]
+    df = pd.DataFrame(rows, columns=list(runs.EPISODE_COLUMNS))
+    fig = fig2a_coevolution(df, episodes_per_phase=40, baseline=0.4, window=10)
+    ax = fig.axes[0]
+    curves = [ln for ln in ax.get_lines() if ln.get_label().startswith("run")]
+    assert [ln.get_label() for ln in curves] == ["run1", "run2", "run3"]
+    for run, ln in enumerate(curves):
+        xs, ys = ln.get_data()
+        assert list(xs) == list(range(120))
+        assert ys[20] == pytest.approx(0.1 + 0.01 * run) and ys[100] == pytest.approx(0.3 + 0.01 * run)
+    dashed = [ln for ln in ax.get_lines() if ln.get_linestyle() == "--"]
+    assert len(dashed) == 1 and set(dashed[0].get_ydata()) == {0.4}
+    bounds = sorted({ln.get_xdata()[0] for ln in ax.get_lines() if ln.get_xdata()[0] == ln.get_xdata()[-1]
+                     and ln.get_linestyle() == "-" and not ln.get_label().startswith("run")})
+    assert bounds == [40, 80]
+    labels = [t.get_text() for t in ax.texts]
+    assert labels == ["1: pursuer", "2: evader", "3: pursuer"]
+    matplotlib.pyplot.close(fig)
+    no_base = fig2a_coevolution(df, episodes_per_phase=40)
+    assert not [ln for ln in no_base.axes[0].get_lines() if ln.get_linestyle() == "--"]
