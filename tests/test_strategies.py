@@ -165,3 +165,26 @@ def test_looping_evader_is_twirling(params):
     res = kin.play_kinematic(params, st.MIRRORING, sequence_policy([1]), seed=0, episode=1, trajectory=True)
     assert st.TWIRLING in st.episode_strategies(res.trajectory, params)
     assert st.LINEAR_ESCAPE not in st.episode_strategies(res.trajectory, params)
+
+
+def test_straight_stall_from_behind_in_the_simulator_is_defense(params):
+    """Straight swimmers on the axis, pursuer behind: the flows hold it at R* = 1.2 (hydrotheory.defense)."""
+    from hydrotheory import defense
+
+    tr = defense.play_straight(params, defense.configuration_state(params, 2.0, 0.0, math.pi), 1500)
+    segs = [s for s in st.label_segments(tr, params) if s.label == st.DEFENSE]
+    # flows cancel >= 3/4 of the closing speed once R <= 1.2 / 0.75 = 1.6, and keep doing so to the end
+    assert len(segs) == 1 and segs[0].end == len(tr) and 1.2 < tr[segs[0].start, 7] <= 1.6 + 1e-3
+    assert st.TAILGATING in st.episode_strategies(tr, params)
+
+
+def test_cue_pursuer_is_recognised_as_mirroring_or_tailgating(params):
+    from hydrotheory.cue_control import cue_policy
+
+    found = set()
+    for k in range(6):
+        tr = play_episode(params, cue_policy(params), random_policy(), seed=0, episode=k, trajectory=True).trajectory
+        labels = st.episode_strategies(tr, params)
+        assert labels & {st.MIRRORING, st.TAILGATING}, k
+        found |= labels
+    assert {st.MIRRORING, st.TAILGATING} <= found        # the cue cannot tell them apart: both occur
