@@ -125,3 +125,25 @@ def test_growing_phases_on_resume_equals_a_longer_run(tmp_path):
     train_run(SHORT, part, seed=6, phases=2, resume=True, **PLAN)
     assert _files(full) == _files(part)
     assert len(runs.read_manifest(part)["resumed"]) == 1
+
+
+def test_compiled_and_interpreted_learning_give_the_same_numbers():
+    """DESIGN: the compiled path also runs with NUMBA_DISABLE_JIT=1 and gives the same numbers."""
+    import os
+    import subprocess
+    import sys
+
+    code = ("import numpy as np; from hydrotheory.params import Params; "
+            "from hydrotheory.policies import softmax_policy; from hydrotheory.training import train_learner; "
+            "p = Params().with_overrides(['game.Tmax_over_T0=1']); "
+            "opp = softmax_policy(np.random.default_rng(1).normal(size=(3, 13)) * 0.3); "
+            "r = train_learner(p, 'evader', opp, 4, seed=3); "
+            "print(r.xi.tobytes().hex(), r.critic.tobytes().hex(), list(r.T))")
+    env = dict(os.environ, NUMBA_DISABLE_JIT="1")
+    plain = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, timeout=300)
+    assert plain.returncode == 0, plain.stderr
+    p = Params().with_overrides(["game.Tmax_over_T0=1"])
+    opp = softmax_policy(np.random.default_rng(1).normal(size=(3, 13)) * 0.3)
+    r = train_learner(p, "evader", opp, 4, seed=3)
+    assert plain.stdout.split()[0] == r.xi.tobytes().hex()
+    assert plain.stdout.split()[1] == r.critic.tobytes().hex()
