@@ -40,8 +40,10 @@ def train(ctx, path, resume):
             if d.is_dir() and not (d / "manifest.json").exists():
                 shutil.rmtree(d)
     p = ctx.plan
+    # 3 runs on 2 cores: all at once (the OS shares the cores) ends sooner than 2 + 1.
+    workers = min(p.runs, 2 * ctx.workers) if ctx.workers > 1 else 1
     train_runs(ctx.params, path, runs_=p.runs, seed=p.seed, phases=p.phases,
-               episodes_per_phase=p.episodes_per_phase, resume=resume, workers=ctx.workers,
+               episodes_per_phase=p.episodes_per_phase, resume=resume, workers=workers,
                progress=ctx.progress)
     check_runs(ctx, path)
 

@@ -103,7 +103,7 @@ def test_a_different_parameter_recomputes_the_simulations(tmp_path, first):
     from hydrotheory.params import Params
 
     faster = Params().with_overrides(["pursuer.v=0.12"])
-    new = reproduce(tmp / "out4", faster, plan_with(plan, studies=()), data_dir=tmp / "data", workers=1,
+    new = reproduce(tmp / "out4", faster, plan_with(plan, studies=(), runs=1), data_dir=tmp / "data", workers=1,
                     progress=False, log=lambda m: None)
     assert new.work["audit"].reused                       # symbolic: independent of the numbers
     assert not new.work["scan"].reused and not new.work["training"].reused
