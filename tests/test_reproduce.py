@@ -144,3 +144,32 @@ def test_cache_never_mixes_specs(tmp_path):
     cached(tmp_path, "w", {"x": 1}, compute, resumable=True, log=lambda m: None)
     assert calls[-1] is True
     assert work_key({"a": [1, 2]}) == work_key({"a": (1, 2)}) != work_key({"a": [2, 1]})
+
+
+def test_npz_codec_round_trips_nested_frames_and_scalars(tmp_path):
+    import numpy as np
+    import pandas as pd
+
+    from hydrotheory.io import atomic_savez
+    from hydrotheory.reproduce_steps import _flatten, unflatten
+
+    data = {"flow": pd.DataFrame({"t": [0.0, 0.1], "R_full": [1.0, 0.9]}), "T0": 10.0, "strategy": "mirroring",
+            "v_p = v_e": {"full simulation, $D=0$": np.array([1.0, 0.5])}}
+    atomic_savez(tmp_path / "d.npz", **_flatten(data))
+    with np.load(tmp_path / "d.npz", allow_pickle=False) as z:
+        back = unflatten(z)
+    pd.testing.assert_frame_equal(back["flow"], data["flow"])
+    assert back["T0"] == 10.0 and back["strategy"] == "mirroring"
+    np.testing.assert_array_equal(back["v_p = v_e"]["full simulation, $D=0$"], [1.0, 0.5])
+
+
+def test_learned_phase1_averages_the_last_episodes_of_phase_1_only():
+    import pandas as pd
+
+    from hydrotheory.reproduce_runs import learned_phase1
+
+    rows = [{"run": r, "phase": ph, "episode": k, "T_over_Tmax": (0.9 if k < 6 else 0.2 + 0.1 * r) if ph == 1
+             else 1.0} for r in (0, 1) for ph in (1, 2) for k in range(10)]
+    mean, sem = learned_phase1(pd.DataFrame(rows), episodes_per_phase=10, last=4)
+    assert mean == pytest.approx(0.25)             # runs at 0.2 and 0.3, phase 2 and early episodes excluded
+    assert sem == pytest.approx(pd.Series([0.2] * 4 + [0.3] * 4).std(ddof=1) / 8 ** 0.5)

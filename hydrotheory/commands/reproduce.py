@@ -9,9 +9,10 @@ from hydrotheory.commands._common import add_param_options, default_workers, par
 def register(sub) -> None:
     p = sub.add_parser(
         "reproduce", help="regenerate every paper figure and table",
-        description="Run whatever is missing (equation audit, pure-pursuit scan, training runs) with the "
-                    "paper's parameters, caching data under --data keyed by a parameter hash, then render "
-                    "Figs. 1-5, Table I and the equation audit into --out with a MANIFEST.json.")
+        description="Run whatever is missing (equation audit, pure-pursuit scan, training runs, "
+                    "supplementary studies at small size) with the paper's parameters, caching data under --data keyed by a parameter hash, then render "
+                    "Figs. 1-5, Table I, the equation audit and the extra figures into --out with a MANIFEST.json "
+                    "and a README.md comparing with the paper's numbers.")
     p.add_argument("--out", default="paper_figures", metavar="DIR", help="output folder (default: paper_figures)")
     p.add_argument("--data", default="data", metavar="DIR", help="cache of computed data (default: data)")
     p.add_argument("--quick", action="store_true", help="smaller scan and training (minutes, not the paper's sizes)")
@@ -19,6 +20,7 @@ def register(sub) -> None:
     p.add_argument("--seed", type=int, default=0, help="root seed of every step (default 0)")
     p.add_argument("--episodes-per-phase", type=int, metavar="M", help="override the training phase length")
     p.add_argument("--scan-episodes", type=int, metavar="N", help="override the games per scan point")
+    p.add_argument("--no-studies", action="store_true", help="skip the supplementary sweep studies")
     p.add_argument("--workers", type=int, default=None, help="processes (default: all cores)")
     p.add_argument("--no-progress", action="store_true", help="no progress bars")
     add_param_options(p)
@@ -33,6 +35,8 @@ def _plan(args):
         changes["episodes_per_phase"] = args.episodes_per_phase
     if args.scan_episodes is not None:
         changes["scan_episodes"] = args.scan_episodes
+    if args.no_studies:
+        changes["studies"] = ()
     return plan_with(QUICK if args.quick else PAPER, **changes)
 
 
