@@ -104,12 +104,17 @@ def local_cluster(workers: int | None = None):
 
 @contextlib.contextmanager
 def _client(scheduler: str | None, workers: int | None):
-    """A distributed Client on ``scheduler``, or on a fresh LocalCluster closed on exit."""
+    """A distributed Client on ``scheduler``, or on a fresh LocalCluster closed on exit.
+
+    The connection timeout is Dask's ``distributed.comm.timeouts.connect``
+    (30 s by default; environment ``DASK_DISTRIBUTED__COMM__TIMEOUTS__CONNECT``).
+    """
+    import dask
     from distributed import Client
 
     if scheduler:
         try:
-            client = Client(scheduler, timeout="20s")
+            client = Client(scheduler, timeout=dask.config.get("distributed.comm.timeouts.connect"))
         except (OSError, TimeoutError) as exc:
             raise HydrotheoryError(f"scheduler {scheduler!r}: cannot connect ({exc})") from None
         with client:
@@ -119,8 +124,18 @@ def _client(scheduler: str | None, workers: int | None):
         yield client
 
 
-def _compute(todo: list[Task], dest, scheduler, workers, progress) -> tuple[dict, list]:
-    """Run ``todo`` once each; write each finished record under every folder of ``dest``.
+@contextlib.contextmanager
+def _session(scheduler: str | None, workers: int | None, needed: bool):
+    """A client when there is work (connecting first, so a bad address fails before any file), else None."""
+    if not needed:
+        yield None
+        return
+    with _client(scheduler, workers) as client:
+        yield client
+
+
+def _compute(todo: list[Task], dest, client, progress) -> tuple[dict, list]:
+    """Run ``todo`` once each on ``client``; write each finished record under every folder of ``dest``.
 
     ``dest`` is one folder, or ``{(key, seed): [folders]}`` when several sweeps
     share a task.  Returns ({(key, seed): record}, [(key, error), ...]).
@@ -135,33 +150,37 @@ def _compute(todo: list[Task], dest, scheduler, workers, progress) -> tuple[dict
         from tqdm import tqdm
         bar = tqdm(total=len(todo), unit="task", desc="sweep")
     try:
-        with _client(scheduler, workers) as client:
-            futures = {client.submit(execute_task, t.task, t.params, t.seed, t.args,
-                                     key=f"hydrotheory-{t.key}-s{t.seed}", pure=False): t for t in todo}
-            for fut in as_completed(futures):
-                task = futures[fut]
-                try:
-                    outcome = fut.result()
-                    for folder in dest[(task.key, task.seed)]:
-                        records[(task.key, task.seed)] = _write_record(folder, task, outcome)
-                except Exception as exc:  # noqa: BLE001 - reported below, the sweep goes on
-                    failures.append((task.key, f"{type(exc).__name__}: {exc}"))
-                if bar is not None:
-                    bar.update(1)
+        futures = {client.submit(execute_task, t.task, t.params, t.seed, t.args,
+                                 key=f"hydrotheory-{t.key}-s{t.seed}", pure=False): t for t in todo}
+        for fut in as_completed(futures):
+            task = futures[fut]
+            try:
+                outcome = fut.result()
+                for folder in dest[(task.key, task.seed)]:
+                    records[(task.key, task.seed)] = _write_record(folder, task, outcome)
+            except Exception as exc:  # noqa: BLE001 - reported below, the sweep goes on
+                failures.append((task.key, f"{type(exc).__name__}: {exc}"))
+            if bar is not None:
+                bar.update(1)
     finally:
         if bar is not None:
             bar.close()
     return records, failures
 
 
-def _prepare(spec: SweepSpec, out_dir: Path) -> tuple[list[Task], dict]:
-    """Create ``out_dir`` with the spec; return (tasks, {(key, seed): stored record})."""
+def _check_out(out_dir: Path) -> None:
     if out_dir.exists() and not out_dir.is_dir():
         raise HydrotheoryError(f"--out {str(out_dir)!r} exists and is not a folder")
-    tasks = expand(spec)
+
+
+def _stored(out_dir: Path, tasks: list[Task]) -> dict:
+    """{(key, seed): record} of the tasks already finished under ``out_dir`` (reads only)."""
+    return {(t.key, t.seed): rec for t in tasks if (rec := _read_record(out_dir, t)) is not None}
+
+
+def _prepare(spec: SweepSpec, out_dir: Path) -> None:
     out_dir.mkdir(parents=True, exist_ok=True)
     atomic_write_text(out_dir / "spec.toml", spec.source)
-    return tasks, {(t.key, t.seed): rec for t in tasks if (rec := _read_record(out_dir, t)) is not None}
 
 
 def _raise_failures(failures, n) -> None:
@@ -182,12 +201,16 @@ def run_sweep(spec, out_dir, scheduler: str | None = None, workers: int | None =
     spec = spec if isinstance(spec, SweepSpec) else load_spec(spec)
     _check_workers(workers)
     out_dir = Path(out_dir)
-    tasks, records = _prepare(spec, out_dir)
+    _check_out(out_dir)
+    tasks = expand(spec)
+    records = _stored(out_dir, tasks)
     todo = [t for t in tasks if (t.key, t.seed) not in records]
-    if todo:
-        done, failures = _compute(todo, out_dir, scheduler, workers, progress)
-        records.update(done)
-        _raise_failures(failures, len(todo))
+    with _session(scheduler, workers, bool(todo)) as client:
+        _prepare(spec, out_dir)
+        if todo:
+            done, failures = _compute(todo, out_dir, client, progress)
+            records.update(done)
+            _raise_failures(failures, len(todo))
     return _finish(out_dir, tasks, records)
 
 
@@ -215,7 +238,7 @@ def run_studies(specs, out_root, scheduler: str | None = None, workers: int | No
     Every spec is loaded and expanded (validated) before anything runs.  A
     task shared by several specs (same key and seed, e.g. the paper's point
     on every axis) runs once and its record is written into each folder.  A
-    LocalCluster is started only if some task is pending.
+    cluster is started (or the scheduler contacted) only if some task is pending.
     """
     specs = [s if isinstance(s, SweepSpec) else load_spec(s) for s in specs]
     _check_workers(workers)
@@ -223,22 +246,26 @@ def run_studies(specs, out_root, scheduler: str | None = None, workers: int | No
     names = [s.name for s in specs]
     if len(set(names)) != len(names):
         raise HydrotheoryError(f"run_studies: two specs share a name ({names})")
+    plans = []
     for s in specs:
-        if (out_root / s.name).exists() and not (out_root / s.name).is_dir():
-            raise HydrotheoryError(f"{str(out_root / s.name)!r} exists and is not a folder")
-    prepared = [(out_root / s.name, *_prepare(s, out_root / s.name)) for s in specs]
+        _check_out(out_root / s.name)
+        tasks = expand(s)
+        plans.append((s, out_root / s.name, tasks, _stored(out_root / s.name, tasks)))
     todo, dest = {}, {}
-    for folder, tasks, records in prepared:
+    for _, folder, tasks, records in plans:
         for t in tasks:
             if (t.key, t.seed) not in records:
                 todo.setdefault((t.key, t.seed), t)
                 dest.setdefault((t.key, t.seed), []).append(folder)
-    if todo:
-        done, failures = _compute(list(todo.values()), dest, scheduler, workers, progress)
-        _raise_failures(failures, len(todo))
-        for _, _, records in prepared:
-            records.update(done)
-    return {s.name: _finish(folder, tasks, records) for s, (folder, tasks, records) in zip(specs, prepared)}
+    with _session(scheduler, workers, bool(todo)) as client:
+        for s, folder, _, _ in plans:
+            _prepare(s, folder)
+        if todo:
+            done, failures = _compute(list(todo.values()), dest, client, progress)
+            _raise_failures(failures, len(todo))
+            for *_, records in plans:
+                records.update(done)
+    return {s.name: _finish(folder, tasks, records) for s, folder, tasks, records in plans}
 
 
 def _write_parquet(path: Path, table: pd.DataFrame) -> None:

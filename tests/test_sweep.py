@@ -180,3 +180,14 @@ def test_studies_share_common_tasks(cluster, tmp_path, monkeypatch):
     for name in ("tiny", "tiny_b"):
         assert pd.read_parquet(tmp_path / "studies" / name / "results.parquet").equals(tables[name])
         assert len(list((tmp_path / "studies" / name / "tasks").glob("*.json"))) == 4
+
+
+def test_unreachable_scheduler_fails_before_writing(tmp_path):
+    spec = tmp_path / "tiny.toml"
+    spec.write_text(TINY.format(tmax=2.0, episodes=6))
+    out = tmp_path / "out"
+    env = {**os.environ, "DASK_DISTRIBUTED__COMM__TIMEOUTS__CONNECT": "1s"}
+    res = subprocess.run([sys.executable, "-m", "hydrotheory.cli", "sweep", str(spec), "--out", str(out),
+                          "--scheduler", "tcp://127.0.0.1:9"], capture_output=True, text=True, env=env)
+    assert res.returncode == 2 and "cannot connect" in res.stderr
+    assert not out.exists()
