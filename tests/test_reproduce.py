@@ -173,3 +173,33 @@ def test_learned_phase1_averages_the_last_episodes_of_phase_1_only():
     mean, sem = learned_phase1(pd.DataFrame(rows), episodes_per_phase=10, last=4)
     assert mean == pytest.approx(0.25)             # runs at 0.2 and 0.3, phase 2 and early episodes excluded
     assert sem == pytest.approx(pd.Series([0.2] * 4 + [0.3] * 4).std(ddof=1) / 8 ** 0.5)
+
+
+def test_switching_episode_prefers_a_captured_stored_switch_and_skips_non_switching_ones():
+    import math
+
+    import numpy as np
+
+    from hydrotheory.params import Params
+    from hydrotheory.reproduce_runs import switching_episode
+    from hydrotheory.runs import RunData, Trajectory
+
+    params = Params()
+    n = 400
+    rows = np.zeros((n + 1, 12))
+    rows[:, 0] = np.arange(n + 1) * params.tau
+    rows[:, 4] = rows[:, 7] = np.linspace(1.0, 0.5, n + 1)
+    rows[:, 8] = 0.3
+    rows[:, 9] = np.where(np.arange(n + 1) < n // 2, math.pi - 0.3, -0.3)   # tailgating, then mirroring
+    steady = rows.copy()
+    steady[:, 9] = -0.3                                                      # mirroring throughout
+    run = RunData(path=None, manifest={"plan": {"run": 0}}, episodes=None,
+                  trajectories=[Trajectory(0, 1, 5, "pursuer", n, True, steady),
+                                Trajectory(0, 1, 7, "pursuer", n, True, rows)])
+    traj, label, info = switching_episode([run], params, search=0)
+    assert traj is rows and "episode 7" in label
+    assert info["found"] and info["switch_t_over_Tmax"] == pytest.approx(rows[info["switch_index"], 0] / params.Tmax)
+    assert 0.3 < info["switch_index"] / n < 0.7
+    run.trajectories.pop()
+    traj, _, info = switching_episode([run], params, search=0)   # no policies stored: nothing fresh to play
+    assert traj is None and not info["found"]
