@@ -8,6 +8,12 @@ MC, full simulation with/without flows, diffusion and Fokker-Planck
 estimates), ``defense`` (stall separations and fixed points, checked in the
 simulator), ``cue`` (cue-only pursuer vs random, pure pursuit N_p = 400, the
 full-information kinematic pursuers and a learned pursuer).
+
+Measured (2 shared cores, seed 0, defaults): departure 3 s, defense 2 s,
+first-passage 62 s, cue 70 s.  Mirroring with v_p = v_e, no flows: reduced MC
+= full simulation, <T>/Tmax = 0.248 +- 0.015 (500 games), Fokker-Planck
+0.259, diffusion estimate 0.179; with dipoles 0.175 +- 0.013.  Paper speeds:
+0.143 +- 0.012 without flows (Fokker-Planck 0.156), 0.131 +- 0.011 with.
 """
 from __future__ import annotations
 

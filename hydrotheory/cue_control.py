@@ -29,6 +29,18 @@ s = sin(gamma - gamma*) = F2 cos gamma* - F3 sin gamma*; the inverse
 temperature beta sets how sharp the law is (beta -> infinity:
 deterministic).  So it runs through :func:`hydrotheory.game.play_episodes`
 unchanged, with all the seeding guarantees.
+
+Measured (``benchmarks/reduced_theory.py --part cue``, paper parameters,
+500 games against the uniform-random evader, seed 0): the cue pursuer
+(b = 0.43, beta = 50) reaches <T>/Tmax = 0.168 +- 0.011, against 0.818 for a
+random pursuer, 0.391 for the best randomized pure pursuit (N_p = 400), 0.174
+for a learned pursuer (5000 episodes, seed 0) and 0.131 / 0.115 for the
+full-information mirroring / tailgating controllers of
+:mod:`hydrotheory.kinematic`.  Band and gain matter little (0.168-0.232 over
+b in [0, 0.7], beta in {5, 50}).  Holding gamma at gamma* + offset works about
+as well for offsets within pi/4 of 0 (0.163-0.181 for offsets 0, pi/4, pi/2,
+7pi/4) and worse near offset pi (0.20-0.26): the relation gamma = gamma* is a
+good one to hold, but not the only one.
 """
 from __future__ import annotations
 
