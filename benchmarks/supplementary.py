@@ -1,0 +1,52 @@
+"""The three supplementary studies at their make-figures size, timed (issue 7, item 2).
+
+Runs ``noise_small``, ``speed_ratio_small`` and ``dipole_small`` together on one
+LocalCluster (:func:`hydrotheory.sweep.run_studies`; a task shared by the specs
+runs once), writes ``OUT/<study>/results.parquet`` and ``OUT/<study>.pdf/.png``,
+and prints per study and task the mean +- s.e. over seeds of <T>/Tmax and of the
+capture fraction, the wall time and the summed task time.  A rerun into the same
+``OUT`` only redraws (finished tasks are skipped).
+
+    nice .venv/bin/python benchmarks/supplementary.py --out /tmp/eco_sweeps [--workers 2] [--full]
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import time
+from pathlib import Path
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--out", type=Path, required=True)
+    ap.add_argument("--workers", type=int, default=None, help="local worker processes (default: all cores)")
+    ap.add_argument("--scheduler", default=None, help="a running Dask scheduler instead of a LocalCluster")
+    ap.add_argument("--full", action="store_true", help="the full-size studies (cluster size, about 3 core-hours)")
+    args = ap.parse_args()
+
+    from hydrotheory.figures import style
+    from hydrotheory.figures.supplementary import SMALL_SPECS, study_summary, supplementary_figure
+    from hydrotheory.sweep import run_studies
+
+    specs = ["noise", "speed_ratio", "dipole"] if args.full else list(SMALL_SPECS)
+    t0 = time.perf_counter()
+    tables = run_studies(specs, args.out, scheduler=args.scheduler, workers=args.workers, progress=True)
+    wall = time.perf_counter() - t0
+    elapsed = {}
+    for name, table in tables.items():
+        style.save(supplementary_figure(name, table), args.out / name)
+        T = study_summary(name, table)
+        cap = study_summary(name, table, "capture_fraction")
+        T["capture"], T["capture_sem"] = cap["mean"], cap["sem"]
+        print(f"\n{name}  (x = {name.removesuffix('_small')} axis; <T>/Tmax vs the random evader)")
+        print(T.to_string(index=False, float_format=lambda v: f"{v:.3f}"))
+        for path in (args.out / name / "tasks").glob("*.json"):
+            rec = json.loads(path.read_text())
+            elapsed[(rec["key"], rec["seed"])] = rec["elapsed_s"]
+    print(f"\n{sum(len(t) for t in tables.values())} tasks ({len(elapsed)} distinct), wall {wall:.0f} s, "
+          f"summed task time {sum(elapsed.values()):.0f} s")
+
+
+if __name__ == "__main__":
+    main()
