@@ -54,10 +54,11 @@ def first_passage(params, n: int, seed: int, workers: int) -> None:
     table, _ = fp.first_passage_table(params, n, seed=seed, workers=workers)
     print(table.to_string(index=False, float_format=lambda x: f"{x:.4f}"))
     for case, over in (("v_p = v_e", [f"pursuer.v={params.evader.v!r}"]), ("paper speeds", [])):
-        q = params.with_overrides(over + ["pursuer.D=0", "evader.D=0"])
-        t, S = fp.fokker_planck_survival(q, "mirroring")
-        print(f"Fokker-Planck, {case}, no flows: <T>/Tmax = {np.trapezoid(S, t) / q.Tmax:.4f}, "
-              f"capture fraction {1 - S[-1]:.4f}")
+        for hydro in (False, True):
+            q = params.with_overrides(over + ([] if hydro else ["pursuer.D=0", "evader.D=0"]))
+            t, S = fp.fokker_planck_survival(q, "mirroring", hydrodynamics=hydro)
+            print(f"Fokker-Planck, {case}, {'dipole terms' if hydro else 'no flows'}: "
+                  f"<T>/Tmax = {np.trapezoid(S, t) / q.Tmax:.4f}, capture fraction {1 - S[-1]:.4f}")
     print(f"({time.perf_counter() - t0:.0f} s)")
 
 

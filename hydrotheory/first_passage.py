@@ -204,11 +204,11 @@ def _fp_march(P, a, b, lam, dR, dphi, dt, sub, S):
                     FP[j] = (max(bb, 0.0) * P[i, j] + min(bb, 0.0) * P[i, jn]) / dphi \
                         - lam * (P[i, jn] - P[i, j]) / (dphi * dphi)
                 for j in range(n_phi):
-                    aa = a[j]
-                    lo = min(aa, 0.0) * P[i, j] / dR if i == 0 else (
-                        (max(aa, 0.0) * P[i - 1, j] + min(aa, 0.0) * P[i, j]) / dR)
-                    hi = max(aa, 0.0) * P[i, j] / dR if i == n_R - 1 else (
-                        (max(aa, 0.0) * P[i, j] + min(aa, 0.0) * P[i + 1, j]) / dR)
+                    al, ah = a[i, j], a[i + 1, j]                       # at faces i - 1/2, i + 1/2
+                    lo = min(al, 0.0) * P[i, j] / dR if i == 0 else (
+                        (max(al, 0.0) * P[i - 1, j] + min(al, 0.0) * P[i, j]) / dR)
+                    hi = max(ah, 0.0) * P[i, j] / dR if i == n_R - 1 else (
+                        (max(ah, 0.0) * P[i, j] + min(ah, 0.0) * P[i + 1, j]) / dR)
                     if i == 0:
                         captured -= dt * lo                             # only outflow at Rc
                     new[i, j] = P[i, j] - dt * (hi - lo) - dt * (FP[j] - FP[(j - 1) % n_phi])
@@ -216,8 +216,8 @@ def _fp_march(P, a, b, lam, dR, dphi, dt, sub, S):
         S[k + 1] = 1.0 - captured
 
 
-def fokker_planck_survival(params, strategy: str = "mirroring", *, n_phi: int = 48, dR: float = 0.025,
-                           R_max: float | None = None, courant: float = 0.4):
+def fokker_planck_survival(params, strategy: str = "mirroring", *, hydrodynamics: bool = False, n_phi: int = 48,
+                           dR: float = 0.025, R_max: float | None = None, courant: float = 0.4):
     r"""Survival S(t) from the Fokker-Planck equation of Eqs. (6)-(7) with Phi_e diffusing.
 
     .. math::
@@ -227,7 +227,10 @@ def fokker_planck_survival(params, strategy: str = "mirroring", *, n_phi: int = 
     :math:`\dot R = -(v_p \pm v_e)\cos\Phi`, :math:`\dot\Phi_{det} = -(v_p \mp v_e)\sin\Phi / R`,
     with the evader's random turns replaced by diffusion of rate
     lambda (:func:`turn_decorrelation_rate`), exact when tau -> 0 at fixed
-    lambda.  Explicit first-order upwind finite volumes on R in [Rc, R_max],
+    lambda.  ``hydrodynamics`` adds the exact dipole terms of
+    :func:`hydrotheory.reduced.reduced_rhs`, (D_p + D_e) cos 2Phi / R to R-dot
+    and D_p sin 2Phi / R^2 to Phi-dot (stiff near Rc: more, shorter steps).
+    Explicit first-order upwind finite volumes on R in [Rc, R_max],
     Phi periodic; P starts at R0 with Phi uniform; the flux through Rc is the
     capture rate, the flux through R_max is counted as never captured
     (R_max defaults to R0 + 1.5 sqrt(2 D_R Tmax), D_R = V^2/(2 lambda), bounded by
@@ -251,8 +254,11 @@ def fokker_planck_survival(params, strategy: str = "mirroring", *, n_phi: int = 
     Rc_cells = Rc + (np.arange(n_R) + 0.5) * dR
     phi = (np.arange(n_phi) + 0.5) * dphi
     phi_faces = (np.arange(n_phi) + 1.0) * dphi          # face j + 1/2
-    a = -V * np.cos(phi)                                                # R-velocity (all R)
-    b = -dv * np.sin(phi_faces)[None, :] / Rc_cells[:, None]          # Phi-velocity at Phi faces
+    R_faces = Rc + np.arange(n_R + 1) * dR
+    Dp, De = (params.pursuer.D, params.evader.D) if hydrodynamics else (0.0, 0.0)
+    a = -V * np.cos(phi)[None, :] + (Dp + De) * np.cos(2 * phi)[None, :] / R_faces[:, None]   # R-dot at R faces
+    b = (-dv * np.sin(phi_faces)[None, :] / Rc_cells[:, None]
+         + Dp * np.sin(2 * phi_faces)[None, :] / Rc_cells[:, None] ** 2)                    # Phi-dot at Phi faces
     rate = max(np.abs(a).max() / dR, np.abs(b).max() / dphi, 2.0 * lam / dphi ** 2, 1e-12)
     n_out = params.max_decisions
     sub = max(1, int(math.ceil(params.tau * rate / courant)))

@@ -60,14 +60,14 @@ def test_turn_decorrelation_rate():
     assert lam == pytest.approx(varpi ** 2 * tau / 3, rel=0.01)
 
 
-@pytest.mark.parametrize("over", [["pursuer.v=0.1"], []])
-def test_fokker_planck_matches_monte_carlo(over):
+@pytest.mark.parametrize("over,hydro", [(["pursuer.v=0.1"], False), ([], False), ([], True)])
+def test_fokker_planck_matches_monte_carlo(over, hydro):
     """Diffusion of Phi_e is the small-step limit of the random turns: FP and MC survival agree."""
-    p = Params().with_overrides(over + ["pursuer.D=0", "evader.D=0", "game.Tmax_over_T0=10"])
-    t, S = fp.fokker_planck_survival(p, "mirroring")
-    T, cap = fp.reduced_capture_times(p, "mirroring", 1500, seed=4)
+    p = Params().with_overrides(over + ([] if hydro else ["pursuer.D=0", "evader.D=0"]) + ["game.Tmax_over_T0=10"])
+    t, S = fp.fokker_planck_survival(p, "mirroring", hydrodynamics=hydro)
+    T, cap = fp.reduced_capture_times(p, "mirroring", 1500, seed=4, hydrodynamics=hydro)
     ks = np.max(np.abs(fp.survival_from_samples(T, cap, p, t) - S))
-    assert ks < 0.05
+    assert ks < (0.06 if hydro else 0.05)               # 99% Kolmogorov bound 0.042, plus the grid
     assert S[0] == 1.0 and np.all(np.diff(S) <= 1e-12)    # a survival curve
 
 
