@@ -128,6 +128,7 @@ RUNS = 1 if QUICK else 3
 PHASES = 2 if QUICK else 6
 EPISODES_PER_PHASE = 100 if QUICK else 5000     # the paper: M = 5000
 SWITCH_SEARCH = 20 if QUICK else 400             # fresh games searched for Fig. 3 if no stored one switches
+EXPLOIT_EPISODES = 20 if QUICK else 500          # best-response training games per policy of run 1
 WORKERS = 2
 RUN_DIR = None      # None: a folder under ../data named by the parameters and sizes
 OVERRIDES = []
@@ -162,15 +163,10 @@ episodes.groupby(["phase", "learner"])["T_over_Tmax"].mean()
 """),
     md("Fig. 2(a): $\\langle T\\rangle/T_{max}$ along the phases (`hydrotheory.figures.fig2_coevolution`)."),
     code("""
-import importlib.util
+from hydrotheory.figures.fig2_coevolution import fig2a_coevolution
 
-if importlib.util.find_spec("hydrotheory.figures.fig2_coevolution"):
-    from hydrotheory.figures.fig2_coevolution import fig2a_coevolution
-
-    fig2a = fig2a_coevolution(episodes, episodes_per_phase=EPISODES_PER_PHASE,
-                              window=max(1, min(100, EPISODES_PER_PHASE // 5)))
-else:
-    print("hydrotheory.figures.fig2_coevolution is not installed")
+fig2a = fig2a_coevolution(episodes, episodes_per_phase=EPISODES_PER_PHASE,
+                          window=max(1, min(100, EPISODES_PER_PHASE // 5)))
 """),
     md("Fig. 2(b)-(m): one stored episode per strategy, chosen by recognition (empty panels: none found)."),
     code("""
@@ -193,6 +189,17 @@ print(info)
 if traj is not None:
     fig3 = fig3_switching(traj, params, tail_to_mirror_switch(traj, params), label=label)
 """),
+    md("Exploitability: each phase's policies of run 1 against a freshly trained best response."),
+    code("""
+from hydrotheory.exploit import run_exploitability
+from hydrotheory.figures.exploitability import exploitability_figure
+from hydrotheory.runs import run_dir
+
+table = run_exploitability(run_dir(RUN_DIR, 0), episodes=EXPLOIT_EPISODES, eval_episodes=EXPLOIT_EPISODES,
+                           seed=SEED, last=min(500, EPISODES_PER_PHASE), workers=WORKERS, progress=True)
+fig = exploitability_figure(table, title="run 1")
+table[["phase", "role", "reference_T", "br_T", "gap", "gap_sem"]]
+"""),
 ]
 
 # -- reduced model ------------------------------------------------------------------------------
@@ -202,46 +209,32 @@ REDUCED = [
 
 A kinematic pursuer that enforces mirroring or tailgating exactly, played in the
 full simulator, against the $(R, \\Phi_e)$ ODEs of Eqs. (6)-(7), without and with
-the dipole terms, driven by the same evader actions (`hydrotheory.reduced`).
+the dipole terms, driven by the same evader actions (`hydrotheory.reduced`); then
+the survival of mirroring against the random evader (`hydrotheory.first_passage`).
 """),
     params_cell("""
 SEED = 0
 STRATEGY = "mirroring"          # or "tailgating"
-DECISIONS = 300 if QUICK else 5000
+GAMES = 20 if QUICK else 300    # games per survival curve
+WORKERS = 2
 OVERRIDES = []                   # e.g. ["pursuer.v=0.15", "pursuer.varpi=4.5"] for v_p > v_e
 """),
     code(SETUP),
     code("""
-import numpy as np
+from hydrotheory.figures.reduced_model import fig_reduced_model, reduced_comparison_data
+from hydrotheory.reduced import departure
 
-from hydrotheory.game import episode_rng, random_start
-from hydrotheory.reduced import compare_full_reduced, departure
-
-rng = np.random.default_rng(SEED)
-actions = rng.integers(0, 3, size=DECISIONS)
-init = random_start(params, episode_rng(SEED, 0))
-frame = compare_full_reduced(params, STRATEGY, actions, init)
-for model in ("paper", "dipole"):
-    print(model, departure(frame, model))
-frame.head()
+data = reduced_comparison_data(params, seed=SEED, strategy=STRATEGY)
+for case in ("no_flow", "flow"):
+    for model in ("paper", "dipole"):
+        print(case, model, departure(data[case], model))
+fig = fig_reduced_model(data)
 """),
     code("""
-import importlib.util
+from hydrotheory.figures.reduced_model import fig_first_passage, first_passage_data
 
-if importlib.util.find_spec("hydrotheory.figures.reduced_model"):
-    from hydrotheory.figures import reduced_model
-
-    help(reduced_model)
-else:
-    from hydrotheory.figures import style
-
-    fig = style.figure("one", aspect=0.6)
-    ax = fig.add_subplot(1, 1, 1)
-    for col, ls in (("R_full", "-"), ("R_paper", "--"), ("R_dipole", ":")):
-        ax.plot(frame["t"] / params.Tmax, frame[col], ls, label=col)
-    ax.set_xlabel("$t/T_{max}$")
-    ax.set_ylabel("$R$")
-    ax.legend(frameon=False)
+survival = first_passage_data(params, GAMES, seed=SEED, workers=WORKERS)
+fig = fig_first_passage(survival)
 """),
 ]
 
@@ -260,7 +253,7 @@ STUDIES = ["noise_small", "speed_ratio_small", "dipole_small"]
 WORKERS = 2
 OUT_DIR = None          # None: a temporary folder (QUICK) or ../data/notebook-studies
 QUICK_SPEC = '''
-name = "quick"
+name = "noise_small"
 root_seed = 2022
 replicates = 1
 tasks = ["pure_pursuit_phase"]
@@ -287,16 +280,11 @@ for name, table in tables.items():
     print(name, len(table), "tasks")
 """),
     code("""
-import importlib.util
+from hydrotheory.figures.supplementary import study_summary, supplementary_figure
 
-if importlib.util.find_spec("hydrotheory.figures.supplementary"):
-    from hydrotheory.figures import supplementary
-
-    help(supplementary)
-else:
-    print("hydrotheory.figures.supplementary is not installed")
 for name, table in tables.items():
-    display(table.head())
+    display(study_summary(name, table))
+    fig = supplementary_figure(name, table)
 """),
 ]
 

@@ -48,7 +48,8 @@ def test_notebook_runs_in_quick_mode(path, tmp_path, monkeypatch):
     client.execute()   # raises CellExecutionError on the first failing cell
     outputs = [o for c in nb.cells if c.cell_type == "code" for o in c.outputs]
     assert not [o for o in outputs if o.get("output_type") == "error"]
-    # the notebook shows something: a figure, a rendered formula or a table
+    # the notebook shows what it is for: figures, or (theory) rendered formulas
     kinds = {k for o in outputs for k in o.get("data", {})}
-    assert kinds & {"image/png", "text/markdown", "text/html"}, f"{path.name} displayed no figure nor formula"
+    wanted = "text/markdown" if path.stem == "theory" else "image/png"
+    assert wanted in kinds, f"{path.name} displayed no {wanted}"
     assert os.environ["HYDROTHEORY_QUICK"] == "1"
