@@ -12,8 +12,9 @@ full-information kinematic pursuers and a learned pursuer).
 Measured (2 shared cores, seed 0, defaults): departure 3 s, defense 2 s,
 first-passage 62 s, cue 70 s.  Mirroring with v_p = v_e, no flows: reduced MC
 = full simulation, <T>/Tmax = 0.248 +- 0.015 (500 games), Fokker-Planck
-0.259, diffusion estimate 0.179; with dipoles 0.175 +- 0.013.  Paper speeds:
-0.143 +- 0.012 without flows (Fokker-Planck 0.156), 0.131 +- 0.011 with.
+0.259, diffusion estimate 0.179; with dipoles 0.175 +- 0.013 (Fokker-Planck
+with dipole terms 0.198).  Paper speeds: 0.143 +- 0.012 without flows
+(Fokker-Planck 0.156), 0.131 +- 0.011 with (Fokker-Planck 0.133).
 """
 from __future__ import annotations
 
