@@ -63,6 +63,7 @@ def check_runs(ctx, path):
         digest = r.manifest.get("param_hash") or r.manifest.get("params_digest")
         if digest is not None and digest != ctx.params.digest():
             raise HydrotheoryError(f"{r.path}: trained with other parameters ({digest}); rerun with --force")
+    ctx.__dict__["_runs"] = runs   # what load(ctx) returns from now on
     return runs
 
 
