@@ -76,7 +76,7 @@ class PanelRule:
 PANELS = (
     PanelRule("b", "mirroring", True, (MIR,), penalises=(TAIL, DEF), excludes=(LIN, TWIRL)),
     PanelRule("c", "tailgating", True, (TAIL,), penalises=(MIR, DEF), excludes=(LIN, TWIRL)),
-    PanelRule("d", "mirroring vs linear escape\n(rendezvous)", True, (MIR, LIN), penalises=(TAIL,)),
+    PanelRule("d", "mirroring vs linear\nescape (rendezvous)", True, (MIR, LIN), penalises=(TAIL,)),
     PanelRule("e", "tailgating vs\nhydrodynamic defense", True, (TAIL, DEF), excludes=(TWIRL,)),
     PanelRule("f", "tailgating vs\nhydrodynamic defense", True, (TAIL, DEF), excludes=(TWIRL,)),
     PanelRule("g", "failing twirling\non mirroring", True, (TWIRL,), favours=(MIR,)),
