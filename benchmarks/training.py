@@ -21,9 +21,50 @@ defaults (alpha_critic = alpha_advantage = 0.01, alpha_actor = 1e-4,
 lam = 0.95, gamma = 0.99, ridge = 0.01, scale_Rhat = 1/8, scale_omega = 1/16)
 by short phase-1 experiments whose log was not kept.  ``--tune`` redoes the
 check: each hyperparameter is varied one at a time around the defaults and
-the pursuer is trained for 3000 episodes against the uniform evader, 3 seeds,
-scoring the mean T/Tmax of the last 500 episodes (lower is better).  The
-results measured on 2026-12-13 (shared 2-core machine) are in TUNING_LOG below.
+the pursuer is trained for 3000 episodes against the uniform evader, seeds
+0, 1, 2, scoring the mean T/Tmax of the last 500 episodes (lower is better;
+per-seed sem about 0.01).  Measured 2026-12-13 with this script::
+
+    config                   seed 0 seed 1 seed 2   mean
+    default                  0.149  0.168  0.157    0.158
+    alpha_actor=3e-05        0.157  0.153  0.172    0.161
+    alpha_actor=0.0003       0.258  0.175  0.178    0.204
+    alpha_critic=0.003       0.161  0.299  0.166    0.209
+    alpha_critic=0.03        0.151  0.179  0.155    0.162
+    alpha_advantage=0.003    0.169  0.134  0.147    0.150
+    alpha_advantage=0.03     0.154  0.161  0.160    0.158
+    lam=0.8                  0.156  0.142  0.145    0.148
+    lam=0.99                 0.176  0.155  0.154    0.162
+    ridge=0                  0.760  0.831  0.775    0.788
+    ridge=0.1                0.171  0.162  0.176    0.170
+    gamma=0.98               0.145  0.142  0.134    0.140
+    gamma=0.995              0.163  0.156  0.131    0.150
+
+Reading: the defaults sit on a plateau; no single change is better by more
+than the seed-to-seed spread, a 3x larger actor step or a 3x smaller critic
+step makes some seeds lock into a poor policy, and without the ridge the
+advantage weights drift and the pursuer never learns (0.79).  Phase 1 alone
+was the criterion: later phases were not tuned (see below).
+
+Paper-sized run (``--out /tmp/paper_runs``, seed 0, 2 worker processes,
+2-core machine shared with other jobs, load average 4-6), 2026-12-13:
+wall 709.7 s, 3.70e8 decisions (5.2e5 per wall second; 460 s user CPU, i.e.
+8.0e5 per CPU second), largest worker 274 MiB RSS, run directories 22-28 MiB.
+Mean T/Tmax of the last 500 episodes::
+
+    phase learner  run0  run1  run2
+    1     pursuer  0.158 0.157 0.165
+    2     evader   1.000 1.000 1.000
+    3     pursuer  0.498 1.000 1.000
+    4     evader   0.798 1.000 1.000
+    5     pursuer  0.771 1.000 1.000
+    6     evader   0.769 1.000 1.000
+
+Frozen phase-1 pursuers on 1000 fresh games against the uniform evader:
+0.159, 0.163, 0.173 (sem 0.007-0.008).  In runs 1 and 2 the phase-2 evader
+is never caught, so the phase-3 pursuer sees return -Tmax in every game and
+gets no learning signal; a smaller actor step (alpha_actor = 3e-5, run 1,
+phases 1-3) gives the same picture (0.154, 0.974, 0.996).
 """
 from __future__ import annotations
 
@@ -32,10 +73,6 @@ import resource
 import sys
 import time
 from pathlib import Path
-
-TUNING_LOG = """
-(filled in from a --tune run; see the bottom of this docstring's module)
-"""
 
 TUNE_GRID = {
     "alpha_actor": (3e-5, 3e-4),
