@@ -132,10 +132,13 @@ class LearnerParams:
 
     The paper does not print its hyperparameters (they are in its
     supplementary material, not available to us); these defaults were chosen by
-    short phase-1 experiments (pursuer against the uniform-random evader, 3000
-    episodes, 3 seeds) so that the learned pursuer reaches the paper's
-    <T>/Tmax ~ 0.19-0.22 within the 5000 episodes of a phase; the log of those
-    experiments is in ``benchmarks/training.py``'s docstring.
+    short phase-1 experiments (pursuer against the uniform-random evader) so
+    that the learned pursuer reaches the paper's <T>/Tmax ~ 0.19-0.22 within
+    the 5000 episodes of a phase.  ``benchmarks/training.py --tune`` re-checks
+    them one parameter at a time (3000 episodes, 3 seeds); its measured log is
+    in that module's docstring: the defaults sit on a plateau (every single
+    change within the seed-to-seed spread, 0.14-0.21, except ridge = 0, which
+    fails at 0.79), and the paper-sized run gives 0.157-0.165 in phase 1.
 
     Attributes
     ----------
