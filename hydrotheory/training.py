@@ -274,7 +274,8 @@ def _start_or_resume(params: Params, d: Path, plan: RunPlan, resume: bool):
         runs.check_resumable(manifest, params, plan, d)
         ckpt = runs.read_checkpoint(d, params, plan) if runs.checkpoint_path(d).exists() else None
         return manifest, ckpt
-    if d.exists() and any(d.iterdir()):
+    # A run killed between creating its folder and writing its manifest leaves only the lock and temps.
+    if d.exists() and any(p.name != "run.lock" and not p.name.endswith(".tmp") for p in d.iterdir()):
         raise HydrotheoryError(f"{d}: folder exists, is not empty and has no manifest; refusing to write into it")
     return None, None
 

@@ -188,3 +188,17 @@ def test_fig2a_running_mean_and_markings():
     matplotlib.pyplot.close(fig)
     no_base = fig2a_coevolution(df, episodes_per_phase=40)
     assert not [ln for ln in no_base.axes[0].get_lines() if ln.get_linestyle() == "--"]
+
+
+def test_run_killed_before_its_manifest_starts_afresh_but_foreign_folders_are_refused(tmp_path):
+    d = tmp_path / "run0"
+    d.mkdir()
+    (d / "run.lock").write_text("")                           # what a kill right after the mkdir leaves
+    train_run(SHORT, d, seed=5, phases=1, resume=True, **PLAN)
+    assert runs.read_manifest(d)["finished"] is not None
+    other = tmp_path / "other"
+    other.mkdir()
+    (other / "data.csv").write_text("x")
+    with pytest.raises(HydrotheoryError, match="no manifest"):
+        train_run(SHORT, other, seed=5, phases=1, resume=True, **PLAN)
+    assert [p.name for p in other.iterdir()] == ["data.csv"]
