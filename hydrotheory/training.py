@@ -405,20 +405,28 @@ def _progress(plan: RunPlan, progress, history: np.ndarray, max_decisions: int):
 
 
 # -- several runs in parallel processes --------------------------------------------------------
+_QUEUE = None
+
+
+def _init_worker(queue):
+    """Pool initializer: the progress queue is inherited at process start (no manager process to outlive us)."""
+    global _QUEUE
+    _QUEUE = queue
+
+
 def _run_worker(job):
-    """Process entry: one run; progress goes to the parent through ``queue``; exits if the parent dies."""
-    params, d, kwargs, queue = job
+    """Process entry: one run; progress goes to the parent through the queue; exits if the parent dies."""
+    params, d, kwargs = job
     parent = os.getppid()
-    last = {"k": -1}
 
     def tell(run, phase, k, mean):
         if os.getppid() != parent:          # parent killed (e.g. kill -9): stop, the checkpoint stays valid
             os._exit(1)
         if k % 10 == 0 or k == kwargs["episodes_per_phase"] - 1:
-            queue.put((run, phase, k, mean))
+            _QUEUE.put((run, phase, k, mean))
 
     train_run(params, d, progress=tell, **kwargs)
-    queue.put((kwargs["run"], None, None, None))
+    _QUEUE.put((kwargs["run"], None, None, None))
     return kwargs["run"]
 
 
@@ -447,9 +455,9 @@ def train_runs(params: Params, out_dir, *, runs_: int = 3, seed: int = 0, phases
         plan.validate()
         _start_or_resume(params, runs.run_dir(out, r), plan, resume)
         jobs.append((params, runs.run_dir(out, r), kw))
-    out.mkdir(exist_ok=True)
     if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
         raise HydrotheoryError(f"workers must be an integer >= 1, got {workers!r}")
+    out.mkdir(exist_ok=True)
     workers = max(1, min(workers or 4 * len(os.sched_getaffinity(0)), runs_))
     if workers == 1:
         for params_, d, kw in jobs:
@@ -463,15 +471,16 @@ def _parallel(jobs, workers: int, progress: bool, total: int) -> list[Path]:
     from concurrent.futures import ProcessPoolExecutor
 
     ctx = mp.get_context("spawn")
-    with ctx.Manager() as manager:
-        queue = manager.Queue()
+    queue = ctx.Queue()
+    try:
         bars = {}
         if progress:
             from tqdm import tqdm
             bars = {kw["run"]: tqdm(total=total, unit="ep", desc=f"run {kw['run']}", position=i, dynamic_ncols=True)
                     for i, (_, _, kw) in enumerate(jobs)}
-        with ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as pool:
-            futures = [pool.submit(_run_worker, (p, d, kw, queue)) for p, d, kw in jobs]
+        with ProcessPoolExecutor(max_workers=workers, mp_context=ctx, initializer=_init_worker,
+                                 initargs=(queue,)) as pool:
+            futures = [pool.submit(_run_worker, job) for job in jobs]
             pending, M = len(jobs), jobs[0][2]["episodes_per_phase"]
             while pending:
                 try:
@@ -492,4 +501,7 @@ def _parallel(jobs, workers: int, progress: bool, total: int) -> list[Path]:
                 f.result()
         for bar in bars.values():
             bar.close()
+    finally:
+        queue.close()
+        queue.join_thread()
     return [d for _, d, _ in jobs]
