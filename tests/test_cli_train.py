@@ -103,3 +103,36 @@ def test_trained_policies_load_into_simulate(tmp_path, capsys):
     T, _ = play_episodes(params, load_policy(pol_p), load_policy(pol_e), 20, seed=8)
     assert np.array_equal(pd.read_csv(csv)["T"].to_numpy(), T)
     assert np.any(load_policy(pol_e).weights != 0) and np.any(load_policy(pol_p).weights != 0)
+
+
+def _alive(pid):
+    try:
+        with open(f"/proc/{pid}/stat") as fh:
+            return fh.read().split(")")[-1].split()[0] != "Z"
+    except FileNotFoundError:
+        return False
+
+
+def test_workers_stop_when_the_parent_is_killed(tmp_path):
+    out = tmp_path / "out"
+    cmd = [sys.executable, "-m", "hydrotheory.cli", "train", "--out", str(out), "--runs", "2", "--workers", "2",
+           "--phases", "2", "--episodes-per-phase", "3000", *QUICK]
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
+    try:
+        deadline = time.time() + 120
+        while time.time() < deadline and _done(out / "run1" / "checkpoint.npz") < 0:
+            time.sleep(0.05)
+        with open(f"/proc/{proc.pid}/task/{proc.pid}/children") as fh:
+            children = [int(c) for c in fh.read().split()]
+        assert len(children) >= 2
+        proc.kill()                                         # SIGKILL to the parent only
+        proc.wait()
+        deadline = time.time() + 30
+        while time.time() < deadline and any(_alive(c) for c in children):
+            time.sleep(0.1)
+        assert not any(_alive(c) for c in children)
+    finally:
+        try:
+            os.killpg(proc.pid, signal.SIGKILL)             # whatever is left of the group
+        except ProcessLookupError:
+            pass
