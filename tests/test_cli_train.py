@@ -136,3 +136,15 @@ def test_workers_stop_when_the_parent_is_killed(tmp_path):
             os.killpg(proc.pid, signal.SIGKILL)             # whatever is left of the group
         except ProcessLookupError:
             pass
+
+
+def test_resume_refuses_a_different_plan_and_keeps_the_files(tmp_path, capsys):
+    out = tmp_path / "out"
+    assert main(["train", "--out", str(out), "--runs", "1", "--seed", "2", "--workers", "1", "--phases", "1",
+                 "--episodes-per-phase", "20", "--checkpoint-every", "10", *QUICK]) == 0
+    before = {p: p.read_bytes() for p in out.rglob("*") if p.is_file()}
+    for extra in (["--seed", "3"], ["--episodes-per-phase", "30"], ["--trajectory-every", "7"],
+                  ["--set", "game.Tmax_over_T0=5"]):
+        assert main(["train", "--out", str(out), "--resume", "--workers", "1", *extra]) == 2
+        assert "cannot resume" in capsys.readouterr().err
+    assert {p: p.read_bytes() for p in out.rglob("*") if p.is_file()} == before

@@ -7,7 +7,8 @@ from hydrotheory.commands._common import add_param_options, params_from_args
 from hydrotheory.errors import HydrotheoryError
 
 #: The paper's plan (Sec. III.B, Fig. 2a): 3 runs x 6 phases x M = 5000 episodes.
-PAPER_PLAN = {"runs": 3, "phases": 6, "episodes_per_phase": 5000, "seed": 0}
+PAPER_PLAN = {"runs": 3, "phases": 6, "episodes_per_phase": 5000, "seed": 0,
+              "trajectory_every": 250, "trajectory_last": 10}
 
 
 def register(sub) -> None:
@@ -29,9 +30,9 @@ def register(sub) -> None:
                    help="processes (default: one per run, at most 4 per core)")
     p.add_argument("--checkpoint-every", type=int, default=250, metavar="K",
                    help="episodes between checkpoints (default 250; phase ends always)")
-    p.add_argument("--trajectory-every", type=int, default=250, metavar="K",
+    p.add_argument("--trajectory-every", type=int, default=None, metavar="K",
                    help="keep the trajectory of every K-th episode of a phase (default 250)")
-    p.add_argument("--trajectory-last", type=int, default=10, metavar="N",
+    p.add_argument("--trajectory-last", type=int, default=None, metavar="N",
                    help="and of the last N episodes of each phase (default 10)")
     add_param_options(p)
     p.set_defaults(func=run)
@@ -59,11 +60,9 @@ def _plan(args, out):
             raise HydrotheoryError(f"--resume: {str(out)!r} does not exist; nothing to resume")
         stored, stored_params = _stored(out)
     plan = {}
-    for key in ("runs", "phases", "episodes_per_phase", "seed"):
+    for key in PAPER_PLAN:
         value = getattr(args, key)
         plan[key] = value if value is not None else stored.get(key, PAPER_PLAN[key])
-    for key in ("trajectory_every", "trajectory_last"):
-        plan[key] = stored.get(key, getattr(args, key))
     params = params_from_args(args) if explicit_params or stored_params is None else stored_params
     return plan, params
 
