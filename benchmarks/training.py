@@ -64,7 +64,16 @@ Frozen phase-1 pursuers on 1000 fresh games against the uniform evader:
 0.159, 0.163, 0.173 (sem 0.007-0.008).  In runs 1 and 2 the phase-2 evader
 is never caught, so the phase-3 pursuer sees return -Tmax in every game and
 gets no learning signal; a smaller actor step (alpha_actor = 3e-5, run 1,
-phases 1-3) gives the same picture (0.154, 0.974, 0.996).
+phases 1-3) gives the same picture (0.154, 0.974, 0.996).  Learner's action
+frequencies (0, +, -) in the last 10 sampled episodes of each phase::
+
+    run 0: 1: .60 .20 .20 | 2: .00 1.0 .00 | 3: .93 .02 .05 | 4: .97 .02 .02 | 5: 1.0 .00 .00 | 6: .97 .01 .01
+    run 1: 1: .52 .24 .24 | 2: .00 .00 1.0 | 3: .34 .66 .00 | 4: .00 .00 1.0 | 5: .34 .66 .00 | 6: .00 .00 1.0
+    run 2: 1: .00 .50 .50 | 2: .03 .97 .00 | 3: .00 .18 .82 | 4: .04 .96 .00 | 5: .00 .18 .82 | 6: .04 .96 .00
+
+i.e. every phase-2 evader twirls (one turn direction ~100%: the paper's
+"twirling trap", Fig. 2(l)-(m), which the paper finds only in later phases),
+and in runs 1 and 2 the pursuer stays trapped in a loop for phases 3-6.
 """
 from __future__ import annotations
 
@@ -130,6 +139,15 @@ def report(out: Path, wall: float | None, eval_games: int) -> None:
     p2 = table[table.phase == 2].set_index("run")["mean_T_over_Tmax"]
     print("\nphase 1 <= 0.22 in every run:", bool((p1 <= 0.22).all()),
           "| phase 2 >= 2 x phase 1 in runs:", [int(r) for r in p1.index if p2.get(r, 0) >= 2 * p1[r]])
+    print("\nlearner's action frequencies (0, +, -) in the last sampled episodes of each phase:")
+    for r in data:
+        cells = []
+        for phase in sorted({t.phase for t in r.trajectories}):
+            col = 10 if phase % 2 == 1 else 11              # action_p / action_e
+            last = sorted((t for t in r.trajectories if t.phase == phase), key=lambda t: t.episode)[-10:]
+            acts = np.concatenate([t.data[:-1, col] for t in last]).astype(int)
+            cells.append(f"{phase}: " + " ".join(f"{f:.2f}" for f in np.bincount(acts, minlength=3) / len(acts)))
+        print(f"  run {r.run}: " + " | ".join(cells))
     for r in data:
         if (1, "pursuer") not in r.policies:
             continue
