@@ -8,6 +8,24 @@ capture fraction, the wall time and the summed task time.  A rerun into the same
 ``OUT`` only redraws (finished tasks are skipped).
 
     nice .venv/bin/python benchmarks/supplementary.py --out /tmp/eco_sweeps [--workers 2] [--full]
+
+Measured (2-core machine shared with other jobs, load 6-7, ``--workers 2``): 54
+tasks, 42 distinct, 77 s wall, 137 s summed task time; the tables are the same
+bytes on a rerun from scratch.  Mean +- s.e. over 3 seeds of <T>/Tmax against
+the random evader (learned: phase-1 pursuer after 1000 games, 200 fresh games;
+pure pursuit N_p = 400, 200 games)::
+
+    D_r             0       0.1     1.0
+    learned       0.18(1) 0.23(5) 0.70(4)
+    pure pursuit  0.41(1) 0.39(1) 0.35(1)
+
+    v_p/v_e         1       1.5     2
+    learned       0.52(1) 0.18(1) 0.13(3)
+    pure pursuit  0.64(1) 0.41(1) 0.34(1)
+
+    D_p = D_e     -0.03     0      0.03
+    learned       0.12(1) 0.94(2) 0.18(1)
+    pure pursuit  0.28(2) 0.33(1) 0.41(1)
 """
 from __future__ import annotations
 
