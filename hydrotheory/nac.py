@@ -49,11 +49,21 @@ features), so that w tends to (F + eps I)^{-1} grad J::
 (psi_t . w is the Frobenius product sum_{b,j} psi_t[b, j] w[b, j], taken with
 the w of before the update.)
 
-Actor along the natural gradient (Bhatnagar et al., algorithm 4, "theta_{t+1} =
-Gamma(theta_t + beta_t w_{t+1})"; the projection Gamma of the convergence proof is
-not used, a deterministic policy makes psi vanish and stops the growth)::
+Actor along the natural gradient, projected (Bhatnagar et al., algorithm 4,
+"theta_{t+1} = Gamma(theta_t + beta_t w_{t+1})", Gamma the projection onto a
+compact set).  Here Gamma is the box |xi[b, j]| <= B (``xi_bound``, on the
+scaled features; B = 0 switches it off)::
 
-    xi <- xi + alpha_actor * w
+    xi <- clip(xi + alpha_actor * w, -B, B)
+
+Why the box matters here: without it the natural-gradient steps drive the
+softmax to a deterministic policy within a phase (mean max_a pi ~ 0.97-0.99).
+A deterministic pursuer that the next evader traps (twirling) then captures
+in none of the 5000 games of its next phase, sees the same return -Tmax in
+every game and can never learn again (measured in benchmarks/training.py);
+a uniform-random pursuer captures that evader in half of its games.  With
+B = 2 the logits stay within a few units, the policy keeps exploring, and
+the pursuer recovers in phase 3 as in the paper's Fig. 2a.
 
 Order within one decision: traces e, z; critic v; advantage w; actor xi with
 the new w.  delta_t is computed with the v of before the update, psi_t with
@@ -71,16 +81,16 @@ from hydrotheory._jit import jit
 from hydrotheory.policies import N_ACTIONS
 from hydrotheory.sensing import N_FEATURES
 
-__all__ = ["ALPHA_CRITIC", "ALPHA_ADVANTAGE", "ALPHA_ACTOR", "LAM", "GAMMA", "RIDGE", "hyper_array",
+__all__ = ["ALPHA_CRITIC", "ALPHA_ADVANTAGE", "ALPHA_ACTOR", "LAM", "GAMMA", "RIDGE", "XI_BOUND", "hyper_array",
            "compatible_features", "critic_value", "td_error", "nac_update"]
 
-ALPHA_CRITIC, ALPHA_ADVANTAGE, ALPHA_ACTOR, LAM, GAMMA, RIDGE = range(6)
+ALPHA_CRITIC, ALPHA_ADVANTAGE, ALPHA_ACTOR, LAM, GAMMA, RIDGE, XI_BOUND = range(7)
 
 
 def hyper_array(learner) -> np.ndarray:
     """Pack :class:`hydrotheory.params.LearnerParams` into the compiled layout."""
     return np.array([learner.alpha_critic, learner.alpha_advantage, learner.alpha_actor,
-                     learner.lam, learner.gamma, learner.ridge])
+                     learner.lam, learner.gamma, learner.ridge, learner.xi_bound])
 
 
 @jit
@@ -114,10 +124,10 @@ def nac_update(xi, v, w, e, z, X, psi, delta, hp):
 
     ``psi`` must already hold the compatible features of (o_t, a_t) under the
     policy that chose a_t; ``delta`` is the TD error of that step.  Order of the
-    module docstring: traces, then v, then w, then xi with the new w.
+    module docstring: traces, then v, then w, then xi with the new w, projected.
     """
     gl = hp[GAMMA] * hp[LAM]
-    a_c, a_w, a_a, eps = hp[ALPHA_CRITIC], hp[ALPHA_ADVANTAGE], hp[ALPHA_ACTOR], hp[RIDGE]
+    a_c, a_w, a_a, eps, bound = hp[ALPHA_CRITIC], hp[ALPHA_ADVANTAGE], hp[ALPHA_ACTOR], hp[RIDGE], hp[XI_BOUND]
     for j in range(N_FEATURES):
         e[j] = gl * e[j] + X[j]
         v[j] += a_c * delta * e[j]
@@ -130,3 +140,5 @@ def nac_update(xi, v, w, e, z, X, psi, delta, hp):
         for j in range(N_FEATURES):
             w[b, j] += a_w * (delta * z[b, j] - psi[b, j] * psi_w - eps * w[b, j])
             xi[b, j] += a_a * w[b, j]
+            if bound > 0.0:                 # the projection Gamma onto the box |xi| <= B
+                xi[b, j] = min(max(xi[b, j], -bound), bound)

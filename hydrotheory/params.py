@@ -163,6 +163,13 @@ class LearnerParams:
     scale_omega : scale c applied to F6 = omega and its memory F12 (omega
         reaches +-24 at contact).  Powers of two make the fold of the scales
         into the saved raw-feature weights exact in both directions.
+    xi_bound : half-width B of the box |xi[b, j]| <= B (scaled features) onto
+        which every actor step is projected: the projection Gamma of
+        Bhatnagar et al.'s algorithm 4.  It keeps the softmax stochastic; without
+        it (B = 0, off) policies turn deterministic within a phase and a pursuer
+        trapped by a twirling evader never captures again (see
+        :mod:`hydrotheory.nac`).  B = 2 was chosen on runs 1 and 2 of seed 0,
+        phases 1-3 (benchmarks/training.py docstring).
     """
 
     alpha_critic: float = 0.01
@@ -173,6 +180,7 @@ class LearnerParams:
     ridge: float = 0.01
     scale_Rhat: float = 0.125
     scale_omega: float = 0.0625
+    xi_bound: float = 2.0
 
     def validate(self, section: str = "learner") -> None:
         _check(f"{section}.alpha_critic", self.alpha_critic, lo=0.0, hi=1.0)
@@ -183,6 +191,7 @@ class LearnerParams:
         _check(f"{section}.ridge", self.ridge, lo=0.0, hi=1e3)
         _check(f"{section}.scale_Rhat", self.scale_Rhat, lo=0.0, hi=1e6, lo_open=True)
         _check(f"{section}.scale_omega", self.scale_omega, lo=0.0, hi=1e6, lo_open=True)
+        _check(f"{section}.xi_bound", self.xi_bound, lo=0.0, hi=1e6)
 
 
 _SECTIONS = ("pursuer", "evader", "game", "features", "learner")

@@ -14,7 +14,7 @@ def ref_probs(xi, X):
 
 def ref_step(xi, v, w, e, z, X, X_next, a, r, terminal, hp):
     """One decision of the module docstring, written from the equations (no numba, no shared code)."""
-    a_c, a_w, a_a, lam, gamma, eps = hp
+    a_c, a_w, a_a, lam, gamma, eps, bound = hp
     pi = ref_probs(xi, X)
     psi = np.outer(np.eye(3)[a] - pi, X)                        # psi[b, j] = (1[b==a] - pi_b) X_j
     delta = r + (0.0 if terminal else gamma * v @ X_next) - v @ X
@@ -23,6 +23,8 @@ def ref_step(xi, v, w, e, z, X, X_next, a, r, terminal, hp):
     v = v + a_c * delta * e
     w = w + a_w * (delta * z - psi * np.sum(psi * w) - eps * w)
     xi = xi + a_a * w
+    if bound > 0:
+        xi = np.clip(xi, -bound, bound)                           # the projection Gamma onto the box
     return xi, v, w, e, z, delta
 
 
@@ -30,13 +32,13 @@ def ref_step(xi, v, w, e, z, X, X_next, a, r, terminal, hp):
 def hp():
     # Step sizes far above the defaults so that every term moves the numbers visibly.
     return hyper_array(LearnerParams(alpha_critic=0.05, alpha_advantage=0.2, alpha_actor=0.3, lam=0.9,
-                                     gamma=0.97, ridge=0.1))
+                                     gamma=0.97, ridge=0.1, xi_bound=0.0))
 
 
 def test_hyper_array_layout():
     lp = LearnerParams()
     assert list(hyper_array(lp)) == [lp.alpha_critic, lp.alpha_advantage, lp.alpha_actor, lp.lam, lp.gamma,
-                                     lp.ridge]
+                                     lp.ridge, lp.xi_bound]
 
 
 def test_compatible_features_are_the_gradient_of_log_pi():
@@ -65,9 +67,13 @@ def test_td_error_terminal_and_bootstrap():
     assert td_error(-1.0, v, X, Xn, 0.9, True) == pytest.approx(-1.0 - v @ X)
 
 
+@pytest.mark.parametrize("bound", [0.0, 0.35])
 @pytest.mark.parametrize("terminal_at", [None, 5])
-def test_nac_update_matches_plain_numpy_over_several_steps(hp, terminal_at):
+def test_nac_update_matches_plain_numpy_over_several_steps(hp, terminal_at, bound):
     from hydrotheory.policies import softmax_probs
+
+    hp = hp.copy()
+    hp[-1] = bound
 
     rng = np.random.default_rng(7)
     xi, v, w = rng.normal(size=(3, 13)) * 0.3, rng.normal(size=13) * 0.3, rng.normal(size=(3, 13)) * 0.3
@@ -90,6 +96,10 @@ def test_nac_update_matches_plain_numpy_over_several_steps(hp, terminal_at):
             e[:], z[:] = 0.0, 0.0            # a new episode resets the traces (docstring)
             ref[3][:], ref[4][:] = 0.0, 0.0
     assert not np.allclose(xi, Xs[0])        # the actor did move
+    if bound:
+        assert np.abs(xi).max() == bound and np.isclose(np.abs(xi), bound).sum() > 3   # the box was active
+    else:
+        assert np.abs(xi).max() > 0.35
 
 
 def test_actor_moves_along_the_advantage_weights(hp):
