@@ -142,10 +142,24 @@ def gallery_picks(ctx):
 
 
 # -- Fig. 3: an episode switching tailgating -> mirroring ---------------------------------------
-def _switch_score(traj, sw, captured):
-    """Prefer captured games whose switch is neither at the very start nor at the end."""
-    frac = sw.index / max(len(traj) - 1, 1)
-    return (bool(captured), 0.1 <= frac <= 0.9, -abs(frac - 0.5))
+def _switch_score(traj, params, sw, captured):
+    """Rank switching episodes like Fig. 3's: captured, one clean switch away from the ends.
+
+    Key, best largest: captured; switch in the middle 80 % of the game; fewest
+    switches; share of the game labelled mirroring or tailgating; switch nearest
+    the middle.
+    """
+    from hydrotheory.strategies import MIRRORING, TAILGATING, find_switch, label_segments
+
+    n = max(len(traj), 1)
+    frac = sw.index / max(n - 1, 1)
+    held = sum(s.end - s.start for s in label_segments(traj, params) if s.label in (MIRRORING, TAILGATING))
+    return (bool(captured), 0.1 <= frac <= 0.9, -len(find_switch(traj, params)), round(held / n, 2),
+            -abs(frac - 0.5))
+
+
+def _clean(score) -> bool:
+    return score[0] and score[1] and score[2] == -1
 
 
 def _stored_switch(runs, params):
@@ -157,7 +171,7 @@ def _stored_switch(runs, params):
             sw = tail_to_mirror_switch(t.data, params)
             if sw is None:
                 continue
-            score = _switch_score(t.data, sw, t.captured)
+            score = _switch_score(t.data, params, sw, t.captured)
             if best is None or score > best[0]:
                 best = (score, t.data, f"run{t.run + 1} phase {t.phase} episode {t.episode} (stored)")
     return best
@@ -179,11 +193,11 @@ def _fresh_switch(run, params, search, seed, progress):
         sw = tail_to_mirror_switch(res.trajectory, params)
         if sw is None:
             continue
-        score = _switch_score(res.trajectory, sw, res.captured)
+        score = _switch_score(res.trajectory, params, sw, res.captured)
         if best is None or score > best[0]:
             best = (score, res.trajectory,
                     f"run{run.run + 1} phase-1 pursuer vs phase-1 evader, seed {seed}, game {k}")
-        if score[0] and score[1]:
+        if _clean(score):
             break
     return best
 
@@ -191,15 +205,15 @@ def _fresh_switch(run, params, search, seed, progress):
 def switching_episode(runs, params, search=400, seed=0, progress=False):
     """A tailgating -> mirroring episode for Fig. 3: ``(trajectory, label, info)``, trajectory None if none.
 
-    The stored trajectories are searched first; unless one is a captured game
-    switching away from its ends, ``search`` fresh games of the first run's
-    phase-1 pursuer are played (``seed``, episodes 0, 1, ...), stopping at the
-    first such game.
+    The stored trajectories are searched first (ranked by :func:`_switch_score`);
+    unless one is a captured game with a single switch away from its ends,
+    ``search`` fresh games of the first run's phase-1 pursuer are played
+    (``seed``, episodes 0, 1, ...), stopping at the first such game.
     """
     from hydrotheory.figures.fig3_switching import tail_to_mirror_switch
 
     best = _stored_switch(runs, params)
-    if best is None or not (best[0][0] and best[0][1]):
+    if best is None or not _clean(best[0]):
         fresh = _fresh_switch(runs[0], params, search, seed, progress)
         if fresh is not None and (best is None or fresh[0] > best[0]):
             best = fresh

@@ -119,7 +119,8 @@ def step_switching(ctx):
     if "training" not in ctx.work:
         return ctx.skip("switching", "needs the training runs")
     spec = {"training": ctx.work["training"].spec, "search": ctx.plan.switch_search,
-            "code": code_fingerprint("hydrotheory.strategies", "hydrotheory.figures.fig3_switching", *_SIM)}
+            "code": code_fingerprint("hydrotheory.strategies", "hydrotheory.figures.fig3_switching",
+                                     "hydrotheory.reproduce_runs", *_SIM)}
     _run(ctx, "switching", spec, lambda path, resume: reproduce_runs.find_switching(ctx, path))
 
 
