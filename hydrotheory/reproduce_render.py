@@ -163,7 +163,8 @@ def render_supplementary(ctx):
             ctx.skip(f"supplementary_{spec.name}", str(exc))
             continue
         _save(ctx, fig, f"supplementary_{spec.name}", ["supplementary"],
-              {"root_seed": spec.root_seed, "replicates": spec.replicates}, t0, f"study {spec.name}")
+              {"root_seed": spec.root_seed, "replicates": spec.replicates}, t0,
+              f"study {spec.name} ({len(table)} tasks), parameters from the spec's [base], not --set")
 
 
 def render_exploit(ctx):
@@ -198,6 +199,9 @@ GALLERY = (
     ("reduced_model", "Reduced model (Eqs. 6-7)", "mirroring/tailgating ODEs against the full simulator"),
     ("first_passage", "First passage of mirroring", "survival against the random evader"),
     ("exploitability", "Exploitability", "value gap of each phase's policies against a fresh best response"),
+    ("supplementary_noise_small", "Supplementary - rotational noise", "pursuers against rotational diffusion"),
+    ("supplementary_speed_ratio_small", "Supplementary - speed ratio", "pursuers against v_p / v_e"),
+    ("supplementary_dipole_small", "Supplementary - dipole strength", "pursuers against D (pushers, pullers)"),
 )
 
 
