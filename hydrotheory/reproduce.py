@@ -1,17 +1,22 @@
 """Every paper figure and table from one call: ``hydrotheory reproduce --out paper_figures``.
 
 :func:`reproduce` runs, in order, the data steps of :mod:`hydrotheory.reproduce_steps`
-(equation audit, pure-pursuit scan of Fig. 4, training runs of Fig. 2,
-the switching episode of Fig. 3), each cached under ``data/`` by
+(equation audit, pure-pursuit scan of Fig. 4, training runs of Fig. 2, the
+switching episode of Fig. 3, the supplementary sweep studies, the reduced model,
+the exploitability of run 1), each cached under ``data/`` by
 :func:`hydrotheory.workcache.cached` with a key derived from the paper's
 parameters, the sizes of the :class:`Plan`, the seeds and the code -- so a second
 call reuses finished work and a changed parameter recomputes it, never mixing.
 Then :mod:`hydrotheory.reproduce_render` draws every figure as PDF and PNG,
-writes Table I, the audit and ``MANIFEST.json`` (for each file: the command,
-the parameter hash, seeds, the data it came from and the wall time).
+writes Table I, the audit, ``README.md`` (the paper's numbers next to ours,
+computed from the data) and ``MANIFEST.json`` (for each file: the command, the
+parameter hash, seeds, the data it came from and the wall time).
 
 A step whose building block is not installed is skipped with a printed
 message and listed under ``"skipped"`` in the manifest; nothing is faked.
+
+Cost (PAPER plan, 2 cores): the training runs dominate -- 3 x 6 x 5000
+episodes, most of them in the evader phases lasting the full Tmax.
 """
 from __future__ import annotations
 
