@@ -147,3 +147,14 @@ def test_compiled_and_interpreted_learning_give_the_same_numbers():
     r = train_learner(p, "evader", opp, 4, seed=3)
     assert plain.stdout.split()[0] == r.xi.tobytes().hex()
     assert plain.stdout.split()[1] == r.critic.tobytes().hex()
+
+
+def test_actor_stays_in_the_projection_box():
+    """learner.xi_bound is Bhatnagar's projection Gamma: the played weights never leave the box."""
+    p = Params()
+    boxed = train_learner(dataclasses.replace(p, learner=dataclasses.replace(p.learner, xi_bound=0.5)),
+                          "pursuer", random_policy(), 60, seed=1)
+    free = train_learner(dataclasses.replace(p, learner=dataclasses.replace(p.learner, xi_bound=0.0)),
+                         "pursuer", random_policy(), 60, seed=1)
+    assert np.abs(boxed.state.xi).max() == 0.5
+    assert np.abs(free.state.xi).max() > 0.5
