@@ -150,3 +150,12 @@ def test_best_score_first_and_deterministic_ties():
     tie_a = EpisodeSummary(1, 1, 5, True, 0.2, {"mirroring": 0.3})
     assert candidates(rule, [weak, strong, tie_a]) == [strong, weak, tie_a]
     assert pick_gallery([tie_a, weak])["b"] == weak
+
+
+def test_evader_induced_switches_prefer_a_game_without_twirling():
+    rule = next(r for r in PANELS if r.letter == "k")
+    twirler = EpisodeSummary(0, 2, 1, False, 1.0, {"mirroring": 0.5, "tailgating": 0.4, "twirling": 0.9}, 9)
+    plain = EpisodeSummary(1, 1, 8, False, 1.0, {"mirroring": 0.6, "tailgating": 0.3}, 2)
+    assert candidates(rule, [twirler, plain]) == [plain, twirler]
+    picks = pick_gallery([twirler, plain])
+    assert picks["k"] == plain and picks["l"] == twirler   # the twirler still illustrates the trap

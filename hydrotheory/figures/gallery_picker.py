@@ -84,7 +84,7 @@ PANELS = (
     PanelRule("i", "linear escape with turn,\ncollision at rendezvous", False, (LIN, CLOSE)),
     PanelRule("j", "linear escape\nagainst mirroring", False, (LIN, MIR), penalises=(TAIL,),
               excludes=(CLOSE,)),
-    PanelRule("k", "switches induced\nby the evader", False, (SWITCH,), favours=(LIN,)),
+    PanelRule("k", "switches induced\nby the evader", False, (SWITCH,), favours=(LIN,), penalises=(TWIRL,)),
     PanelRule("l", "twirling trap", False, (TWIRL,)),
     PanelRule("m", "twirling trap", False, (TWIRL,)),
 )
