@@ -173,7 +173,7 @@ def _stored_switch(runs, params):
                 continue
             score = _switch_score(t.data, params, sw, t.captured)
             if best is None or score > best[0]:
-                best = (score, t.data, f"run{t.run + 1} phase {t.phase} episode {t.episode} (stored)")
+                best = (score, t.data, f"run{t.run + 1} phase {t.phase} episode {t.episode}, stored")
     return best
 
 
