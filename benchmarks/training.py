@@ -43,37 +43,49 @@ per-seed sem about 0.01).  Measured 2026-12-13 with this script::
 Reading: the defaults sit on a plateau; no single change is better by more
 than the seed-to-seed spread, a 3x larger actor step or a 3x smaller critic
 step makes some seeds lock into a poor policy, and without the ridge the
-advantage weights drift and the pursuer never learns (0.79).  Phase 1 alone
-was the criterion: later phases were not tuned (see below).
+advantage weights drift and the pursuer never learns (0.79).  This scan was
+measured before ``xi_bound`` existed, i.e. with B = 0 (no projection).
 
-Paper-sized run (``--out /tmp/paper_runs``, seed 0, 2 worker processes,
-2-core machine shared with other jobs, load average 4-6), 2026-12-13:
-wall 709.7 s, 3.70e8 decisions (5.2e5 per wall second; 460 s user CPU, i.e.
-8.0e5 per CPU second), largest worker 274 MiB RSS, run directories 22-28 MiB.
-Mean T/Tmax of the last 500 episodes::
+The actor bound B (``learner.xi_bound``, Bhatnagar's projection Gamma)
+----------------------------------------------------------------------
+Paper-sized runs (``hydrotheory train --runs 3 --phases 6
+--episodes-per-phase 5000 --seed 0``, 2-core machine shared with other jobs),
+mean T/Tmax of the last 500 episodes (sem <= 0.02), 2026-12-13::
 
-    phase learner  run0  run1  run2
-    1     pursuer  0.158 0.157 0.165
-    2     evader   1.000 1.000 1.000
-    3     pursuer  0.498 1.000 1.000
-    4     evader   0.798 1.000 1.000
-    5     pursuer  0.771 1.000 1.000
-    6     evader   0.769 1.000 1.000
+    B = 0 (no projection)        B = 2                  B = 3                  B = 4 (default)
+    ph  run0  run1  run2         run0  run1  run2       run0  run1  run2       run0  run1  run2
+    1P  0.158 0.157 0.165        0.210 0.268 0.239      0.191 0.208 0.167      0.173 0.165 0.173
+    2E  1.000 1.000 1.000        0.999 0.980 0.958      1.000 1.000 1.000      1.000 1.000 1.000
+    3P  0.498 1.000 1.000        0.298 0.344 0.336      1.000 0.516 1.000      1.000 0.163 0.566
+    4E  0.798 1.000 1.000        0.983 0.798 0.617      1.000 0.996 1.000      1.000 0.975 0.858
+    5P  0.771 1.000 1.000        0.378 0.222 0.327      1.000 0.074 1.000      1.000 0.676 0.112
+    6E  0.769 1.000 1.000        0.997 0.999 1.000      1.000 1.000 1.000      1.000 0.972 0.916
 
-Frozen phase-1 pursuers on 1000 fresh games against the uniform evader:
-0.159, 0.163, 0.173 (sem 0.007-0.008).  In runs 1 and 2 the phase-2 evader
-is never caught, so the phase-3 pursuer sees return -Tmax in every game and
-gets no learning signal; a smaller actor step (alpha_actor = 3e-5, run 1,
-phases 1-3) gives the same picture (0.154, 0.974, 0.996).  Learner's action
-frequencies (0, +, -) in the last 10 sampled episodes of each phase::
+Without the bound every phase-2 evader twirls (one turn direction ~100% of
+its decisions: the paper's "twirling trap", Fig. 2(l)-(m), which the paper
+finds only in later phases) and the near-deterministic pursuers of runs 1
+and 2 (mean max_a pi 0.97-0.99 along their games) capture in 0 of the 5000
+games of phase 3, so they see return -Tmax in every game and never learn
+again; a uniform-random pursuer captures the same run-1 evader in 48% of 200
+games.  A smaller actor step (alpha_actor = 3e-5, B = 0, run 1) stays
+trapped (0.154, 0.974, 0.996).  B = 2 never traps but misses the phase-1
+target in 2 runs; B = 3 and B = 4 meet it, B = 4 with 2 of 3 runs
+co-evolving.  Which runs get trapped varies with B, so this is one seed's
+evidence, not a tuned optimum.
+
+B = 0 run, learner's action frequencies (0, +, -) in the last 10 sampled
+episodes of each phase::
 
     run 0: 1: .60 .20 .20 | 2: .00 1.0 .00 | 3: .93 .02 .05 | 4: .97 .02 .02 | 5: 1.0 .00 .00 | 6: .97 .01 .01
     run 1: 1: .52 .24 .24 | 2: .00 .00 1.0 | 3: .34 .66 .00 | 4: .00 .00 1.0 | 5: .34 .66 .00 | 6: .00 .00 1.0
     run 2: 1: .00 .50 .50 | 2: .03 .97 .00 | 3: .00 .18 .82 | 4: .04 .96 .00 | 5: .00 .18 .82 | 6: .04 .96 .00
 
-i.e. every phase-2 evader twirls (one turn direction ~100%: the paper's
-"twirling trap", Fig. 2(l)-(m), which the paper finds only in later phases),
-and in runs 1 and 2 the pursuer stays trapped in a loop for phases 3-6.
+Speed and size (same command): B = 0, 2 worker processes (the earlier
+default), load average 4-6 from other jobs: wall 709.7 s, 3.70e8 decisions
+(5.2e5 per wall second, 8.0e5 per CPU second: 460 s user), largest worker
+274 MiB RSS, run directories 22-28 MiB.  B = 3, 3 processes, load ~1: wall
+221.5 s (195% CPU, 431 s user).  Other results (B = 4 default) are printed
+by ``--report``.
 """
 from __future__ import annotations
 

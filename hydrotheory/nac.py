@@ -62,8 +62,10 @@ A deterministic pursuer that the next evader traps (twirling) then captures
 in none of the 5000 games of its next phase, sees the same return -Tmax in
 every game and can never learn again (measured in benchmarks/training.py);
 a uniform-random pursuer captures that evader in half of its games.  With
-B = 2 the logits stay within a few units, the policy keeps exploring, and
-the pursuer recovers in phase 3 as in the paper's Fig. 2a.
+a bound the logits stay within a few units and the policy keeps exploring:
+with the default B = 4 the pursuer recovers in phase 3 in 2 of 3 runs of
+seed 0 (1 of 3 at B = 0), and the third run is dominated by the evader, as
+one of the paper's runs in Fig. 2a.
 
 Order within one decision: traces e, z; critic v; advantage w; actor xi with
 the new w.  delta_t is computed with the v of before the update, psi_t with

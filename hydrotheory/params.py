@@ -138,7 +138,8 @@ class LearnerParams:
     them one parameter at a time (3000 episodes, 3 seeds); its measured log is
     in that module's docstring: the defaults sit on a plateau (every single
     change within the seed-to-seed spread, 0.14-0.21, except ridge = 0, which
-    fails at 0.79), and the paper-sized run gives 0.157-0.165 in phase 1.
+    fails at 0.79).  ``xi_bound`` was chosen afterwards from paper-sized runs
+    (same docstring); with it the paper-sized run gives 0.165-0.173 in phase 1.
 
     Attributes
     ----------
@@ -168,8 +169,10 @@ class LearnerParams:
         Bhatnagar et al.'s algorithm 4.  It keeps the softmax stochastic; without
         it (B = 0, off) policies turn deterministic within a phase and a pursuer
         trapped by a twirling evader never captures again (see
-        :mod:`hydrotheory.nac`).  B = 2 was chosen on runs 1 and 2 of seed 0,
-        phases 1-3 (benchmarks/training.py docstring).
+        :mod:`hydrotheory.nac`).  B = 4 was chosen from paper-sized runs with
+        B = 0, 2, 3, 4 (seed 0; log in benchmarks/training.py): B = 2 never
+        traps but misses the phase-1 target (0.21-0.27), B = 4 keeps phase 1 at
+        0.165-0.173 and the pursuer recovers in phase 3 in 2 of 3 runs.
     """
 
     alpha_critic: float = 0.01
@@ -180,7 +183,7 @@ class LearnerParams:
     ridge: float = 0.01
     scale_Rhat: float = 0.125
     scale_omega: float = 0.0625
-    xi_bound: float = 2.0
+    xi_bound: float = 4.0
 
     def validate(self, section: str = "learner") -> None:
         _check(f"{section}.alpha_critic", self.alpha_critic, lo=0.0, hi=1.0)
