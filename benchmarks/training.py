@@ -5,8 +5,7 @@
     nice .venv/bin/python benchmarks/training.py --tune                          # hyperparameter scan
 
 Training is ``training.train_runs`` (what ``hydrotheory train`` calls) with the
-paper's plan: 3 runs x 6 phases x 5000 episodes, seed 0, on every available
-core.  The report prints the wall time, decisions per second (sum of T over
+paper's plan: 3 runs x 6 phases x 5000 episodes, seed 0, one process per run.  The report prints the wall time, decisions per second (sum of T over
 all episodes / wall time), the peak resident memory of the worker processes
 (``resource.getrusage(RUSAGE_CHILDREN).ru_maxrss``: the largest child, i.e.
 an upper bound per run), the size of each run directory, the per-phase table
@@ -84,8 +83,17 @@ Speed and size (same command): B = 0, 2 worker processes (the earlier
 default), load average 4-6 from other jobs: wall 709.7 s, 3.70e8 decisions
 (5.2e5 per wall second, 8.0e5 per CPU second: 460 s user), largest worker
 274 MiB RSS, run directories 22-28 MiB.  B = 3, 3 processes, load ~1: wall
-221.5 s (195% CPU, 431 s user).  Other results (B = 4 default) are printed
-by ``--report``.
+221.5 s (195% CPU, 431 s user).  B = 4 (defaults, kept as /tmp/paper_runs),
+3 processes, load ~3: wall 254.2 s (181% CPU, 458 s user), 3.43e8 decisions
+(1.35e6 per wall second, 7.5e5 per CPU second), peak RSS of the process tree
+423 MB (``/usr/bin/time -v``), run directories 20-28 MiB with 180 sampled
+trajectories each.  Its frozen phase-1 pursuers against the uniform evader,
+1000 fresh games: 0.187, 0.180, 0.165 (sem 0.007-0.008); learner's action
+frequencies (0, +, -) in the last sampled episodes of each phase::
+
+    run 0: 1: .24 .38 .38 | 2: .00 .00 1.0 | 3: .31 .68 .02 | 4: .00 .00 1.0 | 5: .31 .68 .01 | 6: .00 .00 1.0
+    run 1: 1: .00 .50 .50 | 2: .14 .00 .86 | 3: .00 .53 .47 | 4: .04 .33 .62 | 5: .00 .46 .54 | 6: .03 .69 .28
+    run 2: 1: .23 .39 .38 | 2: .31 .01 .68 | 3: .04 .57 .39 | 4: .42 .00 .58 | 5: .21 .41 .39 | 6: .20 .44 .37
 """
 from __future__ import annotations
 
