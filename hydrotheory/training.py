@@ -62,8 +62,8 @@ def _scaled(F, c, X):
         X[j] = c[j] * F[j]
 
 
-# numba's on-disk cache keys a kernel on its own file only: after editing nac.py (or
-# another kernel this one calls), touch this file or the cached learn_episode keeps the old code.
+# learn_episode calls kernels of nac.py, policies.py, dynamics.py; hydrotheory._jit keys the
+# on-disk cache on every package source, so an edit to any of them recompiles it.
 @jit
 def learn_episode(s, phys, mu, max_decisions, learner_is_pursuer, c, hp, xi, v, w,
                   ko, io, wo, opp_feat, rng, traj):
