@@ -262,7 +262,7 @@ class Params:
             if bad:
                 raise ParameterError(
                     f"unknown key {name}.{sorted(bad)[0]}; allowed keys: {', '.join(sorted(allowed))}")
-            parts[name] = replace(base, **sub)
+            parts[name] = replace(base, **{k: _as_field_type(getattr(base, k), v) for k, v in sub.items()})
         return cls(**parts)
 
     def to_toml(self) -> str:
@@ -302,6 +302,14 @@ class Params:
         """Stable hash of the parameter values (for manifests and caches)."""
         blob = json.dumps(self.to_dict(), sort_keys=True).encode()
         return hashlib.sha256(blob).hexdigest()[:16]
+
+
+def _as_field_type(default, value):
+    """An integer given for a float field becomes that float (TOML and --set write 4 for 4.0),
+    so equal parameters have equal digests; anything else is left for validation to judge."""
+    if isinstance(default, float) and isinstance(value, int) and not isinstance(value, bool):
+        return float(value)
+    return value
 
 
 def _parse_scalar(raw: str, name: str):

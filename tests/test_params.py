@@ -65,3 +65,15 @@ def test_bad_toml_files(tmp_path):
         Params.from_toml(unknown)
     with pytest.raises(ParameterError, match="does not exist"):
         Params.from_toml(tmp_path / "missing.toml")
+
+
+def test_integer_for_a_float_field_gives_the_same_parameters(tmp_path):
+    from hydrotheory.params import Params
+    default = Params()
+    by_set = default.with_overrides(["learner.xi_bound=4", "pursuer.varpi=4.5"])
+    assert by_set == default.with_overrides(["learner.xi_bound=4.0"])
+    assert by_set.digest() == default.with_overrides(["learner.xi_bound=4.0"]).digest()
+    assert isinstance(by_set.game.R0, float)
+    path = tmp_path / "p.toml"
+    path.write_text("[game]\nR0 = 1\n")
+    assert Params.from_toml(path).digest() == default.digest()
