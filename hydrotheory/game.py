@@ -22,8 +22,6 @@ the noise of each substep.
 from __future__ import annotations
 
 import math
-import os
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 
 import numpy as np
@@ -136,48 +134,20 @@ def play_episode(params: Params, pursuer: Policy, evader: Policy, *, seed: int =
     return EpisodeResult(int(T), bool(captured), T / n_max, s, traj[: T + 1] if trajectory else None)
 
 
-def _play_chunk(args):
-    params, pursuer, evader, seed, indices = args
-    out = np.empty((len(indices), 2), dtype=np.int64)
-    for j, k in enumerate(indices):
-        res = play_episode(params, pursuer, evader, seed=seed, episode=int(k))
-        out[j] = res.T, res.captured
-    return indices, out
+def _play_one(spec, seed, k):
+    params, pursuer, evader = spec
+    res = play_episode(params, pursuer, evader, seed=seed, episode=k)
+    return res.T, res.captured
 
 
 def play_episodes(params: Params, pursuer: Policy, evader: Policy, n: int, *, seed: int = 0,
                   first: int = 0, workers: int = 1, progress: bool = False, chunk: int = 50):
     """Play episodes ``first .. first + n - 1``; returns (T, captured) arrays.
 
-    Results do not depend on ``workers`` or ``chunk``: each episode owns its stream.
+    Results do not depend on ``workers`` or ``chunk``: each episode owns its stream
+    (the worker pool is :func:`hydrotheory.batch.run_batch`).
     """
-    if n < 0:
-        raise ValueError("number of episodes must be >= 0")
-    idx = np.arange(first, first + n)
-    chunks = [idx[i:i + chunk] for i in range(0, n, chunk)]
-    T = np.empty(n, dtype=np.int64)
-    cap = np.empty(n, dtype=bool)
-    bar = None
-    if progress:
-        from tqdm import tqdm
-        bar = tqdm(total=n, unit="ep", desc=f"{pursuer.name} vs {evader.name}", leave=False)
-    jobs = [(params, pursuer, evader, seed, c) for c in chunks]
-    workers = max(1, min(workers, len(chunks) or 1, os.cpu_count() or 1))
-    if workers == 1:
-        results = map(_play_chunk, jobs)
-        pool = None
-    else:
-        pool = ProcessPoolExecutor(max_workers=workers)
-        results = pool.map(_play_chunk, jobs)
-    try:
-        for ids, out in results:
-            T[ids - first] = out[:, 0]
-            cap[ids - first] = out[:, 1].astype(bool)
-            if bar is not None:
-                bar.update(len(ids))
-    finally:
-        if pool is not None:
-            pool.shutdown()
-        if bar is not None:
-            bar.close()
-    return T, cap
+    from hydrotheory.batch import run_batch
+
+    return run_batch(_play_one, (params, pursuer, evader), n, seed=seed, first=first, workers=workers,
+                     progress=progress, desc=f"{pursuer.name} vs {evader.name}", chunk=chunk)
