@@ -4,7 +4,7 @@
     nice .venv/bin/python benchmarks/training.py --out /tmp/paper_runs --report  # report an existing run
     nice .venv/bin/python benchmarks/training.py --tune                          # hyperparameter scan
 
-Training is ``training.train_runs`` (what ``hydrotheory train`` calls) with the
+Training is ``phases.train_runs`` (what ``hydrotheory train`` calls) with the
 paper's plan: 3 runs x 6 phases x 5000 episodes, seed 0, one process per run.  The report prints the wall time, decisions per second (sum of T over
 all episodes / wall time), the peak resident memory of the worker processes
 (``resource.getrusage(RUSAGE_CHILDREN).ru_maxrss``: the largest child, i.e.
@@ -119,7 +119,7 @@ def _du(path: Path) -> int:
 
 def train(out: Path, runs: int, phases: int, episodes: int, seed: int) -> float:
     from hydrotheory.params import Params
-    from hydrotheory.training import train_runs
+    from hydrotheory.phases import train_runs
 
     t0 = time.perf_counter()
     train_runs(Params(), out, runs_=runs, seed=seed, phases=phases, episodes_per_phase=episodes, progress=True)

@@ -1,7 +1,7 @@
 """Adapters between :mod:`hydrotheory.reproduce` and the runs (issue 5) and baselines (issue 4).
 
 * :func:`train` / :func:`check_runs`: the training runs of Fig. 2 (Sec. III.B)
-  through :func:`hydrotheory.training.train_runs`, in parallel processes;
+  through :func:`hydrotheory.phases.train_runs`, in parallel processes;
 * :func:`learned_phase1`: the phase-1 pursuer's <T>/Tmax over the last episodes
   of phase 1 (the red dashed line of Fig. 4, paper ~0.19);
 * :func:`fig4`, :func:`fig2a`: the figures of the baseline and learner helpers
@@ -32,7 +32,7 @@ LAST = 500
 # -- training -----------------------------------------------------------------------------------
 def train(ctx, path, resume):
     """Train ``plan.runs`` runs into ``path/run<r>``; ``resume`` continues interrupted ones."""
-    from hydrotheory.training import train_runs
+    from hydrotheory.phases import train_runs
 
     path = Path(path)
     if resume:  # a run folder killed before its manifest was written cannot resume: start it again

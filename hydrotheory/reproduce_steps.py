@@ -95,7 +95,8 @@ def training_spec(ctx) -> dict:
     p = ctx.plan
     return {"params": ctx.params.to_dict(), "runs": p.runs, "phases": p.phases,
             "episodes_per_phase": p.episodes_per_phase, "seed": p.seed,
-            "code": code_fingerprint("hydrotheory.training", "hydrotheory.nac", "hydrotheory.runs", *_SIM)}
+            "code": code_fingerprint("hydrotheory.training", "hydrotheory.phases", "hydrotheory.nac",
+                                     "hydrotheory.runs", *_SIM)}
 
 
 def step_training(ctx):

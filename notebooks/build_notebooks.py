@@ -138,7 +138,7 @@ OVERRIDES = []
 import tempfile
 from pathlib import Path
 
-from hydrotheory.training import train_runs
+from hydrotheory.phases import train_runs
 
 if RUN_DIR is None:
     root = Path(tempfile.mkdtemp()) if QUICK else Path("..") / "data"

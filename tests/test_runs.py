@@ -9,7 +9,7 @@ import pytest
 from hydrotheory import runs
 from hydrotheory.errors import HydrotheoryError
 from hydrotheory.params import Params
-from hydrotheory.training import train_run, train_runs
+from hydrotheory.phases import train_run, train_runs
 
 SHORT = Params().with_overrides(["game.Tmax_over_T0=4"])
 PLAN = dict(episodes_per_phase=20, checkpoint_every=10, trajectory_every=10, trajectory_last=2, progress=False)

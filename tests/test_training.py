@@ -11,8 +11,8 @@ from hydrotheory.game import TRAJECTORY_COLUMNS, play_episodes, random_start, ru
 from hydrotheory.nac import hyper_array
 from hydrotheory.params import LearnerParams, Params
 from hydrotheory.policies import random_policy, softmax_policy
-from hydrotheory.training import (LearnerState, episode_stream, feature_scale, learn_episode, train_learner,
-                                  train_run)
+from hydrotheory.phases import train_run
+from hydrotheory.training import LearnerState, episode_stream, feature_scale, learn_episode, train_learner
 
 SHORT = Params().with_overrides(["game.Tmax_over_T0=4"])          # 400 decisions per game
 

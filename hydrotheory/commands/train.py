@@ -89,7 +89,7 @@ def run(args: argparse.Namespace) -> int:
     if not args.resume and out.exists() and (not out.is_dir() or any(out.iterdir())):
         raise HydrotheoryError(f"--out {str(out)!r} exists and is not empty; pass --resume to continue "
                                "the runs in it, or choose a new folder")
-    from hydrotheory.training import train_runs
+    from hydrotheory.phases import train_runs
 
     train_runs(params, out, runs_=plan["runs"], seed=plan["seed"], phases=plan["phases"],
                episodes_per_phase=plan["episodes_per_phase"], resume=args.resume,
