@@ -1,6 +1,6 @@
 """The default randomized pure-pursuit scan of Fig. 4 (issue 4, item 8): wall time, minimum, N_p, sem.
 
-Runs :func:`hydrotheory.baseline.pure_pursuit_scan` with the defaults of
+Runs :func:`hydrotheory.analysis.baseline.pure_pursuit_scan` with the defaults of
 ``hydrotheory baseline`` (N_p = 1, 5, 20, 50, 100, 200, 400, 800, 1600, 5000;
 2000 games each; seed 0; all cores) and prints the wall time and the row of
 the minimum.  ``--out FILE.csv`` also writes the scan.
@@ -18,9 +18,9 @@ import time
 
 
 def main() -> None:
-    from hydrotheory.baseline import DEFAULT_EPISODES, DEFAULT_NP, best_persistency, pure_pursuit_scan
+    from hydrotheory.analysis.baseline import DEFAULT_EPISODES, DEFAULT_NP, best_persistency, pure_pursuit_scan
     from hydrotheory.commands._common import default_workers
-    from hydrotheory.params import Params
+    from hydrotheory.core.params import Params
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--episodes", type=int, default=DEFAULT_EPISODES)
@@ -38,7 +38,7 @@ def main() -> None:
     print(f"minimum <T>/Tmax = {best['mean_T_over_Tmax']:.4f} +- {best['sem']:.4f} (sem) "
           f"at N_p = {int(best['N_p'])}")
     if args.out:
-        from hydrotheory.io import atomic_write_text
+        from hydrotheory.core.io import atomic_write_text
 
         atomic_write_text(args.out, scan.to_csv(index=False, float_format="%.17g"))
 

@@ -26,8 +26,8 @@ import numpy as np
 
 
 def departure(params, games: int, seed: int) -> None:
-    from hydrotheory.game import episode_rng, random_start
-    from hydrotheory.reduced import compare_full_reduced, departure as depart
+    from hydrotheory.sim.game import episode_rng, random_start
+    from hydrotheory.theory.reduced import compare_full_reduced, departure as depart
 
     for strategy in ("mirroring", "tailgating"):
         rows = []
@@ -49,7 +49,7 @@ def departure(params, games: int, seed: int) -> None:
 
 
 def first_passage(params, n: int, seed: int, workers: int) -> None:
-    from hydrotheory import first_passage as fp
+    from hydrotheory.theory import first_passage as fp
 
     t0 = time.perf_counter()
     table, _ = fp.first_passage_table(params, n, seed=seed, workers=workers)
@@ -64,7 +64,7 @@ def first_passage(params, n: int, seed: int, workers: int) -> None:
 
 
 def defense(params) -> None:
-    from hydrotheory import defense as d
+    from hydrotheory.theory import defense as d
 
     for r in d.axis_stalls(params):
         print(f"  {r['configuration']:32s} R* = {r['R_star']:.4f}  max growth rate {r['max_growth_rate']:.4f}")
@@ -83,11 +83,11 @@ def defense(params) -> None:
 
 
 def cue(params, n: int, seed: int, workers: int) -> None:
-    from hydrotheory import cue_control as cc
-    from hydrotheory.baseline import scan_point
-    from hydrotheory.kinematic import kinematic_episodes
-    from hydrotheory.policies import pure_pursuit_policy, random_policy
-    from hydrotheory.training import train_learner
+    from hydrotheory.analysis import cue_control as cc
+    from hydrotheory.analysis.baseline import scan_point
+    from hydrotheory.sim.kinematic import kinematic_episodes
+    from hydrotheory.agents.policies import pure_pursuit_policy, random_policy
+    from hydrotheory.learning.training import train_learner
 
     print(cc.cue_scan(params, bands=(0.0, 0.2, 0.43, 0.7), betas=(5.0, 50.0), episodes=n, seed=seed,
                       workers=workers).to_string(index=False, float_format=lambda x: f"{x:.4f}"))
@@ -109,7 +109,7 @@ def cue(params, n: int, seed: int, workers: int) -> None:
 
 def main() -> None:
     from hydrotheory.commands._common import default_workers
-    from hydrotheory.params import Params
+    from hydrotheory.core.params import Params
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--games", type=int, default=40, help="games for the departure statistics")

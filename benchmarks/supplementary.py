@@ -1,7 +1,7 @@
 """The three supplementary studies at their make-figures size, timed (issue 7, item 2).
 
 Runs ``noise_small``, ``speed_ratio_small`` and ``dipole_small`` together on one
-LocalCluster (:func:`hydrotheory.sweep.run_studies`; a task shared by the specs
+LocalCluster (:func:`hydrotheory.sweep.dask_sweep.run_studies`; a task shared by the specs
 runs once), writes ``OUT/<study>/results.parquet`` and ``OUT/<study>.pdf/.png``,
 and prints per study and task the mean +- s.e. over seeds of <T>/Tmax and of the
 capture fraction, the wall time and the summed task time.  A rerun into the same
@@ -45,7 +45,7 @@ def main() -> None:
 
     from hydrotheory.figures import style
     from hydrotheory.figures.supplementary import SMALL_SPECS, study_summary, supplementary_figure
-    from hydrotheory.sweep import run_studies
+    from hydrotheory.sweep.dask_sweep import run_studies
 
     specs = ["noise", "speed_ratio", "dipole"] if args.full else list(SMALL_SPECS)
     t0 = time.perf_counter()

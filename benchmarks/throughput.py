@@ -16,9 +16,9 @@ import time
 
 
 def measure(episodes: int, repeats: int = 3, max_decisions: int | None = None) -> float:
-    from hydrotheory.game import play_episode
-    from hydrotheory.params import Params
-    from hydrotheory.policies import random_policy
+    from hydrotheory.sim.game import play_episode
+    from hydrotheory.core.params import Params
+    from hydrotheory.agents.policies import random_policy
 
     p = Params()
     if max_decisions is not None:

@@ -118,8 +118,8 @@ def _du(path: Path) -> int:
 
 
 def train(out: Path, runs: int, phases: int, episodes: int, seed: int) -> float:
-    from hydrotheory.params import Params
-    from hydrotheory.phases import train_runs
+    from hydrotheory.core.params import Params
+    from hydrotheory.learning.phases import train_runs
 
     t0 = time.perf_counter()
     train_runs(Params(), out, runs_=runs, seed=seed, phases=phases, episodes_per_phase=episodes, progress=True)
@@ -134,10 +134,10 @@ def report(out: Path, wall: float | None, eval_games: int) -> None:
     import numpy as np
     import pandas as pd
 
-    from hydrotheory.game import play_episodes
-    from hydrotheory.params import Params
-    from hydrotheory.policies import random_policy
-    from hydrotheory.runs import load_runs, phase_summary
+    from hydrotheory.sim.game import play_episodes
+    from hydrotheory.core.params import Params
+    from hydrotheory.agents.policies import random_policy
+    from hydrotheory.learning.runs import load_runs, phase_summary
 
     params = Params()
     data = load_runs(out)
@@ -184,9 +184,9 @@ def tune(episodes: int, seeds: int) -> None:
 
     import numpy as np
 
-    from hydrotheory.params import Params
-    from hydrotheory.policies import random_policy
-    from hydrotheory.training import train_learner
+    from hydrotheory.core.params import Params
+    from hydrotheory.agents.policies import random_policy
+    from hydrotheory.learning.training import train_learner
 
     base = Params()
     configs = [("default", base.learner)]

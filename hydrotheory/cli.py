@@ -3,7 +3,7 @@
 Each command module defines ``register(subparsers)``, which adds its parser and
 sets ``func``; heavy imports stay inside the command's ``run`` so that
 ``hydrotheory --help`` is instant.  Errors a user can cause
-(:class:`hydrotheory.errors.HydrotheoryError`) are printed as one line on
+(:class:`hydrotheory.core.errors.HydrotheoryError`) are printed as one line on
 stderr with exit status 2, and no output file is written.
 """
 from __future__ import annotations
@@ -12,7 +12,7 @@ import argparse
 import importlib
 import sys
 
-from hydrotheory.errors import HydrotheoryError
+from hydrotheory.core.errors import HydrotheoryError
 
 COMMANDS = ("simulate", "verify", "baseline", "train", "reproduce", "sweep", "exploit")
 

@@ -34,7 +34,7 @@ SETUP = """
 %matplotlib inline
 from IPython.display import Markdown, display
 
-from hydrotheory.params import Params
+from hydrotheory.core.params import Params
 
 params = Params().with_overrides(OVERRIDES) if OVERRIDES else Params()
 print("parameter hash", params.digest())
@@ -70,9 +70,9 @@ from hydrotheory.figures.fig5_angles import fig5_angles
 
 fig5 = fig5_angles(legible_state(res.trajectory))
 """),
-    md("Table I: the features, generated from `hydrotheory.sensing`'s definitions."),
+    md("Table I: the features, generated from `hydrotheory.physics.sensing`'s definitions."),
     code("""
-from hydrotheory.tables import table1_markdown
+from hydrotheory.analysis.tables import table1_markdown
 
 display(Markdown(table1_markdown(params.features.mu)))
 """),
@@ -98,7 +98,7 @@ OVERRIDES = []
 """),
     code(SETUP),
     code("""
-from hydrotheory.baseline import best_persistency, pure_pursuit_scan
+from hydrotheory.analysis.baseline import best_persistency, pure_pursuit_scan
 from hydrotheory.figures.fig4_pure_pursuit import fig4_pure_pursuit_scan
 
 scan = pure_pursuit_scan(params, N_P, EPISODES, seed=SEED, workers=WORKERS, progress=True)
@@ -119,7 +119,7 @@ Sec. III.B: alternating phases train the pursuer (odd phases) and the evader
 (even phases) with natural actor-critic.  Runs are written to `RUN_DIR` and
 resumed when rerun with the same parameters (a finished run is only read).
 Fig. 2(b)-(m) episodes are picked by strategy recognition
-(`hydrotheory.strategies`), Fig. 3 is an episode whose pursuer switches from
+(`hydrotheory.analysis.strategies`), Fig. 3 is an episode whose pursuer switches from
 tailgating to mirroring.
 """),
     params_cell("""
@@ -138,7 +138,7 @@ OVERRIDES = []
 import tempfile
 from pathlib import Path
 
-from hydrotheory.phases import train_runs
+from hydrotheory.learning.phases import train_runs
 
 if RUN_DIR is None:
     root = Path(tempfile.mkdtemp()) if QUICK else Path("..") / "data"
@@ -151,8 +151,8 @@ train_runs(params, RUN_DIR, runs_=RUNS, seed=SEED, phases=PHASES, episodes_per_p
     code("""
 import pandas as pd
 
-from hydrotheory.reproduce_runs import learned_phase1
-from hydrotheory.runs import load_runs
+from hydrotheory.reproduce.runs import learned_phase1
+from hydrotheory.learning.runs import load_runs
 
 runs = load_runs(RUN_DIR)
 episodes = pd.concat([r.episodes for r in runs], ignore_index=True)
@@ -171,7 +171,7 @@ fig2a = fig2a_coevolution(episodes, episodes_per_phase=EPISODES_PER_PHASE,
     md("Fig. 2(b)-(m): one stored episode per strategy, chosen by recognition (empty panels: none found)."),
     code("""
 from hydrotheory.figures.fig2_gallery import fig2_gallery
-from hydrotheory.reproduce_runs import gallery_from_runs
+from hydrotheory.reproduce.runs import gallery_from_runs
 
 picks, n = gallery_from_runs(runs, params)
 print(f"{n} stored trajectories labelled")
@@ -182,7 +182,7 @@ fig2 = fig2_gallery(picks, unit=params.game.R0)
     md("Fig. 3: $\\Phi_e + \\Phi_p$ of an episode switching from tailgating ($\\pi$) to mirroring (0)."),
     code("""
 from hydrotheory.figures.fig3_switching import fig3_switching, tail_to_mirror_switch
-from hydrotheory.reproduce_runs import switching_episode
+from hydrotheory.reproduce.runs import switching_episode
 
 traj, label, info = switching_episode(runs, params, search=SWITCH_SEARCH, seed=SEED, progress=True)
 print(info)
@@ -191,9 +191,9 @@ if traj is not None:
 """),
     md("Exploitability: each phase's policies of run 1 against a freshly trained best response."),
     code("""
-from hydrotheory.exploit import run_exploitability
+from hydrotheory.learning.exploit import run_exploitability
 from hydrotheory.figures.exploitability import exploitability_figure
-from hydrotheory.runs import run_dir
+from hydrotheory.learning.runs import run_dir
 
 table = run_exploitability(run_dir(RUN_DIR, 0), episodes=EXPLOIT_EPISODES, eval_episodes=EXPLOIT_EPISODES,
                            seed=SEED, last=min(500, EPISODES_PER_PHASE), workers=WORKERS, progress=True)
@@ -209,8 +209,8 @@ REDUCED = [
 
 A kinematic pursuer that enforces mirroring or tailgating exactly, played in the
 full simulator, against the $(R, \\Phi_e)$ ODEs of Eqs. (6)-(7), without and with
-the dipole terms, driven by the same evader actions (`hydrotheory.reduced`); then
-the survival of mirroring against the random evader (`hydrotheory.first_passage`).
+the dipole terms, driven by the same evader actions (`hydrotheory.theory.reduced`); then
+the survival of mirroring against the random evader (`hydrotheory.theory.first_passage`).
 """),
     params_cell("""
 SEED = 0
@@ -222,7 +222,7 @@ OVERRIDES = []                   # e.g. ["pursuer.v=0.15", "pursuer.varpi=4.5"] 
     code(SETUP),
     code("""
 from hydrotheory.figures.reduced_model import fig_reduced_model, reduced_comparison_data
-from hydrotheory.reduced import departure
+from hydrotheory.theory.reduced import departure
 
 data = reduced_comparison_data(params, seed=SEED, strategy=STRATEGY)
 for case in ("no_flow", "flow"):
@@ -244,7 +244,7 @@ SUPPLEMENTARY = [
 # Supplementary studies: rotational noise, speed ratio, dipole strength
 
 Each study is a sweep spec (`hydrotheory/studies/*_small.toml`) run on Dask
-(`hydrotheory.sweep.run_studies`): randomized pure pursuit and a freshly trained
+(`hydrotheory.sweep.dask_sweep.run_studies`): randomized pure pursuit and a freshly trained
 phase-1 pursuer over a parameter grid.  With `QUICK` a one-point spec written
 below replaces them.
 """),
@@ -269,8 +269,8 @@ N_p = 400
 import tempfile
 from pathlib import Path
 
-from hydrotheory.sweep import run_studies
-from hydrotheory.sweep_spec import load_spec, parse_spec
+from hydrotheory.sweep.dask_sweep import run_studies
+from hydrotheory.sweep.spec import load_spec, parse_spec
 
 specs = [parse_spec(QUICK_SPEC)] if QUICK else [load_spec(s) for s in STUDIES]
 if OUT_DIR is None:

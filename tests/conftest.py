@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from hydrotheory.params import Params
+from hydrotheory.core.params import Params
 
 
 @pytest.fixture
@@ -51,3 +51,33 @@ def reference_trajectory(s0, actions_p, actions_e, p: Params, rtol=1e-11, atol=1
         if sol.status == 1:
             return np.array(out), True
     return np.array(out), False
+
+
+def pair_stepper(p: Params):
+    """``step(s, a_p, a_e, rng) -> captured``: the step kernel on the paper's flat state, in place."""
+    from hydrotheory.agents.policies import random_policy
+    from hydrotheory.physics.dynamics import new_work
+    from hydrotheory.sim.game import game_of
+    from hydrotheory.sim.step import advance
+
+    game = game_of(p, [random_policy(), random_policy()])
+    work, target = new_work(2), np.array([1, 0], dtype=np.int64)
+
+    def step(s, a_p, a_e, rng):
+        alive = np.ones(2, dtype=np.int64)
+        actions = np.array([a_p, a_e], dtype=np.int64)
+        return advance(s.reshape(2, 3), alive, actions, game.table, game.consts, game.seats, 0, target, work,
+                       rng) > 0
+    return step
+
+
+def pair_rates(y, Om_p, Om_e, p: Params):
+    """Eqs. (1)-(2) for the pair from the compiled N-swimmer rates (physics.dynamics.rates)."""
+    from hydrotheory.physics.dynamics import rates, swimmer_table
+    from hydrotheory.physics.flows import FREE
+
+    y = np.asarray(y, dtype=float).reshape(2, 3)
+    out = np.zeros((2, 3))
+    rates(y[:, 0].copy(), y[:, 1].copy(), np.cos(y[:, 2]), np.sin(y[:, 2]), np.ones(2, dtype=np.int64),
+          swimmer_table(p), np.array([Om_p, Om_e]), FREE, out, 0)
+    return out.reshape(6)

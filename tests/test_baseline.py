@@ -5,12 +5,12 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from hydrotheory import baseline
+from hydrotheory.analysis import baseline
 from hydrotheory.cli import main
-from hydrotheory.errors import HydrotheoryError
-from hydrotheory.game import play_episodes
-from hydrotheory.params import Params
-from hydrotheory.policies import pure_pursuit_policy, random_policy
+from hydrotheory.core.errors import HydrotheoryError
+from hydrotheory.sim.game import play_episodes
+from hydrotheory.core.params import Params
+from hydrotheory.agents.policies import pure_pursuit_policy, random_policy
 
 QUICK = ["--set", "game.Tmax_over_T0=5"]
 

@@ -7,7 +7,7 @@ import pandas as pd
 import pytest
 
 from hydrotheory.cli import main
-from hydrotheory.game import TRAJECTORY_COLUMNS
+from hydrotheory.sim.game import TRAJECTORY_COLUMNS
 
 QUICK = ["--set", "game.Tmax_over_T0=2"]
 
@@ -48,7 +48,7 @@ def test_one_game_with_trajectory(tmp_path, capsys):
 
 
 def test_saved_policy_file_is_accepted(tmp_path):
-    from hydrotheory.policies import save_policy
+    from hydrotheory.agents.policies import save_policy
 
     pol = tmp_path / "xi.npz"
     save_policy(pol, np.zeros((3, 13)))

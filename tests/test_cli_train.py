@@ -84,9 +84,9 @@ def test_kill_9_mid_phase_then_resume_gives_identical_files(tmp_path):
 
 
 def test_trained_policies_load_into_simulate(tmp_path, capsys):
-    from hydrotheory.game import play_episodes
-    from hydrotheory.params import Params
-    from hydrotheory.policies import load_policy
+    from hydrotheory.sim.game import play_episodes
+    from hydrotheory.core.params import Params
+    from hydrotheory.agents.policies import load_policy
 
     out = tmp_path / "out"
     assert main(["train", "--out", str(out), "--runs", "1", "--seed", "1", "--workers", "1", *SMALL]) == 0

@@ -4,13 +4,13 @@ import math
 import numpy as np
 import pytest
 
-from hydrotheory import cue_control as cc
-from hydrotheory import strategies as st
-from hydrotheory.errors import HydrotheoryError
-from hydrotheory.game import play_episode, play_episodes
-from hydrotheory.geometry import bearing_angle
-from hydrotheory.policies import random_policy
-from hydrotheory.sensing import frame_cues, observables
+from hydrotheory.analysis import cue_control as cc
+from hydrotheory.analysis import strategies as st
+from hydrotheory.core.errors import HydrotheoryError
+from hydrotheory.sim.game import play_episode, play_episodes
+from hydrotheory.physics.geometry import bearing_angle
+from hydrotheory.agents.policies import random_policy
+from hydrotheory.physics.sensing import frame_cues, observables
 
 N = 40
 

@@ -4,9 +4,9 @@ import math
 import numpy as np
 import pytest
 
-from hydrotheory import defense
-from hydrotheory.dynamics import phys_array, rhs
-from hydrotheory.geometry import bearing_angle
+from hydrotheory.theory import defense
+from conftest import pair_rates
+from hydrotheory.physics.geometry import bearing_angle
 
 
 def bearings(s):
@@ -18,12 +18,11 @@ def bearings(s):
 def test_relative_rates_match_the_simulator_rhs(params, om):
     """Chain rule on dynamics.rhs (Eqs. 1-2) by central differences, at random configurations."""
     rng = np.random.default_rng(0)
-    phys = phys_array(params)
     for _ in range(50):
         s = np.array([*rng.normal(size=2), rng.uniform(-3, 3), *rng.normal(size=2), rng.uniform(-3, 3)])
         if bearings(s)[0] < 0.1:
             continue
-        ds = np.array(rhs(*s, om[0], om[1], phys))
+        ds = pair_rates(s, om[0], om[1], params)
         h = 1e-6
         num = (np.array(bearings(s + h * ds)) - np.array(bearings(s - h * ds))) / (2 * h)
         num[1:] = np.angle(np.exp(1j * num[1:] * 2 * h)) / (2 * h)   # unwrap across +-pi

@@ -4,9 +4,8 @@ import math
 import numpy as np
 import pytest
 
-from conftest import reference_trajectory
-from hydrotheory.dynamics import advance, phys_array
-from hydrotheory.params import Params
+from conftest import pair_rates, pair_stepper, reference_trajectory
+from hydrotheory.core.params import Params
 
 
 def _blocky_actions(rng, n, block):
@@ -15,11 +14,11 @@ def _blocky_actions(rng, n, block):
 
 def _simulate(s0, acts_p, acts_e, params):
     s = np.array(s0, dtype=float)
-    phys = phys_array(params)
+    advance = pair_stepper(params)
     rng = np.random.default_rng(0)
     out = [s.copy()]
     for a_p, a_e in zip(acts_p, acts_e):
-        captured = advance(s, int(a_p), int(a_e), phys, rng)
+        captured = advance(s, int(a_p), int(a_e), rng)
         out.append(s.copy())
         if captured:
             return np.array(out), True
@@ -95,34 +94,30 @@ def test_no_hydrodynamics_is_exact_circle_kinematics():
 def test_rotational_noise_has_the_right_variance():
     """Euler-Maruyama on the headings: Var[theta(t)] = 2 D_r t for straight swimmers far apart."""
     params = Params().with_overrides(["game.D_r=0.05", "pursuer.D=0", "evader.D=0"])
-    phys = phys_array(params)
+    advance = pair_stepper(params)
     rng = np.random.default_rng(7)
     ends = []
     for _ in range(400):
         s = np.array([0.0, 0.0, 0.0, 50.0, 0.0, 0.0])
         for _ in range(20):
-            advance(s, 0, 0, phys, rng)
+            advance(s, 0, 0, rng)
         ends.append(s[2])
     t = 20 * params.tau
     var = np.var(ends)
     assert abs(var - 2 * 0.05 * t) < 0.25 * 2 * 0.05 * t
 
 
-def test_rhs_matches_the_trigonometric_form():
-    """dynamics.rhs (algebraic kernels) equals Eqs. (1)-(2) written with Eqs. (A5), (A7)."""
+def test_rates_match_the_trigonometric_form():
+    """The compiled rates (algebraic kernels, unequal swimmers) equal Eqs. (1)-(2) written with Eqs. (A5), (A7)."""
     from conftest import reference_rhs
-    from hydrotheory.dynamics import _rhs_cs, rhs
 
-    params = Params().with_overrides(["pursuer.D=0.05", "evader.D=-0.02"])
-    phys = phys_array(params)
+    params = Params().with_overrides(["pursuer.D=0.05", "evader.D=-0.02", "evader.v=0.07"])
     rng = np.random.default_rng(5)
     for _ in range(300):
         y = rng.uniform(-1, 1, 6) * [1, 1, np.pi, 1, 1, np.pi]
         if np.hypot(y[3] - y[0], y[4] - y[1]) < 0.05:
             continue
         om = rng.uniform(-5, 5, 2)
-        a = np.array(rhs(*y, *om, phys))
+        a = pair_rates(y, *om, params)
         b = np.array(reference_rhs(y, *om, params))
-        c = np.array(_rhs_cs(y[0], y[1], np.cos(y[2]), np.sin(y[2]), y[3], y[4], np.cos(y[5]), np.sin(y[5]),
-                             *om, phys))
-        assert np.allclose(a, b, rtol=1e-10, atol=1e-12) and np.allclose(a, c, rtol=1e-14, atol=1e-14)
+        assert np.allclose(a, b, rtol=1e-10, atol=1e-12)

@@ -13,10 +13,10 @@ gym = pytest.importorskip("gymnasium")
 from gymnasium.utils.env_checker import check_env  # noqa: E402
 from pettingzoo.test import parallel_api_test, parallel_seed_test  # noqa: E402
 
-from hydrotheory.envs import MicroswimmerEnv, parallel_env  # noqa: E402
-from hydrotheory.game import play_episode  # noqa: E402
-from hydrotheory.params import Params  # noqa: E402
-from hydrotheory.policies import pure_pursuit_policy, random_policy, sequence_policy  # noqa: E402
+from hydrotheory.sim.envs import MicroswimmerEnv, parallel_env  # noqa: E402
+from hydrotheory.sim.game import play_episode  # noqa: E402
+from hydrotheory.core.params import Params  # noqa: E402
+from hydrotheory.agents.policies import pure_pursuit_policy, random_policy, sequence_policy  # noqa: E402
 
 NOISY = Params().with_overrides(["game.D_r=0.05", "game.Tmax_over_T0=10"])
 EXPECTED_GYM_WARNINGS = ("is -infinity", "is infinity", "not having a spec")
@@ -117,7 +117,7 @@ def test_reset_streams_follow_episode_index():
 
 
 def test_core_does_not_import_the_extras():
-    code = ("import sys, hydrotheory.game, hydrotheory.sweep, hydrotheory.cli; "
+    code = ("import sys, hydrotheory.sim.game, hydrotheory.sweep.dask_sweep, hydrotheory.cli; "
             "bad = [m for m in ('pettingzoo', 'gymnasium', 'distributed') if m in sys.modules]; "
             "assert not bad, bad")
     subprocess.run([sys.executable, "-c", code], check=True)

@@ -17,10 +17,10 @@ from hydrotheory.figures.fig1_model import dipole_flow_grid, fig1_model, sketch_
 from hydrotheory.figures.fig2_gallery import fig2_gallery
 from hydrotheory.figures.fig3_switching import bearing_sum_shifted, fig3_switching, tail_to_mirror_switch
 from hydrotheory.figures.fig5_angles import fig5_angles
-from hydrotheory.figures.gallery_picker import EpisodeSummary
+from hydrotheory.analysis.gallery_picker import EpisodeSummary
 from hydrotheory.figures.tracks import fading_cmap
-from hydrotheory.params import Params
-from hydrotheory.tables import REFERENCE_OBSERVATIONS, feature_rows, table1_latex, table1_markdown
+from hydrotheory.core.params import Params
+from hydrotheory.analysis.tables import REFERENCE_OBSERVATIONS, feature_rows, table1_latex, table1_markdown
 
 SHORT = Params().with_overrides(["game.Tmax_over_T0=2"])
 
@@ -198,7 +198,7 @@ def test_table1_rows_follow_the_paper(mu):
 
 
 def test_table1_refuses_bad_mu():
-    from hydrotheory.errors import HydrotheoryError
+    from hydrotheory.core.errors import HydrotheoryError
 
     with pytest.raises(HydrotheoryError, match="features.mu"):
         table1_markdown(1.5)

@@ -4,11 +4,11 @@ import math
 import numpy as np
 import pytest
 
-from hydrotheory import first_passage as fp
-from hydrotheory.errors import HydrotheoryError
-from hydrotheory.game import episode_rng, random_start
-from hydrotheory.params import Params
-from hydrotheory.reduced import initial_bearing
+from hydrotheory.theory import first_passage as fp
+from hydrotheory.core.errors import HydrotheoryError
+from hydrotheory.sim.game import episode_rng, random_start
+from hydrotheory.core.params import Params
+from hydrotheory.theory.reduced import initial_bearing
 
 EQUAL_NO_FLOW = ["pursuer.v=0.1", "pursuer.D=0", "evader.D=0"]
 

@@ -10,10 +10,10 @@ import math
 import numpy as np
 import pytest
 
-from hydrotheory.figures.gallery_picker import (PANELS, EpisodeSummary, candidates, describe_episode,
+from hydrotheory.analysis.gallery_picker import (PANELS, EpisodeSummary, candidates, describe_episode,
                                                 pick_gallery)
-from hydrotheory.fields import dipole_velocity
-from hydrotheory.params import Params
+from hydrotheory.physics.dipole import dipole_velocity
+from hydrotheory.core.params import Params
 
 NO_FLOW = Params().with_overrides(["pursuer.D=0", "evader.D=0"])
 FLOW = Params()

@@ -8,10 +8,10 @@ import sys
 import numpy as np
 import pytest
 
-from hydrotheory.game import episode_rng, play_episode, play_episodes, random_start
-from hydrotheory.geometry import bearing_angle
-from hydrotheory.params import Params
-from hydrotheory.policies import (pure_pursuit_policy, random_policy, sequence_policy, softmax_policy,
+from hydrotheory.sim.game import episode_rng, play_episode, play_episodes, random_start
+from hydrotheory.physics.geometry import bearing_angle
+from hydrotheory.core.params import Params
+from hydrotheory.agents.policies import (pure_pursuit_policy, random_policy, sequence_policy, softmax_policy,
                                   straight_policy)
 
 SHORT = Params().with_overrides(["game.Tmax_over_T0=3"])   # 300 decisions per game
@@ -103,9 +103,9 @@ def test_compiled_and_interpreted_runs_agree(tmp_path):
     xi = np.random.default_rng(1).normal(scale=0.5, size=(3, 13)).tolist()
     script = f"""
 import json, numpy as np
-from hydrotheory.params import Params
-from hydrotheory.game import play_episode
-from hydrotheory.policies import softmax_policy, pure_pursuit_policy
+from hydrotheory.core.params import Params
+from hydrotheory.sim.game import play_episode
+from hydrotheory.agents.policies import softmax_policy, pure_pursuit_policy
 p = Params().with_overrides(["game.Tmax_over_T0=1.5", "game.D_r=0.01"])
 out = []
 for pol in (softmax_policy(np.array({xi})), pure_pursuit_policy(3)):

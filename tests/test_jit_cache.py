@@ -1,7 +1,7 @@
-"""The compiled-kernel cache follows every source file of the package (hydrotheory._jit)."""
+"""The compiled-kernel cache follows every source file of the package (hydrotheory.core.jit)."""
 import numba
 
-from hydrotheory import _jit
+from hydrotheory.core import jit as _jit
 
 
 def _tree(root, files):

@@ -1,9 +1,9 @@
-"""Natural actor-critic updates (hydrotheory.nac) against a plain-numpy transcription of its docstring."""
+"""Natural actor-critic updates (hydrotheory.learning.nac) against a plain-numpy transcription of its docstring."""
 import numpy as np
 import pytest
 
-from hydrotheory.nac import compatible_features, critic_value, hyper_array, nac_update, td_error
-from hydrotheory.params import LearnerParams
+from hydrotheory.learning.nac import compatible_features, critic_value, hyper_array, nac_update, td_error
+from hydrotheory.core.params import LearnerParams
 
 
 def ref_probs(xi, X):
@@ -70,7 +70,7 @@ def test_td_error_terminal_and_bootstrap():
 @pytest.mark.parametrize("bound", [0.0, 0.35])
 @pytest.mark.parametrize("terminal_at", [None, 5])
 def test_nac_update_matches_plain_numpy_over_several_steps(hp, terminal_at, bound):
-    from hydrotheory.policies import softmax_probs
+    from hydrotheory.agents.policies import softmax_probs
 
     hp = hp.copy()
     hp[-1] = bound

@@ -3,7 +3,7 @@ import math
 
 import pytest
 
-from hydrotheory.params import ParameterError, Params
+from hydrotheory.core.params import ParameterError, Params
 
 
 def test_defaults_are_the_papers():
@@ -68,7 +68,7 @@ def test_bad_toml_files(tmp_path):
 
 
 def test_integer_for_a_float_field_gives_the_same_parameters(tmp_path):
-    from hydrotheory.params import Params
+    from hydrotheory.core.params import Params
     default = Params()
     by_set = default.with_overrides(["learner.xi_bound=4", "pursuer.varpi=4.5"])
     assert by_set == default.with_overrides(["learner.xi_bound=4.0"])

@@ -6,11 +6,12 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from conftest import reference_rhs
-from hydrotheory import kinematic, reduced
-from hydrotheory.game import episode_rng, random_start
-from hydrotheory.params import Params
-from hydrotheory.policies import random_policy, sequence_policy
-from hydrotheory.strategies import bearing_sum
+from hydrotheory.sim import kinematic
+from hydrotheory.theory import reduced
+from hydrotheory.sim.game import episode_rng, random_start
+from hydrotheory.core.params import Params
+from hydrotheory.agents.policies import random_policy, sequence_policy
+from hydrotheory.analysis.strategies import bearing_sum
 
 NO_FLOW = ["pursuer.D=0", "evader.D=0"]
 
@@ -121,7 +122,7 @@ def test_switching_gammas(params):
 
 
 def test_bad_strategy_is_refused(params):
-    from hydrotheory.errors import HydrotheoryError
+    from hydrotheory.core.errors import HydrotheoryError
 
     with pytest.raises(HydrotheoryError, match="mirroring"):
         reduced.solve_reduced(params, "parallel", 1.0, 0.0, [0])

@@ -5,9 +5,9 @@ import json
 
 import pytest
 
-from hydrotheory.errors import HydrotheoryError
-from hydrotheory.reproduce import PAPER, Plan, plan_with, reproduce
-from hydrotheory.workcache import cached, work_key
+from hydrotheory.core.errors import HydrotheoryError
+from hydrotheory.reproduce.pipeline import PAPER, Plan, plan_with, reproduce
+from hydrotheory.reproduce.cache import cached, work_key
 
 TINY_STUDY = """
 name = "noise_small"   # a tiny spec under the packaged study's name (the figure knows it)
@@ -100,7 +100,7 @@ def test_second_call_reuses_and_a_change_recomputes_only_what_depends_on_it(firs
 
 def test_a_different_parameter_recomputes_the_simulations(tmp_path, first):
     tmp, plan, ctx, _ = first
-    from hydrotheory.params import Params
+    from hydrotheory.core.params import Params
 
     faster = Params().with_overrides(["pursuer.v=0.12"])
     new = reproduce(tmp / "out4", faster, plan_with(plan, studies=(), runs=1), data_dir=tmp / "data", workers=1,
@@ -150,8 +150,8 @@ def test_npz_codec_round_trips_nested_frames_and_scalars(tmp_path):
     import numpy as np
     import pandas as pd
 
-    from hydrotheory.io import atomic_savez
-    from hydrotheory.reproduce_steps import _flatten, unflatten
+    from hydrotheory.core.io import atomic_savez
+    from hydrotheory.reproduce.steps import _flatten, unflatten
 
     data = {"flow": pd.DataFrame({"t": [0.0, 0.1], "R_full": [1.0, 0.9]}), "T0": 10.0, "strategy": "mirroring",
             "v_p = v_e": {"full simulation, $D=0$": np.array([1.0, 0.5])}}
@@ -166,7 +166,7 @@ def test_npz_codec_round_trips_nested_frames_and_scalars(tmp_path):
 def test_learned_phase1_averages_the_last_episodes_of_phase_1_only():
     import pandas as pd
 
-    from hydrotheory.reproduce_runs import learned_phase1
+    from hydrotheory.reproduce.runs import learned_phase1
 
     rows = [{"run": r, "phase": ph, "episode": k, "T_over_Tmax": (0.9 if k < 6 else 0.2 + 0.1 * r) if ph == 1
              else 1.0} for r in (0, 1) for ph in (1, 2) for k in range(10)]
@@ -180,9 +180,9 @@ def test_switching_episode_prefers_a_captured_stored_switch_and_skips_non_switch
 
     import numpy as np
 
-    from hydrotheory.params import Params
-    from hydrotheory.reproduce_runs import switching_episode
-    from hydrotheory.runs import RunData, Trajectory
+    from hydrotheory.core.params import Params
+    from hydrotheory.reproduce.runs import switching_episode
+    from hydrotheory.learning.runs import RunData, Trajectory
 
     params = Params()
     n = 400

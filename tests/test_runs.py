@@ -6,10 +6,10 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from hydrotheory import runs
-from hydrotheory.errors import HydrotheoryError
-from hydrotheory.params import Params
-from hydrotheory.phases import train_run, train_runs
+from hydrotheory.learning import runs
+from hydrotheory.core.errors import HydrotheoryError
+from hydrotheory.core.params import Params
+from hydrotheory.learning.phases import train_run, train_runs
 
 SHORT = Params().with_overrides(["game.Tmax_over_T0=4"])
 PLAN = dict(episodes_per_phase=20, checkpoint_every=10, trajectory_every=10, trajectory_last=2, progress=False)
@@ -123,7 +123,7 @@ def test_resume_with_other_parameters_or_plan_is_refused(two_runs):
 
 
 def test_policy_files_hold_no_pickle_and_load(two_runs):
-    from hydrotheory.policies import load_policy
+    from hydrotheory.agents.policies import load_policy
 
     for path in (two_runs / "run0" / "policies").glob("*.npz"):
         with zipfile.ZipFile(path) as z:

@@ -4,11 +4,11 @@ import math
 import numpy as np
 from scipy.special import softmax
 
-from hydrotheory.fields import dipole_gradient, dipole_velocity, dipole_vorticity
-from hydrotheory.game import play_episode
-from hydrotheory.params import Params
-from hydrotheory.policies import softmax_policy, softmax_probs
-from hydrotheory.sensing import frame_cues, observables, update_features
+from hydrotheory.physics.dipole import dipole_gradient, dipole_velocity, dipole_vorticity
+from hydrotheory.sim.game import play_episode
+from hydrotheory.core.params import Params
+from hydrotheory.agents.policies import softmax_policy, softmax_probs
+from hydrotheory.physics.sensing import frame_cues, observables, update_features
 
 
 def test_gradient_is_the_derivative_of_the_velocity():

@@ -4,10 +4,10 @@ import math
 import numpy as np
 import pytest
 
-from hydrotheory import strategies as st
-from hydrotheory.game import TRAJECTORY_COLUMNS, play_episode
-from hydrotheory.params import Params
-from hydrotheory.policies import random_policy
+from hydrotheory.analysis import strategies as st
+from hydrotheory.sim.game import TRAJECTORY_COLUMNS, play_episode
+from hydrotheory.core.params import Params
+from hydrotheory.agents.policies import random_policy
 
 
 def make_traj(xp, yp, thp, xe, ye, the, ap=None, ae=None, tau=0.1):
@@ -125,10 +125,10 @@ def test_bad_shape_is_refused(params):
         st.label_segments(np.zeros((10, 3)), params)
 
 
-# --- trajectories of controllers that do each thing by construction (hydrotheory.kinematic) ---
+# --- trajectories of controllers that do each thing by construction (hydrotheory.sim.kinematic) ---
 
-from hydrotheory import kinematic as kin  # noqa: E402
-from hydrotheory.policies import sequence_policy, straight_policy  # noqa: E402
+from hydrotheory.sim import kinematic as kin  # noqa: E402
+from hydrotheory.agents.policies import sequence_policy, straight_policy  # noqa: E402
 
 
 @pytest.mark.parametrize("strategy", [st.MIRRORING, st.TAILGATING])
@@ -168,8 +168,8 @@ def test_looping_evader_is_twirling(params):
 
 
 def test_straight_stall_from_behind_in_the_simulator_is_defense(params):
-    """Straight swimmers on the axis, pursuer behind: the flows hold it at R* = 1.2 (hydrotheory.defense)."""
-    from hydrotheory import defense
+    """Straight swimmers on the axis, pursuer behind: the flows hold it at R* = 1.2 (hydrotheory.theory.defense)."""
+    from hydrotheory.theory import defense
 
     tr = defense.play_straight(params, defense.configuration_state(params, 2.0, 0.0, math.pi), 1500)
     segs = [s for s in st.label_segments(tr, params) if s.label == st.DEFENSE]
@@ -179,7 +179,7 @@ def test_straight_stall_from_behind_in_the_simulator_is_defense(params):
 
 
 def test_cue_pursuer_is_recognised_as_mirroring_or_tailgating(params):
-    from hydrotheory.cue_control import cue_policy
+    from hydrotheory.analysis.cue_control import cue_policy
 
     found = set()
     for k in range(6):

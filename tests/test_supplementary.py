@@ -4,9 +4,9 @@ import pandas as pd
 import pytest
 
 from hydrotheory.figures.supplementary import SMALL_SPECS, STUDIES, study_summary, supplementary_figure
-from hydrotheory.sweep import results_table
-from hydrotheory.sweep_spec import expand, load_spec, parse_spec
-from hydrotheory.sweep_tasks import run_task
+from hydrotheory.sweep.dask_sweep import results_table
+from hydrotheory.sweep.spec import expand, load_spec, parse_spec
+from hydrotheory.sweep.tasks import run_task
 
 BOTH = {"pure_pursuit_phase", "learned_pursuer_phase1"}
 

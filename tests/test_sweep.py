@@ -12,10 +12,10 @@ import pytest
 
 pytest.importorskip("distributed")
 
-from hydrotheory.errors import HydrotheoryError  # noqa: E402
-from hydrotheory.sweep import run_sweep  # noqa: E402
-from hydrotheory.sweep_spec import expand, load_spec, parse_spec  # noqa: E402
-from hydrotheory.sweep_tasks import pure_pursuit_phase  # noqa: E402
+from hydrotheory.core.errors import HydrotheoryError  # noqa: E402
+from hydrotheory.sweep.dask_sweep import run_sweep  # noqa: E402
+from hydrotheory.sweep.spec import expand, load_spec, parse_spec  # noqa: E402
+from hydrotheory.sweep.tasks import pure_pursuit_phase  # noqa: E402
 
 # Four tiny tasks: 2 noise levels x 2 replicates of a few short pure-pursuit games.
 TINY = """
@@ -57,7 +57,7 @@ def test_sweep_equals_direct_and_rerun_skips(cluster, tmp_path, monkeypatch):
     assert pd.read_parquet(tmp_path / "results.parquet").equals(table)
     first_bytes = (tmp_path / "results.parquet").read_bytes()
 
-    import hydrotheory.sweep as sweep_mod
+    import hydrotheory.sweep.dask_sweep as sweep_mod
     submitted = []
     real = sweep_mod._compute
 
@@ -157,8 +157,8 @@ def test_cli_refuses_bad_spec_before_writing(tmp_path):
 
 def test_studies_share_common_tasks(cluster, tmp_path, monkeypatch):
     """Two specs with one grid point in common: it runs once, both tables hold it, as a lone sweep would."""
-    import hydrotheory.sweep as sweep_mod
-    from hydrotheory.sweep import run_studies
+    import hydrotheory.sweep.dask_sweep as sweep_mod
+    from hydrotheory.sweep.dask_sweep import run_studies
 
     a = parse_spec(TINY.format(tmax=2.0, episodes=6))
     b = parse_spec(TINY.format(tmax=2.0, episodes=6).replace("[0.0, 0.2]", "[0.2, 0.4]").replace("tiny", "tiny_b"))

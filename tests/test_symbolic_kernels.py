@@ -7,7 +7,7 @@ field are not penalised for a zero they share; angles are compared absolutely.
 import numpy as np
 import pytest
 
-from hydrotheory import fields, geometry, sensing
+from hydrotheory.physics import dipole as fields, geometry, sensing
 from hydrotheory.symbolic import codegen
 
 N = 1000

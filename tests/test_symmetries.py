@@ -4,13 +4,13 @@ import math
 import numpy as np
 from hypothesis import given, settings, strategies as st
 
-from hydrotheory.dynamics import advance, phys_array
-from hydrotheory.fields import dipole_gradient, dipole_velocity, dipole_vorticity
-from hydrotheory.game import play_episode
-from hydrotheory.geometry import bearing_angle, relative_heading
-from hydrotheory.params import Params
-from hydrotheory.policies import sequence_policy, softmax_policy
-from hydrotheory.sensing import frame_cues, observables
+from conftest import pair_stepper
+from hydrotheory.physics.dipole import dipole_gradient, dipole_velocity, dipole_vorticity
+from hydrotheory.sim.game import play_episode
+from hydrotheory.physics.geometry import bearing_angle, relative_heading
+from hydrotheory.core.params import Params
+from hydrotheory.agents.policies import sequence_policy, softmax_policy
+from hydrotheory.physics.sensing import frame_cues, observables
 
 angle = st.floats(-math.pi, math.pi)
 coord = st.floats(-3, 3)
@@ -126,11 +126,11 @@ def test_features_invariant_under_rigid_motion():
 def test_exchanging_labels_swaps_the_dynamics():
     """With equal swimmers, swapping pursuer and evader states swaps their evolution."""
     params = Params().with_overrides(["pursuer.v=0.1", "pursuer.varpi=3.0", "pursuer.D=0.03"])
-    phys = phys_array(params)
+    advance = pair_stepper(params)
     rng = np.random.default_rng(0)
     s = np.array([0.0, 0.0, 0.3, 0.3, 0.2, -2.0])
     t = np.array([s[3], s[4], s[5], s[0], s[1], s[2]])
     for a_p, a_e in [(1, 2), (0, 1), (2, 2), (1, 0)] * 10:
-        advance(s, a_p, a_e, phys, rng)
-        advance(t, a_e, a_p, phys, rng)
+        advance(s, a_p, a_e, rng)
+        advance(t, a_e, a_p, rng)
     assert np.allclose(s, [t[3], t[4], t[5], t[0], t[1], t[2]], atol=1e-12)

@@ -4,15 +4,15 @@ import dataclasses
 import numpy as np
 import pytest
 
-from hydrotheory import runs
-from hydrotheory.dynamics import phys_array
-from hydrotheory.errors import HydrotheoryError
-from hydrotheory.game import TRAJECTORY_COLUMNS, play_episodes, random_start, run_episode
-from hydrotheory.nac import hyper_array
-from hydrotheory.params import LearnerParams, Params
-from hydrotheory.policies import random_policy, softmax_policy
-from hydrotheory.phases import train_run
-from hydrotheory.training import LearnerState, episode_stream, feature_scale, learn_episode, train_learner
+from hydrotheory.learning import runs
+from hydrotheory.core.errors import HydrotheoryError
+from hydrotheory.agents.policies import SOFTMAX, Policy
+from hydrotheory.sim.game import TRAJECTORY_COLUMNS, game_of, play_episodes, random_start, run_episode
+from hydrotheory.learning.nac import hyper_array
+from hydrotheory.core.params import LearnerParams, Params
+from hydrotheory.agents.policies import random_policy, softmax_policy
+from hydrotheory.learning.phases import train_run
+from hydrotheory.learning.training import LearnerState, episode_stream, feature_scale, learn_episode, train_learner
 
 SHORT = Params().with_overrides(["game.Tmax_over_T0=4"])          # 400 decisions per game
 
@@ -27,22 +27,28 @@ def test_frozen_learner_plays_the_foundation_game(learner_is_pursuer, opponent):
     xi_scaled = rng0.normal(size=(3, 13)) * 0.5
     learner = softmax_policy(xi_scaled * c)                     # the same policy on the raw features
     opp = random_policy() if opponent == "random" else softmax_policy(rng0.normal(size=(3, 13)) * 0.3)
-    phys, n = phys_array(p), p.max_decisions
+    n = p.max_decisions
+    seat = Policy(SOFTMAX)
+    learn_game = game_of(p, [seat, opp] if learner_is_pursuer else [opp, seat])
+    needs = learn_game.needs.copy()
+    me = 0 if learner_is_pursuer else 1
+    needs[me] = False
     for k in range(4):
         trajs = []
         for loop in ("learn", "game"):
             rng = episode_stream(9, (0, 1, k))
-            s = random_start(p, rng)
+            st = random_start(p, rng).reshape(2, 3)
             traj = np.zeros((n + 1, len(TRAJECTORY_COLUMNS)))
             if loop == "learn":
                 xi, v, w = xi_scaled.copy(), np.zeros(13), np.zeros((3, 13))
-                T, cap = learn_episode(s, phys, p.features.mu, n, learner_is_pursuer, c, hyper_array(p.learner),
-                                       xi, v, w, opp.kind, opp.ints, opp.weights, opponent == "softmax", rng, traj)
+                g = learn_game
+                T, cap = learn_episode(st, g.table, g.consts, g.seats, needs, g.mu, n, np.array([me]), c,
+                                       hyper_array(p.learner), xi, v, w, rng, traj)
                 assert np.array_equal(xi, xi_scaled)
             else:
-                a, b = (learner, opp) if learner_is_pursuer else (opp, learner)
-                T, cap = run_episode(s, phys, p.features.mu, n, a.kind, a.ints, a.weights, b.kind, b.ints,
-                                     b.weights, a.kind == 3, b.kind == 3, rng, traj)
+                g = game_of(p, [learner, opp] if learner_is_pursuer else [opp, learner])
+                T, cap = run_episode(st, g.table, g.consts, g.seats, g.needs, g.mu, n, rng, traj,
+                                     np.full(2, -1))
             trajs.append((T, cap, traj[:T + 1]))
         assert trajs[0][:2] == trajs[1][:2]
         np.testing.assert_array_equal(trajs[0][2], trajs[1][2])
@@ -133,8 +139,8 @@ def test_compiled_and_interpreted_learning_give_the_same_numbers():
     import subprocess
     import sys
 
-    code = ("import numpy as np; from hydrotheory.params import Params; "
-            "from hydrotheory.policies import softmax_policy; from hydrotheory.training import train_learner; "
+    code = ("import numpy as np; from hydrotheory.core.params import Params; "
+            "from hydrotheory.agents.policies import softmax_policy; from hydrotheory.learning.training import train_learner; "
             "p = Params().with_overrides(['game.Tmax_over_T0=1']); "
             "opp = softmax_policy(np.random.default_rng(1).normal(size=(3, 13)) * 0.3); "
             "r = train_learner(p, 'evader', opp, 4, seed=3); "

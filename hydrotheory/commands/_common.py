@@ -3,7 +3,8 @@ from __future__ import annotations
 
 import os
 
-from hydrotheory.errors import HydrotheoryError
+from hydrotheory.core.errors import HydrotheoryError
+from hydrotheory.core.params import Params
 
 
 def add_param_options(parser) -> None:
@@ -13,7 +14,6 @@ def add_param_options(parser) -> None:
 
 
 def params_from_args(args):
-    from hydrotheory.params import Params
 
     params = Params.from_toml(args.config) if args.config else Params()
     return params.with_overrides(args.overrides) if args.overrides else params

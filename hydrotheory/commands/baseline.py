@@ -5,7 +5,18 @@ import argparse
 import os
 
 from hydrotheory.commands._common import add_param_options, default_workers, params_from_args
-from hydrotheory.errors import HydrotheoryError
+from hydrotheory.core.errors import HydrotheoryError
+from hydrotheory.analysis.baseline import check_scan, parse_np_list
+import time
+from pathlib import Path
+from hydrotheory.analysis.baseline import best_persistency, pure_pursuit_scan
+from hydrotheory.core.stats import game_summary
+from hydrotheory.core.io import atomic_write_text
+from hydrotheory.agents.policies import load_policy
+from hydrotheory.sim.game import play_episodes
+from hydrotheory.agents.policies import random_policy
+from hydrotheory.figures import style
+from hydrotheory.figures.fig4_pure_pursuit import fig4_pure_pursuit_scan
 
 DEFAULT_NP_TEXT = "1,5,20,50,100,200,400,800,1600,5000"
 
@@ -43,7 +54,6 @@ def check_output_dir(path: str) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from hydrotheory.baseline import check_scan, parse_np_list
 
     params = params_from_args(args)
     n_p = parse_np_list(args.n_p)
@@ -52,18 +62,13 @@ def run(args: argparse.Namespace) -> int:
         raise HydrotheoryError(f"--workers must be >= 1, got {args.workers}")
     learned = None
     if args.learned:
-        from hydrotheory.policies import load_policy
         learned = load_policy(args.learned)
     check_output_dir(args.out)
     return _scan(params, n_p, learned, args)
 
 
 def _scan(params, n_p, learned, args) -> int:
-    import time
-    from pathlib import Path
 
-    from hydrotheory.baseline import best_persistency, pure_pursuit_scan, scan_point
-    from hydrotheory.io import atomic_write_text
 
     workers = args.workers or default_workers()
     t0 = time.perf_counter()
@@ -77,17 +82,13 @@ def _scan(params, n_p, learned, args) -> int:
           f"capture fraction {best['capture_fraction']:.3f}")
     learned_point = None
     if learned is not None:
-        from hydrotheory.game import play_episodes
-        from hydrotheory.policies import random_policy
 
         T, cap = play_episodes(params, learned, random_policy(), args.episodes, seed=args.seed,
                                workers=workers, progress=True)
-        learned_point = scan_point(T, cap, params.max_decisions)
+        learned_point = game_summary(T, cap, params.max_decisions)
         print(f"learned pursuer {learned.name}: <T>/Tmax = {learned_point['mean_T_over_Tmax']:.4f} "
               f"+- {learned_point['sem']:.4f} (sem)")
     if args.figure:
-        from hydrotheory.figures import style
-        from hydrotheory.figures.fig4_pure_pursuit import fig4_pure_pursuit_scan
 
         lp = None if learned_point is None else (learned_point["mean_T_over_Tmax"], learned_point["sem"])
         paths = style.save(fig4_pure_pursuit_scan(scan, learned=lp), out / "fig4_pure_pursuit")

@@ -4,6 +4,11 @@ from __future__ import annotations
 import argparse
 
 from hydrotheory.commands._common import add_param_options, default_workers, params_from_args
+from hydrotheory.reproduce.pipeline import PAPER, QUICK, plan_with
+import shlex
+import sys
+from hydrotheory.core.errors import HydrotheoryError
+from hydrotheory.reproduce.pipeline import reproduce
 
 
 def register(sub) -> None:
@@ -28,7 +33,6 @@ def register(sub) -> None:
 
 
 def _plan(args):
-    from hydrotheory.reproduce import PAPER, QUICK, plan_with
 
     changes = {"seed": args.seed}
     if args.episodes_per_phase is not None:
@@ -41,11 +45,7 @@ def _plan(args):
 
 
 def run(args: argparse.Namespace) -> int:
-    import shlex
-    import sys
 
-    from hydrotheory.errors import HydrotheoryError
-    from hydrotheory.reproduce import reproduce
 
     params = params_from_args(args)
     plan = _plan(args)

@@ -4,7 +4,15 @@ from __future__ import annotations
 import argparse
 
 from hydrotheory.commands._common import add_param_options, check_output_path, default_workers, params_from_args
-from hydrotheory.errors import HydrotheoryError
+from hydrotheory.core.errors import HydrotheoryError
+import math
+import numpy as np
+from hydrotheory.agents.policies import parse_policy
+from hydrotheory.sim.game import TRAJECTORY_COLUMNS, play_episode
+from hydrotheory.core.io import atomic_write_text
+import pandas as pd
+from hydrotheory.sim.game import play_episodes
+from hydrotheory.core.stats import mean_sem
 
 
 def register(sub) -> None:
@@ -25,7 +33,6 @@ def register(sub) -> None:
 
 
 def _parse_init(text: str):
-    import math
 
     try:
         values = [float(v) for v in text.split(",")]
@@ -37,11 +44,8 @@ def _parse_init(text: str):
 
 
 def run(args: argparse.Namespace) -> int:
-    import math
 
-    import numpy as np
 
-    from hydrotheory.policies import parse_policy
 
     params = params_from_args(args)
     pursuer, evader = parse_policy(args.pursuer), parse_policy(args.evader)
@@ -66,14 +70,11 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _one_game(params, pursuer, evader, init, args) -> int:
-    from hydrotheory.game import TRAJECTORY_COLUMNS, play_episode
-    from hydrotheory.io import atomic_write_text
 
     res = play_episode(params, pursuer, evader, seed=args.seed, init=init, trajectory=bool(args.trajectory))
     print(f"T = {res.T} decisions, T/Tmax = {res.T_over_Tmax:.6f}, "
           f"{'captured' if res.captured else 'not captured (evader wins)'}")
     if args.trajectory:
-        import pandas as pd
 
         df = pd.DataFrame(res.trajectory, columns=list(TRAJECTORY_COLUMNS))
         df["action_p"] = df["action_p"].astype(int)
@@ -83,18 +84,14 @@ def _one_game(params, pursuer, evader, init, args) -> int:
 
 
 def _many_games(params, pursuer, evader, args) -> int:
-    import numpy as np
-    import pandas as pd
 
-    from hydrotheory.game import play_episodes
-    from hydrotheory.io import atomic_write_text
 
     workers = args.workers or default_workers()
     T, cap = play_episodes(params, pursuer, evader, args.episodes, seed=args.seed, workers=workers,
                            progress=True)
     x = T / params.max_decisions
-    sem = x.std(ddof=1) / np.sqrt(len(x)) if len(x) > 1 else float("nan")
-    print(f"{args.episodes} games: mean T/Tmax = {x.mean():.4f} +- {sem:.4f} (sem), "
+    mean, sem = mean_sem(x)
+    print(f"{args.episodes} games: mean T/Tmax = {mean:.4f} +- {sem:.4f} (sem), "
           f"capture fraction {cap.mean():.4f}")
     if args.out:
         df = pd.DataFrame({"episode": np.arange(args.episodes), "seed": args.seed, "T": T,

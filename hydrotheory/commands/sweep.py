@@ -3,7 +3,9 @@ from __future__ import annotations
 
 import argparse
 
-from hydrotheory.errors import HydrotheoryError
+from hydrotheory.core.errors import HydrotheoryError
+from hydrotheory.commands._common import check_output_path
+from hydrotheory.sweep.dask_sweep import expand, load_spec, run_sweep
 
 
 def register(sub) -> None:
@@ -22,8 +24,6 @@ def register(sub) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from hydrotheory.commands._common import check_output_path
-    from hydrotheory.sweep import expand, load_spec, run_sweep
 
     spec = load_spec(args.spec)
     tasks = expand(spec)

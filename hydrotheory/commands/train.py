@@ -4,7 +4,12 @@ from __future__ import annotations
 import argparse
 
 from hydrotheory.commands._common import add_param_options, params_from_args
-from hydrotheory.errors import HydrotheoryError
+from hydrotheory.core.errors import HydrotheoryError
+from hydrotheory.learning import runs
+from hydrotheory.core.params import Params
+from pathlib import Path
+from hydrotheory.learning.phases import train_runs
+import pandas as pd
 
 #: The paper's plan (Sec. III.B, Fig. 2a): 3 runs x 6 phases x M = 5000 episodes.
 PAPER_PLAN = {"runs": 3, "phases": 6, "episodes_per_phase": 5000, "seed": 0,
@@ -40,8 +45,6 @@ def register(sub) -> None:
 
 def _stored(out):
     """Plan and parameters of an existing run0 (for --resume without explicit values)."""
-    from hydrotheory import runs
-    from hydrotheory.params import Params
 
     manifest = runs.read_manifest(runs.run_dir(out, 0))
     n = len([d for d in out.glob("run*") if runs.manifest_path(d).exists()])
@@ -79,7 +82,6 @@ def _check(plan, args) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from pathlib import Path
 
     out = Path(args.out)
     plan, params = _plan(args, out)
@@ -89,7 +91,6 @@ def run(args: argparse.Namespace) -> int:
     if not args.resume and out.exists() and (not out.is_dir() or any(out.iterdir())):
         raise HydrotheoryError(f"--out {str(out)!r} exists and is not empty; pass --resume to continue "
                                "the runs in it, or choose a new folder")
-    from hydrotheory.phases import train_runs
 
     train_runs(params, out, runs_=plan["runs"], seed=plan["seed"], phases=plan["phases"],
                episodes_per_phase=plan["episodes_per_phase"], resume=args.resume,
@@ -102,9 +103,7 @@ def run(args: argparse.Namespace) -> int:
 
 def summary_text(out, last: int = 500) -> str:
     """The per-phase table: mean T/Tmax of the last ``last`` episodes, one column per run."""
-    import pandas as pd
 
-    from hydrotheory import runs
 
     data = runs.load_runs(out)
     table = runs.phase_summary(pd.concat([r.episodes for r in data], ignore_index=True), last=last)

@@ -8,6 +8,7 @@ import json
 import os
 import sys
 import tempfile
+from hydrotheory.symbolic.audit import as_records, render_markdown, render_table, run_audit
 
 __all__ = ["register", "run"]
 
@@ -40,7 +41,6 @@ def _write_atomic(path, text):
 
 def run(args):
     """Run the audit; returns 0, or 2 if ``--equation`` matched nothing."""
-    from hydrotheory.symbolic.audit import as_records, render_markdown, render_table, run_audit
 
     entries = run_audit(getattr(args, "equation", None))
     if not entries:

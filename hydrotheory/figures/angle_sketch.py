@@ -1,6 +1,6 @@
 """Drawing the geometry of the game: swimmers, headings and labelled angles (Figs. 1c-d, 5).
 
-Every angle drawn here is computed by :mod:`hydrotheory.geometry` from an actual
+Every angle drawn here is computed by :mod:`hydrotheory.physics.geometry` from an actual
 state ``s = (x_p, y_p, theta_p, x_e, y_e, theta_e)``, so the sketch cannot drift
 from the conventions the simulator uses.  Each arc is a
 :class:`matplotlib.patches.Arc` whose ``gid`` is ``"angle:<name>"`` (e.g.
@@ -15,7 +15,7 @@ import numpy as np
 from matplotlib.patches import Arc, Circle, FancyArrowPatch
 
 from hydrotheory.figures import style
-from hydrotheory.geometry import bearing_angle, relative_heading, wrap_angle
+from hydrotheory.physics.geometry import bearing_angle, relative_heading, wrap_angle
 
 __all__ = ["configuration_angles", "legible_state", "draw_swimmer", "draw_angle", "draw_direction",
            "reference_line", "agents", "frame_axes", "normalized_state"]
@@ -42,7 +42,7 @@ def configuration_angles(state) -> dict:
 def legible_state(trajectory, lo_deg: float = 25.0, hi_deg: float = 150.0) -> np.ndarray:
     """First recorded state whose angles are all large enough to draw clearly.
 
-    ``trajectory`` rows follow :data:`hydrotheory.game.TRAJECTORY_COLUMNS`; the
+    ``trajectory`` rows follow :data:`hydrotheory.sim.game.TRAJECTORY_COLUMNS`; the
     state is columns 1-6.  Falls back to the first row when none qualifies.
     The state is returned as :func:`normalized_state` draws it.
     """

@@ -1,6 +1,6 @@
 """Fig. 1: the model -- dipole flow and cue, a game, and the angles of the geometry.
 
-(a) The force-dipole flow of a pusher (Eq. A5) from :mod:`hydrotheory.fields`:
+(a) The force-dipole flow of a pusher (Eq. A5) from :mod:`hydrotheory.physics.dipole`:
 streamlines over its vorticity (Eq. A7), with the strain axes the opponent
 senses at its position (Eqs. 4-5) and its three actions {0, +, -} (Sec. III).
 (b) A real simulated game: start at distance R0, capture at Rc (Sec. II.A).
@@ -14,11 +14,14 @@ import math
 import numpy as np
 from matplotlib.patches import Circle
 
-from hydrotheory.fields import dipole_gradient, dipole_velocity, dipole_vorticity
+from hydrotheory.physics.dipole import dipole_gradient, dipole_velocity, dipole_vorticity
 from hydrotheory.figures import style
 from hydrotheory.figures.angle_sketch import (agents, configuration_angles, draw_angle, draw_direction,
                                               draw_swimmer, frame_axes, legible_state, reference_line)
 from hydrotheory.figures.tracks import draw_game
+from hydrotheory.sim.game import play_episode
+from hydrotheory.agents.policies import pure_pursuit_policy, random_policy
+from matplotlib.colors import SymLogNorm
 
 __all__ = ["dipole_flow_grid", "sketch_game", "fig1_model"]
 
@@ -46,8 +49,6 @@ def sketch_game(params, seed=0, candidates=40, min_fraction=0.04, max_fraction=0
     Pursuer: randomized pure pursuit with N_p = 400 (Sec. III.A.1); evader: uniform
     random.  Falls back to the shortest of the ``candidates`` episodes.
     """
-    from hydrotheory.game import play_episode
-    from hydrotheory.policies import pure_pursuit_policy, random_policy
 
     best = None
     for k in range(candidates):
@@ -69,7 +70,6 @@ def _principal_strain(dx, dy, theta, D):
 
 
 def _panel_flow(ax, params):
-    from matplotlib.colors import SymLogNorm
 
     D = params.evader.D if params.evader.D != 0 else 0.03
     X, Y, U, V, W = dipole_flow_grid(D, n=121, r_min=0.08)

@@ -1,6 +1,6 @@
 """Fig. 2(b)-(m): the strategy gallery, from stored training trajectories.
 
-Each panel shows one episode chosen by :mod:`hydrotheory.figures.gallery_picker`
+Each panel shows one episode chosen by :mod:`hydrotheory.analysis.gallery_picker`
 (strategy recognition, not by eye): pursuer red, evader blue, time running
 from lighter to darker colour, run/phase/episode written on the panel and a
 bar of unit length (R0 = 1) at the bottom right, as in the caption of Fig. 2.
@@ -9,7 +9,7 @@ bar of unit length (R0 = 1) at the bottom right, as in the caption of Fig. 2.
 from __future__ import annotations
 
 from hydrotheory.figures import style
-from hydrotheory.figures.gallery_picker import PANELS
+from hydrotheory.analysis.gallery_picker import PANELS
 from hydrotheory.figures.tracks import draw_game, unit_bar
 
 __all__ = ["fig2_gallery"]

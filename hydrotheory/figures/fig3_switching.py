@@ -2,7 +2,7 @@ r"""Fig. 3: a pursuer switching from tailgating to mirroring.
 
 (a) The bearing sum :math:`\Phi_e + \Phi_p` against :math:`t/T_{max}`: it sits
 near :math:`\pi` while the pursuer tailgates and near 0 while it mirrors
-(Eq. C1); the switch found by :func:`hydrotheory.strategies.find_switch` is
+(Eq. C1); the switch found by :func:`hydrotheory.analysis.strategies.find_switch` is
 marked.  (b) Inset: the trajectory, time from lighter to darker colour, the
 position at the switch marked.  The sum is wrapped to
 :math:`(-\pi/2, 3\pi/2]` so that both 0 and :math:`\pi` lie away from the cut.
@@ -15,6 +15,7 @@ import numpy as np
 
 from hydrotheory.figures import style
 from hydrotheory.figures.tracks import draw_game
+from hydrotheory.analysis.strategies import find_switch
 
 __all__ = ["bearing_sum_shifted", "tail_to_mirror_switch", "fig3_switching"]
 
@@ -30,7 +31,6 @@ def bearing_sum_shifted(traj) -> np.ndarray:
 
 def tail_to_mirror_switch(traj, params):
     """The first tailgating -> mirroring switch of the trajectory, or ``None``."""
-    from hydrotheory.strategies import find_switch
 
     for sw in find_switch(np.asarray(traj, dtype=float), params):
         if sw.before == "tailgating" and sw.after == "mirroring":

@@ -1,12 +1,12 @@
 """Fig. 4: <T>/Tmax of the randomized pure pursuit against its persistency N_p.
 
-Circles with standard-error bars (the scan of :func:`hydrotheory.baseline.pure_pursuit_scan`),
+Circles with standard-error bars (the scan of :func:`hydrotheory.analysis.baseline.pure_pursuit_scan`),
 a black line at the best N_p's value, and, when given, a red dashed line at a
 learned pursuer's <T>/Tmax (with a shaded band for its standard error).
 """
 from __future__ import annotations
 
-from hydrotheory.baseline import SCAN_COLUMNS, best_persistency
+from hydrotheory.analysis.baseline import SCAN_COLUMNS, best_persistency
 from hydrotheory.figures import style
 
 __all__ = ["fig4_pure_pursuit_scan"]

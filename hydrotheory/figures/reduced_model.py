@@ -18,6 +18,9 @@ from __future__ import annotations
 import numpy as np
 
 from hydrotheory.figures import style
+from hydrotheory.sim.game import episode_rng, random_start
+from hydrotheory.theory.reduced import compare_full_reduced
+from hydrotheory.theory import first_passage as fp
 
 __all__ = ["reduced_comparison_data", "fig_reduced_model", "first_passage_data", "fig_first_passage"]
 
@@ -25,14 +28,12 @@ NO_FLOW = ["pursuer.D=0", "evader.D=0"]
 
 
 def reduced_comparison_data(params, seed: int = 0, strategy: str = "mirroring", episode: int = 0) -> dict:
-    """{'no_flow': frame, 'flow': frame} of :func:`hydrotheory.reduced.compare_full_reduced` (about 1 s).
+    """{'no_flow': frame, 'flow': frame} of :func:`hydrotheory.theory.reduced.compare_full_reduced` (about 1 s).
 
-    The start is :func:`hydrotheory.game.random_start` of ``episode_rng(seed, episode)``;
+    The start is :func:`hydrotheory.sim.game.random_start` of ``episode_rng(seed, episode)``;
     the evader's actions are ``default_rng(seed).integers(0, 3, max_decisions)``,
     the same in both runs.
     """
-    from hydrotheory.game import episode_rng, random_start
-    from hydrotheory.reduced import compare_full_reduced
 
     acts = np.random.default_rng(seed).integers(0, 3, params.max_decisions)
     init = random_start(params, episode_rng(seed, episode))
@@ -74,10 +75,9 @@ def first_passage_data(params, n: int = 300, seed: int = 0, *, workers: int = 1,
 
     Returns {'t': times, 'T0': T0, case: {curve label: S(t)}} for the cases
     'v_p = v_e' and 'paper speeds'.  ``fokker_planck`` adds the Fokker-Planck
-    estimate of :func:`hydrotheory.first_passage.fokker_planck_survival`
+    estimate of :func:`hydrotheory.theory.first_passage.fokker_planck_survival`
     (10-30 s per case); the diffusion estimate is added for v_p = v_e.
     """
-    from hydrotheory import first_passage as fp
 
     t = np.arange(params.max_decisions + 1) * params.tau
     out = {"t": t, "T0": params.T0}

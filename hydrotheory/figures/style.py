@@ -12,6 +12,9 @@ import matplotlib
 if not any(k in matplotlib.get_backend().lower() for k in ("inline", "nbagg", "widget", "ipympl")):
     matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+import io
+from pathlib import Path
+from hydrotheory.core.io import atomic_write_bytes
 
 ONE_COLUMN = 3.4   # inches, APS single column
 TWO_COLUMN = 7.0   # inches, APS double column
@@ -39,10 +42,7 @@ def apply_style():
 
 def save(fig, stem) -> list[str]:
     """Write ``stem.pdf`` and ``stem.png`` atomically; returns the paths."""
-    import io
-    from pathlib import Path
 
-    from hydrotheory.io import atomic_write_bytes
 
     paths = []
     for ext in ("pdf", "png"):

@@ -16,7 +16,7 @@ Produce the data and the figures with::
 
     hydrotheory sweep noise_small --out sweeps/noise_small        # ditto speed_ratio_small, dipole_small
 
-    from hydrotheory.sweep import run_studies
+    from hydrotheory.sweep.dask_sweep import run_studies
     tables = run_studies(["noise_small", "speed_ratio_small", "dipole_small"], "sweeps")
     for name, table in tables.items():
         supplementary_figure(name, table)           # "_small" suffix accepted

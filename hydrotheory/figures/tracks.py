@@ -11,6 +11,8 @@ from matplotlib.collections import LineCollection
 from matplotlib.colors import LinearSegmentedColormap, Normalize
 
 from hydrotheory.figures import style
+from matplotlib.colors import to_rgb
+from mpl_toolkits.axes_grid1.anchored_artists import AnchoredSizeBar
 
 __all__ = ["fading_cmap", "draw_track", "draw_game", "unit_bar"]
 
@@ -19,7 +21,6 @@ _COLUMNS = {"t": 0, "x_p": 1, "y_p": 2, "x_e": 4, "y_e": 5}
 
 def fading_cmap(color, light=0.15):
     """Colormap from a pale tint of ``color`` (early times) to ``color`` itself (late)."""
-    from matplotlib.colors import to_rgb
 
     rgb = np.array(to_rgb(color))
     pale = 1.0 - light * (1.0 - rgb)
@@ -58,7 +59,6 @@ def draw_game(ax, traj, lw=0.9, t_max=None, ends=True):
 
 def unit_bar(ax, length=1.0, label="1"):
     """Bar of ``length`` data units at the bottom right (Fig. 2 caption)."""
-    from mpl_toolkits.axes_grid1.anchored_artists import AnchoredSizeBar
 
     bar = AnchoredSizeBar(ax.transData, length, label, "lower right", pad=0.3, borderpad=0.3,
                           sep=2, frameon=False, size_vertical=0, fontproperties={"size": 6})

@@ -12,6 +12,7 @@ formulas) and returns :class:`~hydrotheory.symbolic.claims.AuditEntry` records;
 'holds'
 """
 from hydrotheory.symbolic.claims import AuditEntry, Claim, judge  # noqa: F401
+from hydrotheory.symbolic import printed_appendix, printed_main
 
 __all__ = ["all_claims", "run_audit", "render_markdown", "render_table", "as_records",
            "AuditEntry", "Claim"]
@@ -19,7 +20,6 @@ __all__ = ["all_claims", "run_audit", "render_markdown", "render_table", "as_rec
 
 def all_claims():
     """Every encoded claim, in the paper's order: main text, Appendix A, Appendix C."""
-    from hydrotheory.symbolic import printed_appendix, printed_main
 
     return list(printed_main.CLAIMS) + list(printed_appendix.CLAIMS)
 

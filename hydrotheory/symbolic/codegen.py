@@ -5,7 +5,7 @@ order of the Stokeslet pair with :math:`F = 2\pi\nu D/\epsilon`, its vorticity a
 gradient, the observer-frame rotation of the gradient, the observables, the
 bearing and relative-heading angles, and the reduced mirroring/tailgating
 dynamics -- with the same call signatures as the simulator's compiled kernels
-(``hydrotheory.fields``, ``hydrotheory.sensing``, ``hydrotheory.geometry``).
+(``hydrotheory.physics.dipole``, ``hydrotheory.physics.sensing``, ``hydrotheory.physics.geometry``).
 They accept floats or NumPy arrays and return tuples.
 
 Angles come from ``atan2`` of rotated components, so they lie in ``(-pi, pi]``

@@ -13,11 +13,11 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from hydrotheory.envs.swimmer_pair import SwimmerPair
-from hydrotheory.game import episode_rng
-from hydrotheory.kinematic import play_kinematic
-from hydrotheory.params import Params
-from hydrotheory.policies import pure_pursuit_policy, random_policy
+from hydrotheory.sim.envs.swimmer_pair import SwimmerPair
+from hydrotheory.sim.game import episode_rng
+from hydrotheory.sim.kinematic import play_kinematic
+from hydrotheory.core.params import Params
+from hydrotheory.agents.policies import pure_pursuit_policy, random_policy
 
 HERE = Path(__file__).resolve().parent
 POLICIES = HERE / "policies"

@@ -1,0 +1,219 @@
+"""Policies as plain arrays plus a kind, so that compiled code can run them.
+
+A :class:`Policy` is ``(kind, ints, weights)``:
+
+===============  ======================================  ==========================
+kind             ``ints``                                ``weights``
+===============  ======================================  ==========================
+RANDOM           unused                                  unused
+STRAIGHT         unused (always action 0)                unused
+SEQUENCE         the actions, last one repeated          unused
+SOFTMAX          unused                                  xi, shape (3, 13)
+PURE_PURSUIT     [N_p]                                   unused
+CONTROLLER       [law] (:mod:`.controllers`)            Gamma per decision, (1, n)
+===============  ======================================  ==========================
+
+Actions are 0 (straight), 1 (``+``, counterclockwise, Omega = +varpi) and
+2 (``-``, Omega = -varpi) (Sec. III).
+
+Softmax-linear (Sec. III.A): pi(a|o) = exp(F(o).xi_a) / sum_b exp(F(o).xi_b).
+
+Randomized pure pursuit (Sec. III.A.1): the pursuer knows the evader's
+bearing Phi_e only up to the 180-degree ambiguity; at decisions 0, N_p, 2N_p,
+... it draws its target, the evader (Phi_e) or its image (Phi_e + pi), with
+probability 1/2 each; at every decision it turns toward the target's bearing,
+going straight when that bearing is within half a turn step varpi tau / 2.
+"""
+from __future__ import annotations
+
+import math
+import zipfile
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from hydrotheory.core.jit import jit
+from hydrotheory.core.errors import PolicyFileError
+from hydrotheory.physics.geometry import wrap_angle
+from hydrotheory.physics.sensing import N_FEATURES
+from hydrotheory.core.io import atomic_savez
+
+RANDOM, STRAIGHT, SEQUENCE, SOFTMAX, PURE_PURSUIT, CONTROLLER = range(6)
+#: The action of a swimmer whose heading a controller imposes (no discrete action).
+NO_ACTION = -1
+N_ACTIONS = 3
+POLICY_FORMAT = "hydrotheory-policy-v1"
+_ACTION_CODES = {"0": 0, "+": 1, "-": 2}
+
+__all__ = ["Policy", "RANDOM", "STRAIGHT", "SEQUENCE", "SOFTMAX", "PURE_PURSUIT", "N_ACTIONS",
+           "random_policy", "straight_policy", "sequence_policy", "softmax_policy",
+           "pure_pursuit_policy", "controller_policy", "CONTROLLER", "NO_ACTION", "parse_policy", "save_policy", "load_policy",
+           "choose_action", "softmax_probs", "needs_features"]
+
+
+@dataclass(frozen=True)
+class Policy:
+    kind: int
+    ints: np.ndarray = field(default_factory=lambda: np.zeros(1, dtype=np.int64))
+    weights: np.ndarray = field(default_factory=lambda: np.zeros((N_ACTIONS, N_FEATURES)))
+    name: str = ""
+
+
+def random_policy() -> Policy:
+    return Policy(RANDOM, name="random")
+
+
+def straight_policy() -> Policy:
+    return Policy(STRAIGHT, name="straight")
+
+
+def sequence_policy(actions) -> Policy:
+    arr = np.asarray(actions, dtype=np.int64)
+    if arr.ndim != 1 or arr.size == 0 or arr.min() < 0 or arr.max() > 2:
+        raise PolicyFileError("an action sequence needs at least one action, each 0, 1 (+) or 2 (-)")
+    return Policy(SEQUENCE, ints=arr, name="actions")
+
+
+def softmax_policy(xi) -> Policy:
+    xi = np.ascontiguousarray(xi, dtype=np.float64)
+    if xi.shape != (N_ACTIONS, N_FEATURES) or not np.all(np.isfinite(xi)):
+        raise PolicyFileError(f"softmax weights xi must be finite with shape (3, 13), got {xi.shape}")
+    return Policy(SOFTMAX, weights=xi, name="softmax-linear")
+
+
+def controller_policy(law: int, gammas, name: str = "controller") -> Policy:
+    """A full-information controller: heading law ``law`` with Gamma per decision (last repeated)."""
+    arr = np.ascontiguousarray(gammas, dtype=np.float64).reshape(1, -1)
+    if arr.size == 0 or not np.all(np.isfinite(arr)):
+        raise PolicyFileError("a controller needs a non-empty array of finite Gamma angles")
+    return Policy(CONTROLLER, ints=np.array([int(law)], dtype=np.int64), weights=arr, name=name)
+
+
+def pure_pursuit_policy(n_p: int) -> Policy:
+    if isinstance(n_p, bool) or int(n_p) != n_p or n_p < 1:
+        raise PolicyFileError(f"pure-pursuit persistency N_p must be an integer >= 1, got {n_p!r}")
+    return Policy(PURE_PURSUIT, ints=np.array([int(n_p)], dtype=np.int64), name=f"pure-pursuit:{n_p}")
+
+
+def parse_policy(spec: str) -> Policy:
+    """Policy from a command-line KIND: random, straight, actions:SEQ, pure-pursuit:N_P, FILE.npz."""
+    if spec == "random":
+        return random_policy()
+    if spec == "straight":
+        return straight_policy()
+    if spec.startswith("actions:"):
+        codes = [c.strip() for c in spec[len("actions:"):].split(",")]
+        bad = [c for c in codes if c not in _ACTION_CODES]
+        if bad or not codes:
+            raise PolicyFileError(f"actions:SEQ takes a comma-separated list of 0, +, -; got {bad[0]!r}"
+                                  if bad else "actions:SEQ needs at least one action")
+        return sequence_policy([_ACTION_CODES[c] for c in codes])
+    if spec.startswith("pure-pursuit:"):
+        raw = spec[len("pure-pursuit:"):]
+        try:
+            n_p = int(raw)
+        except ValueError:
+            raise PolicyFileError(f"pure-pursuit:N_P needs an integer N_P >= 1, got {raw!r}") from None
+        return pure_pursuit_policy(n_p)
+    if spec.endswith(".npz"):
+        return load_policy(spec)
+    raise PolicyFileError(
+        f"unknown policy {spec!r}; use random, straight, actions:SEQ, pure-pursuit:N_P or a .npz file")
+
+
+def save_policy(path, xi, **extra) -> None:
+    """Write a softmax-linear policy as .npz (no pickle), atomically."""
+
+    xi = softmax_policy(xi).weights
+    arrays = {k: np.asarray(v) for k, v in extra.items()}
+    atomic_savez(path, format=np.array(POLICY_FORMAT), kind=np.array("softmax-linear"), xi=xi, **arrays)
+
+
+def load_policy(path) -> Policy:
+    """Read a softmax-linear policy file; unreadable, foreign or pickled files are refused."""
+    path = Path(path)
+    try:
+        with np.load(path, allow_pickle=False) as data:
+            keys = set(data.files)
+            if "format" not in keys or str(data["format"]) != POLICY_FORMAT:
+                raise PolicyFileError(f"{path}: not a hydrotheory policy file (missing or foreign 'format')")
+            if "xi" not in keys:
+                raise PolicyFileError(f"{path}: policy file has no 'xi' weights")
+            xi = np.array(data["xi"], dtype=np.float64)
+    except PolicyFileError:
+        raise
+    except FileNotFoundError:
+        raise PolicyFileError(f"{path}: no such policy file") from None
+    except ValueError as exc:  # numpy refuses object arrays without allow_pickle
+        raise PolicyFileError(f"{path}: refused, it needs pickle or is malformed ({exc})") from None
+    except (OSError, zipfile.BadZipFile, EOFError, KeyError) as exc:
+        raise PolicyFileError(f"{path}: unreadable policy file ({exc})") from None
+    try:
+        pol = softmax_policy(xi)
+    except PolicyFileError as exc:
+        raise PolicyFileError(f"{path}: {exc}") from None
+    return Policy(SOFTMAX, weights=pol.weights, name=path.name)
+
+
+def needs_features(kind: int) -> bool:
+    return kind == SOFTMAX
+
+
+@jit
+def softmax_probs(xi, F, out):
+    """pi(a|o) of the softmax-linear policy (Sec. III.A), into ``out`` (length 3)."""
+    best = -1e300
+    for a in range(N_ACTIONS):
+        z = 0.0
+        for j in range(F.shape[0]):
+            z += xi[a, j] * F[j]
+        out[a] = z
+        best = max(best, z)
+    tot = 0.0
+    for a in range(N_ACTIONS):
+        out[a] = math.exp(out[a] - best)
+        tot += out[a]
+    for a in range(N_ACTIONS):
+        out[a] /= tot
+
+
+@jit
+def sample_from(probs, u):
+    if u < probs[0]:
+        return 0
+    if u < probs[0] + probs[1]:
+        return 1
+    return 2
+
+
+@jit
+def pursue_target(bearing, half_step):
+    """Action turning toward a target at ``bearing``; straight within half a turn step."""
+    if abs(bearing) <= half_step:
+        return 0
+    return 1 if bearing > 0.0 else 2
+
+
+@jit
+def choose_action(kind, ints, weights, k, F, bearing, half_step, pstate, probs, rng):
+    """Action of a policy at decision k.
+
+    F: features; bearing: true bearing of the opponent (used only by pure
+    pursuit); half_step: varpi tau / 2; pstate[0]: pure-pursuit target offset
+    (0 evader, pi image), redrawn here every N_p decisions; probs: scratch.
+    """
+    if kind == RANDOM:
+        return min(int(rng.random() * 3.0), 2)
+    if kind == STRAIGHT:
+        return 0
+    if kind == SEQUENCE:
+        return ints[min(k, ints.shape[0] - 1)]
+    if kind == SOFTMAX:
+        softmax_probs(weights, F, probs)
+        return sample_from(probs, rng.random())
+    if kind == PURE_PURSUIT:
+        if k % ints[0] == 0:
+            pstate[0] = math.pi if rng.random() < 0.5 else 0.0
+        return pursue_target(wrap_angle(bearing + pstate[0]), half_step)
+    return NO_ACTION

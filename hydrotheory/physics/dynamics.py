@@ -1,0 +1,208 @@
+r"""Equations of motion (1)-(2) for any number of swimmers, and their RK4 substep.
+
+Each swimmer i swims with speed v_i along n_i = (cos theta_i, sin theta_i), is carried by the
+sum of the flows of all other swimmers (Stokes flow is linear) and rotated by half their total
+vorticity:
+
+.. math::
+
+    \dot{\mathbf x}_i = v_i \mathbf n_i + \sum_{j \ne i} \mathbf u^{(j)}(\mathbf x_i)  \qquad (1)
+
+    \dot\theta_i = \Omega_i + \tfrac12 \sum_{j \ne i} \omega^{(j)}(\mathbf x_i)      \qquad (2)
+
+The paper's game is N = 2 (swimmer 0 the pursuer, 1 the evader), where each sum has the one
+term of the opponent.  The flow of swimmer j is its flow model
+(:mod:`hydrotheory.physics.flows`) plus the images its boundary makes.
+
+State: an (N, 3) array of rows (x, y, theta); for N = 2 its flat view is the paper's
+``(x_p, y_p, theta_p, x_e, y_e, theta_e)``.  Swimmer parameters: an (N, 5) table with columns
+``V``, ``VARPI``, ``D``, ``TEAM`` (``PURSUER`` or ``EVADER``) and ``FLOW`` (the flow model's
+kind), built by :func:`swimmer_table`.  A swimmer whose ``alive`` flag is 0 (a captured evader)
+neither moves nor stirs the fluid.
+
+During a decision time the controls Omega are constant; the interval is split into substeps of
+classical fourth-order Runge-Kutta (global error O(h^4)), with the headings' cosines and sines
+carried through the stages by exact angle addition (:func:`rotate`) so that substeps need no
+library trigonometry.  With ``adaptive`` on, the number of substeps grows near contact
+(:func:`substeps_for`).  A swimmer under a full-information controller has its heading imposed
+at every stage by a heading law (:mod:`hydrotheory.physics.constraints`) instead.
+"""
+import math
+
+import numpy as np
+
+from hydrotheory.physics.constraints import NO_LAW, imposed_heading
+from hydrotheory.core.jit import jit
+from hydrotheory.physics.flows import FLOW_MODELS, FREE, flow, image_flow
+
+__all__ = ["V", "VARPI", "D", "TEAM", "FLOW", "PURSUER", "EVADER", "swimmer_table", "turn_rate", "rates",
+           "rotate", "rk4_substep", "substeps_for", "new_work", "COURANT", "C0", "S0", "OM", "GAMMA"]
+
+V, VARPI, D, TEAM, FLOW = range(5)
+N_COLUMNS = 5
+PURSUER, EVADER = 0.0, 1.0
+#: Fraction of the local time scale covered by one adaptive substep.
+COURANT = 0.04
+#: Columns of the per-swimmer scratch of :func:`rk4_substep`: four stages of (vx, vy, theta rate),
+#: stage x, y, cos, sin, theta, and the substep's starting cos and sin.
+#: OM and GAMMA hold each swimmer's control and controller Gamma for the decision.
+_K1, _K2, _K3, _K4, _XS, _YS, _CS, _SS, _TS, C0, S0, OM, GAMMA = 0, 3, 6, 9, 12, 13, 14, 15, 16, 17, 18, 19, 20
+WORK_COLUMNS = 21
+
+
+def swimmer_table(params, n_pursuers: int = 1, n_evaders: int = 1) -> np.ndarray:
+    """The (N, 5) parameter table: pursuers first (all with ``params.pursuer``), then evaders."""
+    rows = [(a.v, a.varpi, a.D, team, FLOW_MODELS["dipole"])
+            for a, team, n in ((params.pursuer, PURSUER, n_pursuers), (params.evader, EVADER, n_evaders))
+            for _ in range(n)]
+    return np.array(rows, dtype=np.float64).reshape(-1, N_COLUMNS)
+
+
+def new_work(n: int) -> np.ndarray:
+    """Scratch for :func:`rk4_substep` of n swimmers."""
+    return np.zeros((n, WORK_COLUMNS))
+
+
+@jit
+def turn_rate(action, varpi):
+    """Angular velocity of action 0 (straight), 1 (+, counterclockwise), 2 (-); none (-1): 0."""
+    if action == 1:
+        return varpi
+    if action == 2:
+        return -varpi
+    return 0.0
+
+
+@jit
+def rates(x, y, c, s, alive, table, Om, boundary, out, col):
+    """Right-hand side of Eqs. (1)-(2) for every swimmer, into ``out[:, col:col+3]``.
+
+    ``x, y``: positions; ``c, s``: cosines and sines of the headings; ``Om``: controls.
+    """
+    n = x.shape[0]
+    for i in range(n):
+        if alive[i] == 0:
+            out[i, col] = 0.0
+            out[i, col + 1] = 0.0
+            out[i, col + 2] = 0.0
+            continue
+        ux = 0.0
+        uy = 0.0
+        w = 0.0
+        for j in range(n):
+            if j == i or alive[j] == 0:
+                continue
+            fx, fy, fw = flow(int(table[j, FLOW]), x[i] - x[j], y[i] - y[j], c[j], s[j], table[j, D])
+            ux += fx
+            uy += fy
+            w += fw
+            if boundary != FREE:
+                fx, fy, fw = image_flow(boundary, x[i], y[i], x[j], y[j], c[j], s[j], int(table[j, FLOW]),
+                                        table[j, D])
+                ux += fx
+                uy += fy
+                w += fw
+        out[i, col] = table[i, V] * c[i] + ux
+        out[i, col + 1] = table[i, V] * s[i] + uy
+        out[i, col + 2] = Om[i] + 0.5 * w
+
+
+# Taylor coefficients (-1)^k / (2k)! and (-1)^k / (2k+1)! for rotate.
+_C1, _C2, _C3, _C4, _C5, _C6 = (-1 / 2, 1 / 24, -1 / 720, 1 / 40320, -1 / 3628800, 1 / 479001600)
+_S1, _S2, _S3, _S4, _S5, _S6 = (-1 / 6, 1 / 120, -1 / 5040, 1 / 362880, -1 / 39916800, 1 / 6227020800)
+
+
+@jit
+def rotate(c, s, d):
+    """(cos, sin) of theta + d from c = cos(theta), s = sin(theta).
+
+    For |d| <= 0.5 the Taylor series to order 13 (truncation < 3e-17) replaces
+    the library calls: substeps then need no trigonometry at all.
+    """
+    if abs(d) > 0.5:
+        cd, sd = math.cos(d), math.sin(d)
+    else:
+        q = d * d
+        cd = 1.0 + q * (_C1 + q * (_C2 + q * (_C3 + q * (_C4 + q * (_C5 + q * _C6)))))
+        sd = d * (1.0 + q * (_S1 + q * (_S2 + q * (_S3 + q * (_S4 + q * (_S5 + q * _S6))))))
+    return c * cd - s * sd, s * cd + c * sd
+
+
+@jit
+def _stage(st, work, law, gamma, target, frac, k, h):
+    """Stage state x0 + frac h k into the stage columns; imposed headings from their law."""
+    n = st.shape[0]
+    for i in range(n):
+        d = frac * h
+        work[i, _XS] = st[i, 0] + d * work[i, k]
+        work[i, _YS] = st[i, 1] + d * work[i, k + 1]
+        work[i, _TS] = st[i, 2] + d * work[i, k + 2]
+        work[i, _CS], work[i, _SS] = rotate(work[i, C0], work[i, S0], d * work[i, k + 2])
+    _impose_stage(work, law, gamma, target)
+
+
+@jit
+def _impose_stage(work, law, gamma, target):
+    """Headings of the swimmers under a heading law, from the stage state of their targets."""
+    for i in range(work.shape[0]):
+        if law[i] != NO_LAW:
+            j = target[i]
+            tp = imposed_heading(work[i, _XS], work[i, _YS], work[j, _XS], work[j, _YS], work[j, _TS], law[i],
+                                 gamma[i])
+            work[i, _CS], work[i, _SS] = math.cos(tp), math.sin(tp)
+
+
+@jit
+def rk4_substep(st, alive, table, Om, law, gamma, target, boundary, h, work):
+    """One classical RK4 step of size h for all swimmers, in place on ``st`` (N, 3).
+
+    ``work[:, C0], work[:, S0]`` hold the headings' cosines and sines at the start and are
+    advanced to the end of the step.  Swimmers with a heading law have their heading imposed at
+    every stage (their theta rate is not used).
+    """
+    n = st.shape[0]
+    for i in range(n):
+        work[i, _XS] = st[i, 0]
+        work[i, _YS] = st[i, 1]
+        work[i, _TS] = st[i, 2]
+        work[i, _CS] = work[i, C0]
+        work[i, _SS] = work[i, S0]
+    _impose_stage(work, law, gamma, target)
+    xs, ys, cs, ss = work[:, _XS], work[:, _YS], work[:, _CS], work[:, _SS]
+    rates(xs, ys, cs, ss, alive, table, Om, boundary, work, _K1)
+    _stage(st, work, law, gamma, target, 0.5, _K1, h)
+    rates(xs, ys, cs, ss, alive, table, Om, boundary, work, _K2)
+    _stage(st, work, law, gamma, target, 0.5, _K2, h)
+    rates(xs, ys, cs, ss, alive, table, Om, boundary, work, _K3)
+    _stage(st, work, law, gamma, target, 1.0, _K3, h)
+    rates(xs, ys, cs, ss, alive, table, Om, boundary, work, _K4)
+    h6 = h / 6.0
+    for i in range(n):
+        dx = h6 * (work[i, _K1] + 2.0 * work[i, _K2] + 2.0 * work[i, _K3] + work[i, _K4])
+        dy = h6 * (work[i, _K1 + 1] + 2.0 * work[i, _K2 + 1] + 2.0 * work[i, _K3 + 1] + work[i, _K4 + 1])
+        dt = h6 * (work[i, _K1 + 2] + 2.0 * work[i, _K2 + 2] + 2.0 * work[i, _K3 + 2] + work[i, _K4 + 2])
+        st[i, 0] = st[i, 0] + dx
+        st[i, 1] = st[i, 1] + dy
+        if law[i] == NO_LAW:      # an imposed heading is set by the step kernel after the substep
+            st[i, 2] = st[i, 2] + dt
+            work[i, C0], work[i, S0] = rotate(work[i, C0], work[i, S0], dt)
+
+
+@jit
+def substeps_for(R, vsum, dsum, tau, Rc, n_min, adaptive):
+    """Substeps for the next decision: the minimum, refined near contact if adaptive.
+
+    ``R`` is the smallest separation, ``vsum`` the largest closing speed by swimming and
+    ``dsum`` the summed |D| of the swimmers.  The separation reachable within tau is bounded
+    below by R - tau (vsum + dsum/R); at that distance a substep must not exceed COURANT times
+    the dipole time scale R^2/dsum nor COURANT times the crossing time R / (vsum + dsum/R).
+    """
+    n = int(n_min)
+    if not adaptive:
+        return n
+    r = max(R - tau * (vsum + dsum / R), 0.5 * Rc)
+    h = COURANT * r / (vsum + dsum / r + 1e-300)
+    if dsum > 0.0:
+        h = min(h, COURANT * r * r / dsum)
+    need = int(math.ceil(tau / h))
+    return max(n, min(need, 100_000))

@@ -1,0 +1,52 @@
+r"""Flow models as plug-ins: what one swimmer stirs, and the boundary that reflects it.
+
+Stokes flow is linear, so the flow felt by a swimmer is the sum of every other swimmer's
+field (Eqs. 1-2 of the paper with the opponent's field replaced by that sum).  A *flow model*
+is a small set of compiled kernels, selected per swimmer by an integer kind:
+
+* ``flow(kind, dx, dy, nx, ny, strength) -> (u_x, u_y, omega)``: velocity and vorticity at
+  displacement ``(dx, dy) = x - x_source`` from a source heading ``(nx, ny)``;
+* ``flow_gradient(kind, dx, dy, theta, strength) -> (g_xx, g_xy, g_yx, g_yy)``, with
+  ``g_ij = d u_i / d x_j``, which the agents sense (Eqs. 3-5).
+
+Models today:
+
+``DIPOLE`` (0)
+    the two-dimensional point force dipole of Appendix A, Eqs. (A5) and (A7): ``strength``
+    is ``D`` (> 0 pusher, < 0 puller); kernels in :mod:`hydrotheory.physics.dipole`.
+
+Adding a model: give it the next kind, a branch in :func:`flow` and :func:`flow_gradient`,
+a sympy derivation in :mod:`hydrotheory.symbolic` and a lambdify-vs-kernel test; the game
+loop never changes.  The *boundary hook* :func:`image_flow` adds the field of the images
+that a wall or a confining arena makes of a source; ``FREE`` (the paper's unbounded plane)
+has none, and the step kernel does not call the hook for it.
+"""
+from hydrotheory.core.jit import jit
+from hydrotheory.physics.dipole import dipole_flow_n, dipole_gradient
+
+__all__ = ["DIPOLE", "FLOW_MODELS", "FREE", "BOUNDARIES", "flow", "flow_gradient", "image_flow"]
+
+DIPOLE = 0
+#: Kind of each flow model by name (the ``flow`` of a swimmer's parameters).
+FLOW_MODELS = {"dipole": DIPOLE}
+FREE = 0
+#: Kind of each boundary by name.
+BOUNDARIES = {"free": FREE}
+
+
+@jit
+def flow(kind, dx, dy, nx, ny, strength):
+    """(u_x, u_y, omega) of the source's flow at displacement (dx, dy)."""
+    return dipole_flow_n(dx, dy, nx, ny, strength)
+
+
+@jit
+def flow_gradient(kind, dx, dy, theta, strength):
+    """Velocity gradient (g_xx, g_xy, g_yx, g_yy) of the source's flow at displacement (dx, dy)."""
+    return dipole_gradient(dx, dy, theta, strength)
+
+
+@jit
+def image_flow(boundary, x, y, xs, ys, nx, ny, kind, strength):
+    """Flow (u_x, u_y, omega) at (x, y) of the images of a source at (xs, ys); none in free space."""
+    return 0.0, 0.0, 0.0

@@ -1,0 +1,188 @@
+"""Every paper figure and table from one call: ``hydrotheory reproduce --out paper_figures``.
+
+:func:`reproduce` runs, in order, the data steps of :mod:`hydrotheory.reproduce.steps`
+(equation audit, pure-pursuit scan of Fig. 4, training runs of Fig. 2, the
+switching episode of Fig. 3, the supplementary sweep studies, the reduced model,
+the exploitability of run 1), each cached under ``data/`` by
+:func:`hydrotheory.reproduce.cache.cached` with a key derived from the paper's
+parameters, the sizes of the :class:`Plan`, the seeds and the code -- so a second
+call reuses finished work and a changed parameter recomputes it, never mixing.
+Then :mod:`hydrotheory.reproduce.render` draws every figure as PDF and PNG,
+writes Table I, the audit, ``README.md`` (the paper's numbers next to ours,
+computed from the data) and ``MANIFEST.json`` (for each file: the command, the
+parameter hash, seeds, the data it came from and the wall time).
+
+A step whose building block is not installed is skipped with a printed
+message and listed under ``"skipped"`` in the manifest; nothing is faked.
+
+Cost (PAPER plan, 2 cores): the training runs dominate -- 3 x 6 x 5000
+episodes, most of them in the evader phases lasting the full Tmax.
+"""
+from __future__ import annotations
+
+import json
+import os
+import time
+from dataclasses import asdict, dataclass, field, replace
+from pathlib import Path
+
+from hydrotheory.core.errors import HydrotheoryError
+from hydrotheory.reproduce import render as reproduce_render, steps as reproduce_steps
+from hydrotheory.core.params import Params
+from tqdm import tqdm
+from hydrotheory import __version__
+from hydrotheory.core.io import atomic_write_text
+from hydrotheory.reproduce.steps import available
+from hydrotheory.sweep.spec import load_spec
+
+__all__ = ["Plan", "PAPER", "QUICK", "Context", "reproduce"]
+
+
+@dataclass(frozen=True)
+class Plan:
+    """Sizes and seeds of the reproduction (the paper's values by default).
+
+    scan_np / scan_episodes: persistencies and games per point of Fig. 4 (Sec. III.A.1);
+    runs / phases / episodes_per_phase: the training of Fig. 2a (Sec. III.B, M = 5000);
+    switch_search: fresh games of a phase-1 pursuer searched for Fig. 3 when no
+    stored trajectory switches; studies: sweep specs (packaged names or TOML paths)
+    of the supplementary figures, ``()`` for none; first_passage: games per survival
+    curve of the reduced-model figure; exploit_episodes / exploit_eval: best-response
+    training and evaluation games per policy of run 0 (exploitability figure);
+    audit_equations: the equations audited (``()``: all of them); seed: root seed of every step.
+    """
+
+    seed: int = 0
+    scan_np: tuple = (1, 5, 20, 50, 100, 200, 400, 800, 1600, 5000)
+    scan_episodes: int = 2000
+    runs: int = 3
+    phases: int = 6
+    episodes_per_phase: int = 5000
+    switch_search: int = 400
+    studies: tuple = ("noise_small", "speed_ratio_small", "dipole_small")
+    first_passage: int = 300
+    exploit_episodes: int = 500
+    exploit_eval: int = 300
+    audit_equations: tuple = ()
+
+    def validate(self) -> "Plan":
+        for name in ("scan_episodes", "runs", "phases", "episodes_per_phase", "switch_search", "first_passage",
+                     "exploit_episodes", "exploit_eval"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+                raise HydrotheoryError(f"plan.{name} must be an integer >= 1, got {value!r}")
+        if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
+            raise HydrotheoryError(f"plan.seed must be an integer >= 0, got {self.seed!r}")
+        if isinstance(self.audit_equations, str) or not all(isinstance(e, str) for e in self.audit_equations):
+            raise HydrotheoryError(f"plan.audit_equations must be a tuple of labels like '(A5)', "
+                                   f"got {self.audit_equations!r}")
+        if isinstance(self.studies, str) or not all(isinstance(s, str) and s for s in self.studies):
+            raise HydrotheoryError(f"plan.studies must be a tuple of study names or TOML paths, got {self.studies!r}")
+        if not self.scan_np or any(isinstance(n, bool) or not isinstance(n, int) or n < 1 for n in self.scan_np):
+            raise HydrotheoryError(f"plan.scan_np must be integers >= 1, got {self.scan_np!r}")
+        return self
+
+
+PAPER = Plan()
+#: A few minutes on two cores; every figure still drawn, from less data.
+QUICK = Plan(scan_np=(1, 20, 100, 400, 1600, 5000), scan_episodes=200, episodes_per_phase=300,
+             switch_search=100, first_passage=100, exploit_episodes=200, exploit_eval=100)
+
+
+@dataclass
+class Context:
+    """What the steps share: parameters, plan, folders, and the manifest being built."""
+
+    params: object
+    plan: Plan
+    data_dir: Path
+    out_dir: Path
+    command: str
+    force: bool = False
+    workers: int = 1
+    progress: bool = True
+    log: object = print
+    work: dict = field(default_factory=dict)       # step name -> Cached
+    skipped: dict = field(default_factory=dict)    # step or file -> reason
+    files: dict = field(default_factory=dict)      # file name -> manifest entry
+
+    def skip(self, what: str, reason: str) -> None:
+        self.skipped[what] = reason
+        self.log(f"[{what}] skipped: {reason}")
+
+    def record(self, paths, sources, seeds, wall_s, note="") -> None:
+        for p in paths:
+            self.files[Path(p).name] = {
+                "command": self.command, "param_hash": self.params.digest(), "seeds": seeds,
+                "data": [str(self.work[s].path) for s in sources if s in self.work],
+                "data_reused": {s: self.work[s].reused for s in sources if s in self.work},
+                "data_wall_s": {s: round(self.work[s].wall_s, 3) for s in sources if s in self.work},
+                "wall_s": round(wall_s, 3), **({"note": note} if note else {})}
+
+
+def _check_folder(path: Path, what: str) -> None:
+    if path.exists() and not path.is_dir():
+        raise HydrotheoryError(f"{what} {str(path)!r} exists and is not a folder")
+    parent = path.resolve().parent
+    if not parent.is_dir():
+        raise HydrotheoryError(f"{what} {str(path)!r}: parent folder {str(parent)!r} does not exist")
+    if path.exists() and not os.access(path, os.W_OK):
+        raise HydrotheoryError(f"{what} {str(path)!r} is not writable")
+
+
+def reproduce(out_dir, params=None, plan: Plan = PAPER, data_dir="data", force=False, workers=1,
+              progress=True, command="hydrotheory reproduce", log=None) -> Context:
+    """Compute what is missing, render everything into ``out_dir``; returns the context."""
+
+    params = Params() if params is None else params
+    plan = plan.validate()
+    if log is None:  # keep messages from tearing the progress bars
+
+        log = tqdm.write
+    out_dir, data_dir = Path(out_dir), Path(data_dir)
+    _check_folder(out_dir, "--out")
+    _check_folder(data_dir, "--data")
+    _check_studies(plan)
+    ctx = Context(params, plan, data_dir, out_dir, command, force, max(1, int(workers)), progress, log)
+    t0 = time.perf_counter()
+    steps = reproduce_steps.STEPS + reproduce_render.RENDERERS
+    bar = _bar(len(steps), progress)
+    for name, step in steps:
+        bar.set_description(name)
+        step(ctx)
+        bar.update(1)
+    bar.close()
+    _write_manifest(ctx, time.perf_counter() - t0)
+    log(f"reproduce: {len(ctx.files)} files in {out_dir} in {time.perf_counter() - t0:.1f} s"
+        + (f"; skipped: {', '.join(sorted(ctx.skipped))}" if ctx.skipped else ""))
+    return ctx
+
+
+def _check_studies(plan: Plan) -> None:
+    """Load every study spec now, so a bad name fails before any file is written."""
+    if plan.studies:
+
+        if available("hydrotheory.sweep.spec"):
+
+            for s in plan.studies:
+                load_spec(s)
+
+
+def _bar(total, progress):
+
+    return tqdm(total=total, unit="step", desc="reproduce", disable=not progress, leave=False)
+
+
+def _write_manifest(ctx: Context, wall_s: float) -> None:
+
+    doc = {"command": ctx.command, "version": __version__, "param_hash": ctx.params.digest(),
+           "params": ctx.params.to_dict(), "plan": asdict(ctx.plan), "total_wall_s": round(wall_s, 3),
+           "work": {k: {"path": str(c.path), "reused": c.reused, "wall_s": round(c.wall_s, 3)}
+                    for k, c in sorted(ctx.work.items())},
+           "skipped": dict(sorted(ctx.skipped.items())), "files": dict(sorted(ctx.files.items()))}
+    atomic_write_text(ctx.out_dir / "MANIFEST.json", json.dumps(doc, indent=2, sort_keys=False) + "\n")
+
+
+def plan_with(plan: Plan, **changes) -> Plan:
+    """``plan`` with some fields changed (validated)."""
+    return replace(plan, **changes).validate()

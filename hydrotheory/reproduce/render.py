@@ -1,0 +1,306 @@
+"""Rendering step of :func:`hydrotheory.reproduce.pipeline.reproduce`: every figure and table.
+
+Each renderer reads finished work from the context (never computes long work
+itself), draws with a figure function of :mod:`hydrotheory.figures`, saves
+``<stem>.pdf`` and ``<stem>.png`` with :func:`hydrotheory.figures.style.save`
+and records the files in the manifest.  A renderer whose data or figure
+function is missing is skipped with a message.
+"""
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+from hydrotheory.core.io import atomic_write_text
+from hydrotheory.reproduce.steps import available
+import matplotlib.pyplot as plt
+from hydrotheory.figures import style
+from hydrotheory.figures.angle_sketch import legible_state
+from hydrotheory.figures.fig1_model import fig1_model, sketch_game
+from hydrotheory.figures.fig5_angles import fig5_angles
+from hydrotheory.analysis.tables import table1_latex, table1_markdown
+from hydrotheory.reproduce import runs as reproduce_runs
+from hydrotheory.figures.fig2_gallery import fig2_gallery
+import json
+import numpy as np
+from hydrotheory.figures.fig3_switching import fig3_switching, tail_to_mirror_switch
+from hydrotheory.figures.reduced_model import fig_first_passage, fig_reduced_model
+from hydrotheory.reproduce.steps import unflatten
+import pandas as pd
+from hydrotheory.figures.supplementary import supplementary_figure
+from hydrotheory.sweep.spec import load_spec
+from hydrotheory.figures.exploitability import exploitability_figure
+from hydrotheory.learning.runs import phase_summary
+from hydrotheory.analysis.baseline import best_persistency
+
+__all__ = ["RENDERERS"]
+
+
+def _save(ctx, fig, stem, sources, seeds, t0, note=""):
+
+
+    paths = style.save(fig, ctx.out_dir / stem)
+    plt.close(fig)
+    ctx.record(paths, sources, seeds, time.perf_counter() - t0, note)
+
+
+def render_model(ctx):
+    """Fig. 1 and Fig. 5 from a real game (pure pursuit N_p = 400 against a random evader)."""
+
+    t0 = time.perf_counter()
+    k, res = sketch_game(ctx.params, seed=ctx.plan.seed)
+    note = f"game: pure-pursuit:400 vs random, seed {ctx.plan.seed}, episode {k}, T = {res.T} decisions"
+    seeds = {"game_seed": ctx.plan.seed, "episode": k}
+    _save(ctx, fig1_model(ctx.params, res.trajectory, label=f"seed {ctx.plan.seed}, episode {k}"),
+          "fig1_model", [], seeds, t0, note)
+    t0 = time.perf_counter()
+    _save(ctx, fig5_angles(legible_state(res.trajectory)), "fig5_angles", [], seeds, t0, note)
+
+
+def render_table1(ctx):
+
+    t0 = time.perf_counter()
+    mu = ctx.params.features.mu
+    atomic_write_text(ctx.out_dir / "table1.md", table1_markdown(mu))
+    atomic_write_text(ctx.out_dir / "table1.tex", table1_latex(mu))
+    ctx.record([ctx.out_dir / "table1.md", ctx.out_dir / "table1.tex"], [], {}, time.perf_counter() - t0,
+               "generated from hydrotheory.physics.sensing.FEATURE_NAMES and update_features")
+
+
+def render_audit(ctx):
+    if "audit" not in ctx.work:
+        return ctx.skip("equation_audit.md", "no audit")
+    t0 = time.perf_counter()
+    text = (ctx.work["audit"].path / "equation_audit.md").read_text()
+    atomic_write_text(ctx.out_dir / "equation_audit.md", text)
+    ctx.record([ctx.out_dir / "equation_audit.md"], ["audit"], {}, time.perf_counter() - t0)
+
+
+def render_fig4(ctx):
+
+    if "scan" not in ctx.work:
+        return ctx.skip("fig4_pure_pursuit", "no pure-pursuit scan")
+    if not available("hydrotheory.figures.fig4_pure_pursuit"):
+        return ctx.skip("fig4_pure_pursuit", "hydrotheory.figures.fig4_pure_pursuit (issue 4) not installed")
+    t0 = time.perf_counter()
+    fig = reproduce_runs.fig4(ctx)
+    _save(ctx, fig, "fig4_pure_pursuit", ["scan", "training"], {"seed": ctx.plan.seed}, t0)
+
+
+def render_fig2a(ctx):
+
+    if "training" not in ctx.work:
+        return ctx.skip("fig2a_coevolution", "no training runs")
+    if not available("hydrotheory.figures.fig2_coevolution"):
+        return ctx.skip("fig2a_coevolution", "hydrotheory.figures.fig2_coevolution (issue 5) not installed")
+    t0 = time.perf_counter()
+    _save(ctx, reproduce_runs.fig2a(ctx), "fig2a_coevolution", ["training", "scan"], {"seed": ctx.plan.seed}, t0)
+
+
+def render_gallery(ctx):
+
+    if "training" not in ctx.work:
+        return ctx.skip("fig2_strategies", "no training runs")
+    t0 = time.perf_counter()
+    picks, n = reproduce_runs.gallery_picks(ctx)
+    empty = sorted(k for k, v in picks.items() if v is None)
+    note = f"{n} stored trajectories labelled" + (f"; no episode recognised for panels {','.join(empty)}"
+                                                  if empty else "")
+    if empty:
+        ctx.log(f"[fig2_strategies] {note}")
+    _save(ctx, fig2_gallery(picks, unit=ctx.params.game.R0), "fig2_strategies", ["training"],
+          {"seed": ctx.plan.seed}, t0, note)
+
+
+def render_fig3(ctx):
+
+
+
+    if "switching" not in ctx.work:
+        return ctx.skip("fig3_switching", "no switching episode")
+    t0 = time.perf_counter()
+    path = ctx.work["switching"].path
+    info = json.loads((path / "episode.json").read_text())
+    if not info.get("found"):
+        return ctx.skip("fig3_switching", info.get("reason", "no tailgating -> mirroring switch found"))
+    with np.load(path / "trajectory.npz", allow_pickle=False) as data:
+        traj = data["trajectory"]
+    fig = fig3_switching(traj, ctx.params, tail_to_mirror_switch(traj, ctx.params), label=info["label"])
+    _save(ctx, fig, "fig3_switching", ["switching", "training"], {"seed": ctx.plan.seed}, t0, info["label"])
+
+
+def render_reduced(ctx):
+    """Reduced model vs full simulator, and first-passage survival (Eqs. 6-7, App. C)."""
+
+
+    if "reduced" not in ctx.work:
+        return ctx.skip("reduced_model", "no reduced-model data")
+    path = ctx.work["reduced"].path
+    for stem, fname, draw in (("reduced_model", "reduced.npz", fig_reduced_model),
+                              ("first_passage", "first_passage.npz", fig_first_passage)):
+        t0 = time.perf_counter()
+        with np.load(path / fname, allow_pickle=False) as z:
+            data = unflatten(z)
+        _save(ctx, draw(data), stem, ["reduced"], {"seed": ctx.plan.seed}, t0,
+              f"{ctx.plan.first_passage} games per survival curve" if stem == "first_passage" else "")
+
+
+def render_supplementary(ctx):
+    """One figure per supplementary study, from the sweep's results table."""
+
+    if "supplementary" not in ctx.work:
+        return ctx.skip("supplementary", "no supplementary studies")
+    if not available("hydrotheory.figures.supplementary"):
+        return ctx.skip("supplementary", "hydrotheory.figures.supplementary (issue 7) not installed")
+
+    for study in ctx.plan.studies:
+        t0 = time.perf_counter()
+        spec = load_spec(study)
+        table = pd.read_parquet(ctx.work["supplementary"].path / spec.name / "results.parquet")
+        try:
+            fig = supplementary_figure(spec.name, table)
+        except ValueError as exc:  # a study the figure module does not know how to draw
+            ctx.skip(f"supplementary_{spec.name}", str(exc))
+            continue
+        _save(ctx, fig, f"supplementary_{spec.name}", ["supplementary"],
+              {"root_seed": spec.root_seed, "replicates": spec.replicates}, t0,
+              f"study {spec.name} ({len(table)} tasks), parameters from the spec's [base], not --set")
+
+
+def render_exploit(ctx):
+
+    if "exploit" not in ctx.work:
+        return ctx.skip("exploitability", "no exploitability table")
+    if not available("hydrotheory.figures.exploitability"):
+        return ctx.skip("exploitability", "hydrotheory.figures.exploitability not installed")
+
+    t0 = time.perf_counter()
+    table = pd.read_csv(ctx.work["exploit"].path / "exploitability.csv")
+    note = (f"run 1; best responses trained {ctx.plan.exploit_episodes} games, "
+            f"evaluated on {ctx.plan.exploit_eval}")
+    _save(ctx, exploitability_figure(table, title="run 1"), "exploitability", ["exploit", "training"],
+          {"seed": ctx.plan.seed}, t0, note)
+
+
+# -- paper_figures/README.md: results next to the paper's numbers ----------------------------
+#: (stem, title, what the paper shows) in the order of the paper.
+GALLERY = (
+    ("fig1_model", "Fig. 1 - the model", "dipole flow with the strain cue, a real game with R0 and Rc, angles"),
+    ("fig2a_coevolution", "Fig. 2(a) - co-evolution", "<T>/Tmax over alternating phases, 3 runs; "
+                                                       "phase 1 reaches ~0.19, below pure pursuit's ~0.4"),
+    ("fig2_strategies", "Fig. 2(b)-(m) - strategy gallery", "mirroring, tailgating, defenses, escapes, twirling"),
+    ("fig3_switching", "Fig. 3 - tailgating to mirroring", "Phi_e + Phi_p jumps from ~pi to ~0 "
+                                                          "(paper: at t/Tmax ~ 0.15)"),
+    ("fig4_pure_pursuit", "Fig. 4 - randomized pure pursuit", "minimum <T>/Tmax ~ 0.4 near N_p ~ 400; "
+                                                              "learned pursuer ~0.19 (red dashed)"),
+    ("fig5_angles", "Fig. 5 - angles", "fixed-frame angles and relative headings"),
+    ("reduced_model", "Reduced model (Eqs. 6-7)", "mirroring/tailgating ODEs against the full simulator"),
+    ("first_passage", "First passage of mirroring", "survival against the random evader"),
+    ("exploitability", "Exploitability", "value gap of each phase's policies against a fresh best response"),
+    ("supplementary_noise_small", "Supplementary - rotational noise", "pursuers against rotational diffusion"),
+    ("supplementary_speed_ratio_small", "Supplementary - speed ratio", "pursuers against v_p / v_e"),
+    ("supplementary_dipole_small", "Supplementary - dipole strength", "pursuers against D (pushers, pullers)"),
+)
+
+
+def _fmt(mean, sem):
+    return f"{mean:.3f} +- {sem:.3f}" if sem == sem else f"{mean:.3f}"
+
+
+def _numbers(ctx) -> list[str]:
+    """Rows 'quantity | paper | here' computed from the cached data."""
+
+
+    rows = []
+    if "scan" in ctx.work:
+
+        best = best_persistency(reproduce_runs.scan_table(ctx))
+        rows.append(f"| randomized pure pursuit, best <T>/Tmax (Fig. 4) | ~0.4 at N_p ~ 400 | "
+                    f"{_fmt(best['mean_T_over_Tmax'], best['sem'])} at N_p = {int(best['N_p'])} "
+                    f"({int(best['episodes'])} games per N_p) |")
+    if "training" in ctx.work:
+        M = ctx.plan.episodes_per_phase
+        learned = reproduce_runs.learned_phase1(reproduce_runs.episodes_table(ctx), M)
+        if learned is not None:
+            rows.append(f"| phase-1 learned pursuer <T>/Tmax (Figs. 2a, 4) | ~0.19 | {_fmt(*learned)} "
+                        f"(last {min(reproduce_runs.LAST, M)} of {M} episodes, {ctx.plan.runs} runs pooled) |")
+    if "switching" in ctx.work:
+        info = json.loads((ctx.work["switching"].path / "episode.json").read_text())
+        if info.get("found"):
+            rows.append(f"| Fig. 3 switch tailgating -> mirroring | t/Tmax ~ 0.15 | "
+                        f"t/Tmax = {info['switch_t_over_Tmax']:.3f} ({info['label']}) |")
+    if "audit" in ctx.work:
+        records = json.loads((ctx.work["audit"].path / "audit.json").read_text())
+        counts = {k: sum(r["status"] == k for r in records) for k in ("holds", "erratum", "convention")}
+        rows.append(f"| equations checked symbolically | - | {len(records)}: {counts['holds']} hold, "
+                    f"{counts['erratum']} errata, {counts['convention']} conventions "
+                    f"([equation_audit.md](equation_audit.md)) |")
+    return rows
+
+
+def _phase_table(ctx) -> list[str]:
+
+    if "training" not in ctx.work:
+        return []
+    last = min(reproduce_runs.LAST, ctx.plan.episodes_per_phase)
+    summary = phase_summary(reproduce_runs.episodes_table(ctx), last=last)
+    runs = sorted(summary["run"].unique())
+    lines = ["", f"<T>/Tmax over the last {last} episodes of each phase (Fig. 2a):", "",
+             "| phase | learner | " + " | ".join(f"run {r + 1}" for r in runs) + " |",
+             "|---|---|" + "---|" * len(runs)]
+    for phase, g in summary.groupby("phase"):
+        cells = [_fmt(*g[g["run"] == r][["mean_T_over_Tmax", "sem"]].iloc[0]) if (g["run"] == r).any() else "-"
+                 for r in runs]
+        lines.append(f"| {phase} | {g['learner'].iloc[0]} | " + " | ".join(cells) + " |")
+    return lines
+
+
+def readme_text(ctx) -> str:
+    """The README of the output folder, from the cached data and the manifest entries so far."""
+    p = ctx.plan
+    lines = ["# Paper figures", "",
+             "Generated by `" + ctx.command + "` (do not edit: rerun it). Reproduces Borra, Biferale, Cencini, "
+             "Celani, *Phys. Rev. Fluids* **7**, 023103 (2022).", "",
+             f"Parameter hash `{ctx.params.digest()}`; seed {p.seed}; scan {len(p.scan_np)} N_p x {p.scan_episodes} "
+             f"games; training {p.runs} runs x {p.phases} phases x {p.episodes_per_phase} episodes. "
+             "Every file's command, seeds, data and wall time: [MANIFEST.json](MANIFEST.json).", "",
+             "## The paper's numbers and ours", "", "| quantity | paper | here |", "|---|---|---|",
+             *_numbers(ctx), *_phase_table(ctx), "", "## Figures", ""]
+    stems = [g[0] for g in GALLERY]
+    extra = sorted({Path(f).stem for f in ctx.files if f.endswith(".png")} - set(stems))
+    for stem, title, what in GALLERY + tuple((s, s.replace("_", " "), "") for s in extra):
+        entry = ctx.files.get(f"{stem}.png")
+        if entry is None:
+            reason = ctx.skipped.get(stem)
+            if reason:
+                lines += [f"### {title}", "", f"*Not drawn: {reason}*", ""]
+            continue
+        lines += [f"### {title}", "", f"![{title}]({stem}.png)", ""]
+        if what:
+            lines.append(f"{'Paper' if title.startswith(('Fig.', 'Table')) else 'Shows'}: {what}.")
+        if entry.get("note"):
+            lines.append(f"Here: {entry['note']}.")
+        lines += ["", f"[PDF]({stem}.pdf)", ""]
+    lines += ["## Tables", "", "Table I (features): [table1.md](table1.md), [table1.tex](table1.tex).", ""]
+    if ctx.skipped:
+        lines += ["## Skipped", ""] + [f"- {k}: {v}" for k, v in sorted(ctx.skipped.items())] + [""]
+    return "\n".join(lines)
+
+
+def write_readme(ctx):
+    path = ctx.out_dir / "README.md"
+    atomic_write_text(path, readme_text(ctx))
+    return path
+
+
+def render_readme(ctx):
+    t0 = time.perf_counter()
+    path = write_readme(ctx)
+    ctx.record([path], [k for k in ("scan", "training", "audit") if k in ctx.work], {"seed": ctx.plan.seed},
+               time.perf_counter() - t0, "generated from the data and MANIFEST entries")
+
+
+RENDERERS = [("fig1+fig5", render_model), ("table1", render_table1), ("audit.md", render_audit),
+             ("fig4", render_fig4), ("fig2a", render_fig2a), ("fig2 gallery", render_gallery),
+             ("fig3", render_fig3), ("reduced model", render_reduced), ("supplementary", render_supplementary),
+             ("exploitability", render_exploit), ("README", render_readme)]

@@ -1,0 +1,232 @@
+"""Adapters between :mod:`hydrotheory.reproduce.pipeline` and the runs (issue 5) and baselines (issue 4).
+
+* :func:`train` / :func:`check_runs`: the training runs of Fig. 2 (Sec. III.B)
+  through :func:`hydrotheory.learning.phases.train_runs`, in parallel processes;
+* :func:`learned_phase1`: the phase-1 pursuer's <T>/Tmax over the last episodes
+  of phase 1 (the red dashed line of Fig. 4, paper ~0.19);
+* :func:`fig4`, :func:`fig2a`: the figures of the baseline and learner helpers
+  fed from the cached data;
+* :func:`gallery_picks`: Fig. 2(b)-(m) episodes chosen by strategy recognition;
+* :func:`find_switching`: a tailgating -> mirroring episode for Fig. 3, from the
+  stored trajectories or else from fresh games of a phase-1 pursuer.
+"""
+from __future__ import annotations
+
+import json
+import math
+import shutil
+from pathlib import Path
+
+import numpy as np
+
+from hydrotheory.core.errors import HydrotheoryError
+from hydrotheory.core.io import atomic_savez, atomic_write_text
+from hydrotheory.learning.phases import train_runs
+from hydrotheory.learning.runs import load_runs
+import pandas as pd
+from hydrotheory.figures.fig4_pure_pursuit import fig4_pure_pursuit_scan
+from hydrotheory.analysis.baseline import best_persistency
+from hydrotheory.figures.fig2_coevolution import fig2a_coevolution
+from hydrotheory.analysis.gallery_picker import describe_episode, pick_gallery
+from hydrotheory.analysis.strategies import MIRRORING, TAILGATING, find_switch, label_segments
+from hydrotheory.figures.fig3_switching import tail_to_mirror_switch
+from tqdm import tqdm
+from hydrotheory.sim.game import play_episode
+from hydrotheory.core.stats import mean_sem
+
+__all__ = ["train", "check_runs", "load", "learned_phase1", "scan_table", "fig4", "fig2a",
+           "gallery_from_runs", "gallery_picks", "switching_episode", "find_switching", "LAST"]
+
+#: Episodes at the end of a phase averaged for its performance (Fig. 2a plateaus, Fig. 4 red line).
+LAST = 500
+
+
+# -- training -----------------------------------------------------------------------------------
+def train(ctx, path, resume):
+    """Train ``plan.runs`` runs into ``path/run<r>``; ``resume`` continues interrupted ones."""
+
+    path = Path(path)
+    if resume:  # a run folder killed before its manifest was written cannot resume: start it again
+        for d in path.glob("run*"):
+            if d.is_dir() and not (d / "manifest.json").exists():
+                shutil.rmtree(d)
+    p = ctx.plan
+    # 3 runs on 2 cores: all at once (the OS shares the cores) ends sooner than 2 + 1.
+    workers = min(p.runs, 2 * ctx.workers) if ctx.workers > 1 else 1
+    train_runs(ctx.params, path, runs_=p.runs, seed=p.seed, phases=p.phases,
+               episodes_per_phase=p.episodes_per_phase, resume=resume, workers=workers,
+               progress=ctx.progress)
+    check_runs(ctx, path)
+
+
+def check_runs(ctx, path):
+    """Refuse runs that are unfinished or were made with other parameters (never mix)."""
+
+    runs = load_runs(path)
+    p = ctx.plan
+    if len(runs) != p.runs:
+        raise HydrotheoryError(f"{path}: {len(runs)} runs, the plan asks for {p.runs}; rerun with --force")
+    for r in runs:
+        plan = r.manifest.get("plan", {})
+        if not r.complete or plan.get("phases") != p.phases or plan.get("episodes_per_phase") != p.episodes_per_phase:
+            raise HydrotheoryError(f"{r.path}: run unfinished or of another size; rerun with --force")
+        digest = r.manifest.get("param_hash") or r.manifest.get("params_digest")
+        if digest is not None and digest != ctx.params.digest():
+            raise HydrotheoryError(f"{r.path}: trained with other parameters ({digest}); rerun with --force")
+    ctx.__dict__["_runs"] = runs   # what load(ctx) returns from now on
+    return runs
+
+
+def load(ctx):
+    """The cached runs (read once per reproduce call)."""
+    if "_runs" not in ctx.__dict__:
+
+        ctx.__dict__["_runs"] = load_runs(ctx.work["training"].path)
+    return ctx.__dict__["_runs"]
+
+
+def episodes_table(ctx):
+
+    return pd.concat([r.episodes for r in load(ctx)], ignore_index=True)
+
+
+def learned_phase1(episodes, episodes_per_phase, last=LAST):
+    """(mean, sem) of T/Tmax over the last ``last`` episodes of phase 1, all runs pooled."""
+    last = min(last, episodes_per_phase)
+    sel = episodes[(episodes["phase"] == 1) & (episodes["episode"] >= episodes_per_phase - last)]
+    x = sel["T_over_Tmax"].to_numpy(dtype=float)
+    if len(x) == 0:
+        return None
+    return mean_sem(x)
+
+
+def scan_table(ctx):
+
+    return pd.read_csv(ctx.work["scan"].path / "pure_pursuit_scan.csv")
+
+
+# -- figures fed from the cache -----------------------------------------------------------------
+def fig4(ctx):
+    """Fig. 4: the scan, with the phase-1 pursuer's <T>/Tmax when the runs exist."""
+
+    learned = None
+    if "training" in ctx.work:
+        learned = learned_phase1(episodes_table(ctx), ctx.plan.episodes_per_phase)
+    return fig4_pure_pursuit_scan(scan_table(ctx), learned, label_learned="phase-1 pursuer")
+
+
+def fig2a(ctx):
+    """Fig. 2(a): co-evolution of <T>/Tmax over the phases, the best pure pursuit dashed."""
+
+    baseline = float(best_persistency(scan_table(ctx))["mean_T_over_Tmax"]) if "scan" in ctx.work else None
+    window = max(1, min(100, ctx.plan.episodes_per_phase // 5))
+    return fig2a_coevolution(episodes_table(ctx), episodes_per_phase=ctx.plan.episodes_per_phase,
+                             baseline=baseline, window=window)
+
+
+def gallery_from_runs(runs, params):
+    """Fig. 2(b)-(m) from loaded runs: ({letter: (EpisodeSummary, trajectory) or None}, n labelled)."""
+
+    trajs = {}
+    summaries = []
+    for r in runs:
+        for t in r.trajectories:
+            s = describe_episode(t.data, params, t.run, t.phase, t.episode, t.captured)
+            summaries.append(s)
+            trajs[s.key] = t.data
+    chosen = pick_gallery(summaries)
+    return {k: (None if s is None else (s, trajs[s.key])) for k, s in chosen.items()}, len(summaries)
+
+
+def gallery_picks(ctx):
+    """:func:`gallery_from_runs` on the cached runs."""
+    return gallery_from_runs(load(ctx), ctx.params)
+
+
+# -- Fig. 3: an episode switching tailgating -> mirroring ---------------------------------------
+def _switch_score(traj, params, sw, captured):
+    """Rank switching episodes like Fig. 3's: captured, one clean switch away from the ends.
+
+    Key, best largest: captured; switch in the middle 80 % of the game; fewest
+    switches; share of the game labelled mirroring or tailgating; switch nearest
+    the middle.
+    """
+
+    n = max(len(traj), 1)
+    frac = sw.index / max(n - 1, 1)
+    held = sum(s.end - s.start for s in label_segments(traj, params) if s.label in (MIRRORING, TAILGATING))
+    return (bool(captured), 0.1 <= frac <= 0.9, -len(find_switch(traj, params)), round(held / n, 2),
+            -abs(frac - 0.5))
+
+
+def _clean(score) -> bool:
+    return score[0] and score[1] and score[2] == -1
+
+
+def _stored_switch(runs, params):
+
+    best = None
+    for r in runs:
+        for t in r.trajectories:
+            sw = tail_to_mirror_switch(t.data, params)
+            if sw is None:
+                continue
+            score = _switch_score(t.data, params, sw, t.captured)
+            if best is None or score > best[0]:
+                best = (score, t.data, f"run{t.run + 1} phase {t.phase} episode {t.episode}, stored")
+    return best
+
+
+def _fresh_switch(run, params, search, seed, progress):
+    """Fresh games of ``run``'s phase-1 pursuer against the (still uniform) phase-1 evader."""
+
+
+    pursuer, evader = run.policies.get((1, "pursuer")), run.policies.get((1, "evader"))
+    if pursuer is None or evader is None:
+        return None
+    best = None
+    for k in tqdm(range(search), desc="fig3: searching a switch", unit="game", disable=not progress, leave=False):
+        res = play_episode(params, pursuer, evader, seed=seed, episode=k, trajectory=True)
+        sw = tail_to_mirror_switch(res.trajectory, params)
+        if sw is None:
+            continue
+        score = _switch_score(res.trajectory, params, sw, res.captured)
+        if best is None or score > best[0]:
+            best = (score, res.trajectory,
+                    f"run{run.run + 1} phase-1 pursuer vs phase-1 evader, seed {seed}, game {k}")
+        if _clean(score):
+            break
+    return best
+
+
+def switching_episode(runs, params, search=400, seed=0, progress=False):
+    """A tailgating -> mirroring episode for Fig. 3: ``(trajectory, label, info)``, trajectory None if none.
+
+    The stored trajectories are searched first (ranked by :func:`_switch_score`);
+    unless one is a captured game with a single switch away from its ends,
+    ``search`` fresh games of the first run's phase-1 pursuer are played
+    (``seed``, episodes 0, 1, ...), stopping at the first such game.
+    """
+
+    best = _stored_switch(runs, params)
+    if best is None or not _clean(best[0]):
+        fresh = _fresh_switch(runs[0], params, search, seed, progress)
+        if fresh is not None and (best is None or fresh[0] > best[0]):
+            best = fresh
+    if best is None:
+        return None, "", {"found": False, "reason": f"no tailgating -> mirroring switch in the stored "
+                                                    f"trajectories nor in {search} fresh phase-1 games"}
+    _, traj, label = best
+    sw = tail_to_mirror_switch(traj, params)
+    return traj, label, {"found": True, "label": label, "switch_t_over_Tmax": float(sw.t / params.Tmax),
+                         "switch_index": int(sw.index), "captured": bool(best[0][0])}
+
+
+def find_switching(ctx, path):
+    """Write ``episode.json`` (found, label, switch) and ``trajectory.npz`` into ``path``."""
+    traj, _, info = switching_episode(load(ctx), ctx.params, ctx.plan.switch_search, ctx.plan.seed,
+                                      ctx.progress)
+    if traj is not None:
+        atomic_savez(Path(path) / "trajectory.npz", trajectory=np.asarray(traj, dtype=float))
+    atomic_write_text(Path(path) / "episode.json", json.dumps(info, indent=2) + "\n")
+    return info

@@ -1,0 +1,232 @@
+"""The data steps of :func:`hydrotheory.reproduce.pipeline.reproduce`, each cached under ``data/``.
+
+=============  ==============================================  ============================
+step           computes                                        used by
+=============  ==============================================  ============================
+audit          :mod:`hydrotheory.symbolic.audit` (issue 3)     ``equation_audit.md``
+scan           :func:`hydrotheory.analysis.baseline.pure_pursuit_scan`  Fig. 4, dashed line of Fig. 2a
+training       :mod:`hydrotheory.learning.training` runs (Sec. III.B)   Figs. 2a, 2(b)-(m), 3
+switching      a tailgating -> mirroring episode               Fig. 3
+supplementary  :func:`hydrotheory.sweep.dask_sweep.run_studies` on the    supplementary figures
+               ``*_small`` studies (issue 7)
+reduced        reduced-model comparison and first-passage       reduced-model figures
+               survival (:mod:`hydrotheory.figures.reduced_model`)
+exploit        best-response value gaps of run 0's policies     exploitability figure
+               (:func:`hydrotheory.learning.exploit.run_exploitability`)
+=============  ==============================================  ============================
+
+Each spec holds the parameters, the sizes and seeds of the plan, and a
+fingerprint of the code it runs, so any change recomputes.  A step whose
+module is not installed (a building block still missing) is skipped with a
+message; later steps that need it are skipped too.
+"""
+from __future__ import annotations
+
+import importlib
+import json
+
+from hydrotheory.core.io import atomic_write_text
+from hydrotheory.reproduce.cache import cached, code_fingerprint
+from hydrotheory.reproduce import runs as reproduce_runs
+from hydrotheory.sweep.spec import load_spec
+import numpy as np
+import pandas as pd
+from hydrotheory.symbolic.audit import as_records, render_markdown, run_audit
+from hydrotheory.analysis.baseline import pure_pursuit_scan
+from hydrotheory.core.io import atomic_write_text as write
+from hydrotheory.sweep.dask_sweep import run_studies
+from hydrotheory.figures.reduced_model import first_passage_data, reduced_comparison_data
+from hydrotheory.core.io import atomic_savez
+from hydrotheory.learning.exploit import run_exploitability
+from hydrotheory.learning.runs import run_dir
+
+__all__ = ["STEPS", "available", "unflatten"]
+
+_SIM = ("hydrotheory.sim.game", "hydrotheory.physics.dynamics", "hydrotheory.agents.policies", "hydrotheory.physics.sensing",
+        "hydrotheory.physics.dipole", "hydrotheory.physics.geometry")
+
+
+def available(module: str) -> bool:
+    """True if ``module`` imports (a missing building block makes its steps skip)."""
+    try:
+        importlib.import_module(module)
+        return True
+    except ModuleNotFoundError as exc:
+        if exc.name and module.startswith(exc.name):
+            return False
+        raise
+
+
+def _run(ctx, name, spec, compute, resumable=False):
+    ctx.work[name] = cached(ctx.data_dir, name, spec, compute, force=ctx.force, resumable=resumable,
+                            log=ctx.log)
+    return ctx.work[name]
+
+
+# -- equation audit (issue 3) -------------------------------------------------------------------
+def step_audit(ctx):
+    if not available("hydrotheory.symbolic.audit"):
+        return ctx.skip("audit", "hydrotheory.symbolic.audit is not installed")
+
+    def compute(path, resume):
+
+        entries = run_audit(list(ctx.plan.audit_equations) or None)
+        atomic_write_text(path / "equation_audit.md", render_markdown(entries))
+        atomic_write_text(path / "audit.json", json.dumps(as_records(entries), indent=2) + "\n")
+
+    spec = {"code": code_fingerprint("hydrotheory.symbolic")}
+    if ctx.plan.audit_equations:  # the full audit keeps the key it always had
+        spec["equations"] = list(ctx.plan.audit_equations)
+    _run(ctx, "audit", spec, compute)
+
+
+# -- randomized pure-pursuit scan, Fig. 4 (issue 4) ---------------------------------------------
+def scan_spec(ctx) -> dict:
+    return {"params": ctx.params.to_dict(), "n_p": list(ctx.plan.scan_np), "episodes": ctx.plan.scan_episodes,
+            "seed": ctx.plan.seed, "code": code_fingerprint("hydrotheory.analysis.baseline", *_SIM)}
+
+
+def step_scan(ctx):
+    if not available("hydrotheory.analysis.baseline"):
+        return ctx.skip("scan", "hydrotheory.analysis.baseline (issue 4) is not installed")
+
+    def compute(path, resume):
+
+        df = pure_pursuit_scan(ctx.params, list(ctx.plan.scan_np), ctx.plan.scan_episodes, seed=ctx.plan.seed,
+                               workers=ctx.workers, progress=ctx.progress)
+        write(path / "pure_pursuit_scan.csv", df.to_csv(index=False, float_format="%.17g"))
+
+    _run(ctx, "scan", scan_spec(ctx), compute)
+
+
+# -- training runs, Fig. 2 (issue 5) ------------------------------------------------------------
+def training_spec(ctx) -> dict:
+    p = ctx.plan
+    return {"params": ctx.params.to_dict(), "runs": p.runs, "phases": p.phases,
+            "episodes_per_phase": p.episodes_per_phase, "seed": p.seed,
+            "code": code_fingerprint("hydrotheory.learning.training", "hydrotheory.learning.phases", "hydrotheory.learning.nac",
+                                     "hydrotheory.learning.runs", *_SIM)}
+
+
+def step_training(ctx):
+
+    missing = [m for m in ("hydrotheory.learning.training", "hydrotheory.learning.runs") if not available(m)]
+    if missing:
+        return ctx.skip("training", f"{', '.join(missing)} (issue 5) not installed")
+
+    def compute(path, resume):
+        reproduce_runs.train(ctx, path, resume)
+
+    work = _run(ctx, "training", training_spec(ctx), compute, resumable=True)
+    reproduce_runs.check_runs(ctx, work.path)
+
+
+# -- the switching episode of Fig. 3 ------------------------------------------------------------
+def step_switching(ctx):
+
+    if "training" not in ctx.work:
+        return ctx.skip("switching", "needs the training runs")
+    spec = {"training": ctx.work["training"].spec, "search": ctx.plan.switch_search,
+            "code": code_fingerprint("hydrotheory.analysis.strategies", "hydrotheory.figures.fig3_switching",
+                                     "hydrotheory.reproduce.runs", *_SIM)}
+    _run(ctx, "switching", spec, lambda path, resume: reproduce_runs.find_switching(ctx, path))
+
+
+# -- supplementary studies (issue 7), at the *_small size -------------------------------------
+def supplementary_spec(ctx) -> dict:
+
+    specs = [load_spec(s) for s in ctx.plan.studies]
+    return {"studies": {s.name: s.source for s in specs},
+            "code": code_fingerprint("hydrotheory.sweep.dask_sweep", "hydrotheory.sweep.spec", "hydrotheory.sweep.tasks",
+                                     "hydrotheory.learning.training", "hydrotheory.learning.nac", "hydrotheory.analysis.baseline", *_SIM)}
+
+
+def step_supplementary(ctx):
+    if not ctx.plan.studies:
+        return ctx.skip("supplementary", "plan.studies is empty")
+    if not available("hydrotheory.sweep.dask_sweep"):
+        return ctx.skip("supplementary", "hydrotheory.sweep.dask_sweep (issue 7) is not installed")
+
+    def compute(path, resume):  # the sweep resumes task by task on its own
+
+        run_studies(list(ctx.plan.studies), path, workers=ctx.workers, progress=ctx.progress)
+
+    _run(ctx, "supplementary", supplementary_spec(ctx), compute, resumable=True)
+
+
+# -- reduced model (Eqs. 6-7) against the full simulator ----------------------------------------
+def _flatten(data: dict, prefix="") -> dict:
+    """Nested dicts of arrays / DataFrames / scalars -> flat ``{"a::b": array}`` for npz (no pickle)."""
+
+    out = {}
+    for key, value in data.items():
+        name = f"{prefix}{key}"
+        if isinstance(value, dict):
+            out.update(_flatten(value, name + "::"))
+        elif hasattr(value, "columns"):
+            out.update({f"{name}::{c}": value[c].to_numpy() for c in value.columns})
+            out[f"{name}::__frame__"] = np.array(list(value.columns))
+        else:
+            out[name] = np.asarray(value)
+    return out
+
+
+def unflatten(z) -> dict:
+    """Inverse of :func:`_flatten` for a loaded npz (frames come back as DataFrames)."""
+
+    tree: dict = {}
+    for key in z.files:
+        *path, leaf = key.split("::")
+        node = tree
+        for p in path:
+            node = node.setdefault(p, {})
+        node[leaf] = z[key][()] if z[key].ndim == 0 else z[key]
+
+    def build(node):
+        if isinstance(node, dict) and "__frame__" in node:
+            return pd.DataFrame({c: node[c] for c in node["__frame__"]})
+        if isinstance(node, dict):
+            return {k: build(v) for k, v in node.items()}
+        return node.item() if hasattr(node, "item") and getattr(node, "ndim", 1) == 0 else node
+    return build(tree)
+
+
+def step_reduced(ctx):
+    if not available("hydrotheory.figures.reduced_model"):
+        return ctx.skip("reduced", "hydrotheory.figures.reduced_model is not installed")
+    spec = {"params": ctx.params.to_dict(), "seed": ctx.plan.seed, "n": ctx.plan.first_passage,
+            "code": code_fingerprint("hydrotheory.figures.reduced_model", "hydrotheory.theory.reduced",
+                                     "hydrotheory.theory.first_passage", "hydrotheory.sim.kinematic", *_SIM)}
+
+    def compute(path, resume):
+
+        atomic_savez(path / "reduced.npz", **_flatten(reduced_comparison_data(ctx.params, seed=ctx.plan.seed)))
+        atomic_savez(path / "first_passage.npz", **_flatten(first_passage_data(
+            ctx.params, ctx.plan.first_passage, seed=ctx.plan.seed, workers=ctx.workers)))
+
+    _run(ctx, "reduced", spec, compute)
+
+
+# -- exploitability of the trained policies -----------------------------------------------------
+def step_exploit(ctx):
+    if "training" not in ctx.work:
+        return ctx.skip("exploit", "needs the training runs")
+    if not available("hydrotheory.learning.exploit"):
+        return ctx.skip("exploit", "hydrotheory.learning.exploit is not installed")
+    p = ctx.plan
+    spec = {"training": ctx.work["training"].spec, "episodes": p.exploit_episodes, "eval": p.exploit_eval,
+            "seed": p.seed, "code": code_fingerprint("hydrotheory.learning.exploit", "hydrotheory.learning.training", *_SIM)}
+
+    def compute(path, resume):
+
+        table = run_exploitability(run_dir(ctx.work["training"].path, 0), episodes=p.exploit_episodes,
+                                   eval_episodes=p.exploit_eval, seed=p.seed, last=min(500, p.episodes_per_phase),
+                                   workers=ctx.workers, progress=ctx.progress)
+        write(path / "exploitability.csv", table.to_csv(index=False, float_format="%.17g"))
+
+    _run(ctx, "exploit", spec, compute)
+
+
+STEPS = [("audit", step_audit), ("scan", step_scan), ("training", step_training),
+         ("switching", step_switching), ("supplementary", step_supplementary), ("reduced", step_reduced),
+         ("exploit", step_exploit)]

@@ -1,0 +1,163 @@
+"""One game and many games (Sec. II.A and III.B).
+
+A game starts with the agents at distance R0, the pursuer at the origin and
+the evader in a uniformly random direction, both headings uniform; or from an
+explicit state ``(x_p, y_p, theta_p, x_e, y_e, theta_e)``.  At every decision
+time each agent senses the opponent's gradients (:mod:`hydrotheory.physics.sensing`),
+picks an action (:mod:`hydrotheory.agents.policies`) and the pair is integrated for
+tau (:func:`hydrotheory.sim.step.advance`, the one step kernel).  The game ends at capture (R <= Rc, checked
+at every substep) or after ``max_decisions = Tmax / tau`` decisions.  Its
+duration ``T`` counts decisions, as in the paper: capture during decision k
+(0-based) gives T = k + 1; no capture gives T = Tmax / tau.  The pursuer's
+return is -T, the evader's +T.
+
+Randomness: episode k of a batch with root ``seed`` draws everything (start,
+actions, pure-pursuit targets, noise) from
+``Generator(PCG64(SeedSequence(seed, spawn_key=(k,))))``, the k-th child of
+``SeedSequence(seed).spawn``; so episode k is the same whatever the batch
+size, the first index or the number of worker processes.  Per decision the
+stream is consumed in a fixed order: pursuer's action, evader's action, then
+the noise of each substep.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from hydrotheory.agents.policies import N_ACTIONS, Policy
+from hydrotheory.core.batch import run_batch
+from hydrotheory.core.jit import jit
+from hydrotheory.core.params import Params
+from hydrotheory.core.seeding import stream
+from hydrotheory.physics.dynamics import EVADER, TEAM, WORK_COLUMNS, swimmer_table
+from hydrotheory.physics.sensing import N_FEATURES
+from hydrotheory.sim.step import (Seats, advance, choose_all, nearest_opponents, record_row, row_width, seats_of,
+                                  sense_all, sensing_swimmers, step_constants, impose_all)
+
+__all__ = ["TRAJECTORY_COLUMNS", "EpisodeResult", "episode_rng", "random_start", "Game", "game_of", "play_game",
+           "play_episode", "run_episode", "play_episodes"]
+
+TRAJECTORY_COLUMNS = ("t", "x_p", "y_p", "theta_p", "x_e", "y_e", "theta_e", "R", "Phi_e", "Phi_p",
+                      "action_p", "action_e")
+
+
+@dataclass(frozen=True)
+class EpisodeResult:
+    T: int                      # duration in decision times
+    captured: bool
+    T_over_Tmax: float
+    final_state: np.ndarray     # flat (x, y, theta) per swimmer: the paper's 6-vector for the pair
+    trajectory: np.ndarray | None  # (T + 1, columns) rows of TRAJECTORY_COLUMNS, or None
+
+
+@dataclass(frozen=True)
+class Game:
+    """Everything the compiled loop needs besides the state: swimmers, constants, policies."""
+
+    table: np.ndarray           # (N, 5) swimmer parameters (physics.dynamics)
+    consts: tuple               # StepConstants
+    seats: Seats
+    needs: np.ndarray           # (N,) bool: swimmer reads features
+    mu: float
+    max_decisions: int
+
+
+def game_of(params: Params, policies) -> Game:
+    """The paper's game (one pursuer, one evader) with ``policies = [pursuer, evader]``."""
+    return Game(swimmer_table(params), step_constants(params), seats_of(policies), sensing_swimmers(policies),
+                params.features.mu, params.max_decisions)
+
+
+def episode_rng(seed: int, episode: int) -> np.random.Generator:
+    """The random stream of episode ``episode`` under root ``seed``."""
+    return stream(seed, (episode,))
+
+
+def random_start(params: Params, rng: np.random.Generator) -> np.ndarray:
+    """Agents at distance R0 in a random direction, random headings (Sec. III.B)."""
+    alpha, th_p, th_e = 2.0 * np.pi * rng.random(3)
+    R0 = params.game.R0
+    return np.array([0.0, 0.0, th_p, R0 * math.cos(alpha), R0 * math.sin(alpha), th_e])
+
+
+@jit
+def run_episode(st, table, consts, seats, needs, mu, max_decisions, rng, traj, capture_k):
+    """Compiled game loop; evolves ``st`` (N, 3) in place, returns (T, every evader captured).
+
+    ``traj`` has shape (max_decisions + 1, row_width(N)) to record, or (0, ...) not to;
+    ``capture_k[j]`` receives the decision count at which evader j was caught (-1: never).
+    """
+    n = st.shape[0]
+    alive = np.ones(n, dtype=np.int64)
+    F = np.zeros((n, N_FEATURES))
+    probs = np.zeros((n, N_ACTIONS))
+    pstate = np.zeros((n, 1))
+    actions = np.zeros(n, dtype=np.int64)
+    target = np.zeros(n, dtype=np.int64)
+    work = np.zeros((n, WORK_COLUMNS))
+    record = traj.shape[0] > 0
+    nearest_opponents(st, alive, table, target)
+    for k in range(max_decisions):
+        impose_all(st, alive, seats, k, target)
+        sense_all(F, st, alive, table, needs, mu, k == 0)
+        choose_all(st, alive, table, seats, k, F, target, pstate, probs, consts, actions, rng)
+        if record:
+            record_row(traj, k, st, alive, table, consts.tau, actions, target)
+        if advance(st, alive, actions, table, consts, seats, k, target, work, rng) > 0:
+            left = 0
+            for j in range(n):
+                if table[j, TEAM] == EVADER:
+                    if alive[j] == 0 and capture_k[j] < 0:
+                        capture_k[j] = k + 1
+                    left += alive[j]
+            if left == 0:
+                if record:
+                    actions[:] = -1
+                    record_row(traj, k + 1, st, alive, table, consts.tau, actions, target)
+                return k + 1, True
+        if n > 2:
+            nearest_opponents(st, alive, table, target)
+    if record:
+        actions[:] = -1
+        record_row(traj, max_decisions, st, alive, table, consts.tau, actions, target)
+    return max_decisions, False
+
+
+def play_game(game: Game, start: np.ndarray, rng: np.random.Generator, *, trajectory: bool = False):
+    """Play one game from ``start`` (flat or (N, 3)); returns (T, captured, final state, capture_k, rows)."""
+    st = np.array(start, dtype=np.float64).reshape(-1, 3)
+    n = st.shape[0]
+    traj = np.zeros((game.max_decisions + 1 if trajectory else 0, row_width(n)))
+    capture_k = np.full(n, -1, dtype=np.int64)
+    T, captured = run_episode(st, game.table, game.consts, game.seats, game.needs, game.mu, game.max_decisions,
+                              rng, traj, capture_k)
+    return int(T), bool(captured), st, capture_k, (traj[: T + 1] if trajectory else None)
+
+
+def play_episode(params: Params, pursuer: Policy, evader: Policy, *, seed: int = 0, episode: int = 0,
+                 init=None, trajectory: bool = False) -> EpisodeResult:
+    """Play one game; ``init`` overrides the random start (the stream is still used for actions)."""
+    rng = episode_rng(seed, episode)
+    start = random_start(params, rng)
+    s = start if init is None else np.array(init, dtype=np.float64).reshape(6)
+    T, captured, st, _, traj = play_game(game_of(params, [pursuer, evader]), s, rng, trajectory=trajectory)
+    return EpisodeResult(T, captured, T / params.max_decisions, st.reshape(-1), traj)
+
+
+def _play_one(spec, seed, k):
+    params, pursuer, evader = spec
+    res = play_episode(params, pursuer, evader, seed=seed, episode=k)
+    return res.T, res.captured
+
+
+def play_episodes(params: Params, pursuer: Policy, evader: Policy, n: int, *, seed: int = 0,
+                  first: int = 0, workers: int = 1, progress: bool = False, chunk: int = 50):
+    """Play episodes ``first .. first + n - 1``; returns (T, captured) arrays.
+
+    Results do not depend on ``workers`` or ``chunk``: each episode owns its stream
+    (the worker pool is :func:`hydrotheory.core.batch.run_batch`).
+    """
+    return run_batch(_play_one, (params, pursuer, evader), n, seed=seed, first=first, workers=workers,
+                     progress=progress, desc=f"{pursuer.name} vs {evader.name}", chunk=chunk)

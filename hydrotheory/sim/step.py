@@ -1,0 +1,278 @@
+r"""The one step kernel: N swimmers over one decision time, their captures, their choices.
+
+Every game of the package -- the paper's episode (:mod:`hydrotheory.sim.game`), the learner's
+episode (:mod:`hydrotheory.learning.training`), the full-information controllers
+(:mod:`hydrotheory.sim.kinematic`) and the environments (:mod:`hydrotheory.sim.envs`) -- is a
+loop over decisions that calls three kernels of this module:
+
+* :func:`choose_all`: each swimmer's action from its policy (the random stream is consumed
+  in swimmer order: pursuers, then evaders);
+* :func:`advance`: Eqs. (1)-(2) integrated over tau (RK4 substeps of
+  :mod:`hydrotheory.physics.dynamics`, Euler-Maruyama rotational noise, headings imposed by
+  controllers), with capture checked after every substep;
+* :func:`sense_all`: every swimmer that needs features senses the others' total flow gradient
+  (:func:`hydrotheory.physics.sensing.sense`).
+
+Capture: a live evader within Rc of any pursuer is captured; it stops, and its flow is removed.
+:func:`advance` returns at the first substep after which no evader is left (for the paper's pair,
+the state is then the one at that substep) and otherwise finishes the decision.
+
+Why the agents' layer sits below this one: the compiled loop calls the policies' compiled action
+choice and the controllers' heading laws, so :mod:`hydrotheory.agents` is imported here, never
+the other way round.
+
+Noise: with D_r > 0, after every substep each free swimmer (no imposed heading) draws one
+normal ``sqrt(2 D_r h) N(0, 1)`` kick on its heading, in swimmer order.  Substeps: the
+configured minimum, refined near contact (``adaptive``) from the smallest separation of live
+swimmers, times ``REFINE`` when a heading is imposed (its turning rate is unbounded).
+"""
+from __future__ import annotations
+
+import math
+from collections import namedtuple
+
+import numpy as np
+
+from hydrotheory.physics.constraints import NO_LAW, imposed_heading
+from hydrotheory.agents.policies import CONTROLLER, N_ACTIONS, choose_action, needs_features
+from hydrotheory.core.jit import jit
+from hydrotheory.physics.dynamics import (C0, D, EVADER, GAMMA, OM, S0, TEAM, V, VARPI, rk4_substep, rotate,
+                                          substeps_for, turn_rate)
+from hydrotheory.physics.flows import BOUNDARIES
+from hydrotheory.physics.geometry import bearing_angle, wrap_angle
+from hydrotheory.physics.sensing import N_FEATURES, sense
+
+__all__ = ["StepConstants", "step_constants", "Seats", "seats_of", "sensing_swimmers", "REFINE", "impose_all", "advance", "choose_all", "sense_all",
+           "nearest_opponents", "min_distance", "row_width", "record_row"]
+
+#: Substeps per simulator substep while a controller imposes a heading.  The imposed heading turns
+#: at up to ~2(v_p + v_e)/R, faster than any discrete action; with 3x the substeps the D = 0 runs
+#: match the reduced ODE (same refinement) to < 1e-6 at every decision.
+REFINE = 3
+
+#: Constants of the step kernel (all floats, so that one compiled signature serves every game).
+StepConstants = namedtuple("StepConstants", "Rc tau D_r substeps adaptive boundary")
+
+#: Policies of all swimmers as arrays for compiled code: ``kinds`` (N,), ``ints`` (N, L) with
+#: ``n_ints`` (N,) used entries, softmax ``weights`` (N, 3, 13), and for controllers ``laws`` (N,)
+#: and ``gammas`` (N, G) with ``n_gammas`` (N,) used entries.
+Seats = namedtuple("Seats", "kinds ints n_ints weights laws gammas n_gammas")
+
+
+def step_constants(params) -> StepConstants:
+    g = params.game
+    return StepConstants(float(params.Rc), float(params.tau), float(g.D_r), float(g.substeps),
+                         1.0 if g.adaptive else 0.0, float(BOUNDARIES["free"]))
+
+
+def seats_of(policies) -> Seats:
+    """Pack a list of :class:`hydrotheory.agents.policies.Policy`, one per swimmer."""
+    n = len(policies)
+    width = max([1] + [p.ints.shape[0] for p in policies])
+    gwidth = max([1] + [p.weights.shape[1] for p in policies if p.kind == CONTROLLER])
+    ints = np.zeros((n, width), dtype=np.int64)
+    weights = np.zeros((n, N_ACTIONS, N_FEATURES))
+    gammas = np.zeros((n, gwidth))
+    laws = np.full(n, NO_LAW, dtype=np.int64)
+    n_ints, n_gammas = np.zeros(n, dtype=np.int64), np.ones(n, dtype=np.int64)
+    for i, p in enumerate(policies):
+        ints[i, :p.ints.shape[0]] = p.ints
+        n_ints[i] = p.ints.shape[0]
+        if p.kind == CONTROLLER:
+            laws[i] = p.ints[0]
+            gammas[i, :p.weights.shape[1]] = p.weights[0]
+            n_gammas[i] = p.weights.shape[1]
+        else:
+            weights[i] = p.weights
+    kinds = np.array([p.kind for p in policies], dtype=np.int64)
+    return Seats(kinds, ints, n_ints, weights, laws, gammas, n_gammas)
+
+
+def sensing_swimmers(policies) -> np.ndarray:
+    """Which swimmers need features (those whose policy reads them)."""
+    return np.array([needs_features(p.kind) for p in policies], dtype=np.bool_)
+
+
+@jit
+def min_distance(st, alive, table, opponents_only):
+    """Smallest separation of live swimmers (of pursuer-evader pairs only, if ``opponents_only``)."""
+    best = math.inf
+    n = st.shape[0]
+    for i in range(n):
+        for j in range(i + 1, n):
+            if alive[i] == 0 or alive[j] == 0:
+                continue
+            if opponents_only and table[i, TEAM] == table[j, TEAM]:
+                continue
+            best = min(best, math.hypot(st[j, 0] - st[i, 0], st[j, 1] - st[i, 1]))
+    return best
+
+
+@jit
+def nearest_opponents(st, alive, table, out):
+    """out[i]: index of the nearest live swimmer of the other team (-1 if none)."""
+    n = st.shape[0]
+    for i in range(n):
+        best, arg = math.inf, -1
+        for j in range(n):
+            if j == i or alive[j] == 0 or table[j, TEAM] == table[i, TEAM]:
+                continue
+            d2 = (st[j, 0] - st[i, 0]) ** 2 + (st[j, 1] - st[i, 1]) ** 2
+            if d2 < best:
+                best, arg = d2, j
+        out[i] = arg
+
+
+@jit
+def _speed_bounds(alive, table):
+    """(vsum, dsum): the two largest speeds summed, and the summed |D| of live swimmers."""
+    top1, top2, dsum = 0.0, 0.0, 0.0
+    for i in range(table.shape[0]):
+        if alive[i] == 0:
+            continue
+        v = table[i, V]
+        if v > top1:
+            top1, top2 = v, top1
+        elif v > top2:
+            top2 = v
+        dsum += abs(table[i, D])
+    return top1 + top2, dsum
+
+
+@jit
+def _capture(st, alive, table, rc2):
+    """Mark live evaders within Rc of a live pursuer as captured; returns (newly captured, evaders left)."""
+    n = st.shape[0]
+    caught, left = 0, 0
+    for j in range(n):
+        if table[j, TEAM] != EVADER or alive[j] == 0:
+            continue
+        for i in range(n):
+            if table[i, TEAM] == EVADER or alive[i] == 0:
+                continue
+            dx, dy = st[j, 0] - st[i, 0], st[j, 1] - st[i, 1]
+            if dx * dx + dy * dy <= rc2:
+                alive[j] = 0
+                caught += 1
+                break
+        left += alive[j]
+    return caught, left
+
+
+@jit
+def _impose(st, alive, laws, gamma, target):
+    """Set each controlled swimmer's heading to its law, continuous with its previous value."""
+    for i in range(st.shape[0]):
+        law = laws[i]
+        if law == NO_LAW or alive[i] == 0 or target[i] < 0:
+            continue
+        j = target[i]
+        tp = imposed_heading(st[i, 0], st[i, 1], st[j, 0], st[j, 1], st[j, 2], law, gamma[i])
+        st[i, 2] = st[i, 2] + wrap_angle(tp - st[i, 2])
+
+
+@jit
+def impose_all(st, alive, seats, k, target):
+    """At a decision's start, controlled swimmers take the heading of their law with that decision's Gamma."""
+    for i in range(st.shape[0]):
+        if seats.laws[i] != NO_LAW and alive[i] != 0 and target[i] >= 0:
+            j = target[i]
+            gamma = seats.gammas[i, min(k, seats.n_gammas[i] - 1)]
+            tp = imposed_heading(st[i, 0], st[i, 1], st[j, 0], st[j, 1], st[j, 2], seats.laws[i], gamma)
+            st[i, 2] = st[i, 2] + wrap_angle(tp - st[i, 2])
+
+
+@jit
+def advance(st, alive, actions, table, consts, seats, k, target, work, rng):
+    """Evolve all swimmers over one decision time; returns the number of evaders captured.
+
+    ``actions`` (N,) from :func:`choose_all`; ``k`` the decision (it selects each controller's
+    Gamma); ``target`` (N,) the nearest opponents (:func:`nearest_opponents`), chased by the
+    controllers; ``work`` scratch of :func:`hydrotheory.physics.dynamics.new_work`.
+    ``rng`` (a numpy Generator) is used only if D_r > 0.
+    """
+    n = st.shape[0]
+    Om, gamma = work[:, OM], work[:, GAMMA]
+    controlled = False
+    for i in range(n):
+        Om[i] = turn_rate(actions[i], table[i, VARPI])
+        gamma[i] = seats.gammas[i, min(k, seats.n_gammas[i] - 1)]
+        controlled = controlled or seats.laws[i] != NO_LAW
+    vsum, dsum = _speed_bounds(alive, table)
+    m = substeps_for(min_distance(st, alive, table, False), vsum, dsum, consts.tau, consts.Rc, consts.substeps,
+                     consts.adaptive != 0.0)
+    if controlled:
+        m *= REFINE
+    h = consts.tau / m
+    noise = math.sqrt(2.0 * consts.D_r * h) if consts.D_r > 0.0 else 0.0
+    rc2 = consts.Rc * consts.Rc
+    for i in range(n):
+        work[i, C0] = math.cos(st[i, 2])
+        work[i, S0] = math.sin(st[i, 2])
+    caught = 0
+    for _ in range(m):
+        rk4_substep(st, alive, table, Om, seats.laws, gamma, target, consts.boundary, h, work)
+        if noise > 0.0:
+            for i in range(n):
+                if alive[i] == 0 or seats.laws[i] != NO_LAW:
+                    continue
+                kick = noise * rng.standard_normal()
+                st[i, 2] += kick
+                work[i, C0], work[i, S0] = rotate(work[i, C0], work[i, S0], kick)
+        if controlled:
+            _impose(st, alive, seats.laws, gamma, target)
+        got, left = _capture(st, alive, table, rc2)
+        caught += got
+        if left == 0:
+            break
+    return caught
+
+
+@jit
+def choose_all(st, alive, table, seats, k, F, target, pstate, probs, consts, actions, rng):
+    """Every live swimmer's action at decision k, in swimmer order (:func:`choose_action`)."""
+    for i in range(st.shape[0]):
+        if alive[i] == 0:
+            actions[i] = -1
+            continue
+        j = target[i]
+        bear = bearing_angle(st[i, 0], st[i, 1], st[i, 2], st[j, 0], st[j, 1]) if j >= 0 else 0.0
+        ni = seats.n_ints[i]
+        actions[i] = choose_action(seats.kinds[i], seats.ints[i, :ni], seats.weights[i], k, F[i], bear,
+                                   0.5 * table[i, VARPI] * consts.tau, pstate[i], probs[i], rng)
+
+
+@jit
+def sense_all(F, st, alive, table, needs, mu, first):
+    """Features of every live swimmer that needs them (Table I, with memory mu)."""
+    for i in range(st.shape[0]):
+        if needs[i] and alive[i] != 0:
+            sense(F[i], st, alive, table, i, mu, first)
+
+
+def row_width(n: int) -> int:
+    """Columns of a trajectory row: t, (x, y, theta) per swimmer, R, each bearing, each action."""
+    return 2 + 5 * n
+
+
+@jit
+def record_row(traj, k, st, alive, table, tau, actions, target):
+    """Row k: t, the state, R, the bearings of the targets and the actions.
+
+    R is the smallest distance of a pursuer to a live evader (to any evader once all are
+    captured); ``target`` the opponents chosen at the decision's start, so that for the pair the
+    bearings are (Phi_e, Phi_p) and the last row still shows the captured evader; actions are
+    -1 after the last decision.
+    """
+    n = st.shape[0]
+    traj[k, 0] = k * tau
+    for i in range(n):
+        traj[k, 1 + 3 * i] = st[i, 0]
+        traj[k, 2 + 3 * i] = st[i, 1]
+        traj[k, 3 + 3 * i] = st[i, 2]
+    R = min_distance(st, alive, table, True)
+    traj[k, 1 + 3 * n] = R if R < math.inf else min_distance(st, np.ones_like(alive), table, True)
+    for i in range(n):
+        j = target[i]
+        traj[k, 2 + 3 * n + i] = bearing_angle(st[i, 0], st[i, 1], st[i, 2], st[j, 0], st[j, 1]) if j >= 0 else 0.0
+        traj[k, 2 + 4 * n + i] = actions[i]

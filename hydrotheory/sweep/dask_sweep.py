@@ -1,0 +1,276 @@
+"""Run a parameter sweep on Dask distributed, resumably.
+
+:func:`run_sweep` expands a spec (:mod:`hydrotheory.sweep.spec`) into keyed
+tasks, skips those whose result is already on disk, runs the rest on a Dask
+cluster (a ``LocalCluster`` with one single-threaded worker process per core
+by default, or an existing scheduler) and writes ``results.parquet``, one row
+per task, in the spec's task order.
+
+Layout of ``out_dir``::
+
+    spec.toml              the spec as given
+    tasks/<key>.json       one finished task: key, task, seed, parameters, result
+    results.parquet        the table (rewritten at the end of every run)
+
+Fault tolerance: a result file is written atomically by the client as soon
+as its task completes, under the task's key, so a rerun skips finished tasks
+and a task that ran twice (Dask retries the tasks of a worker that dies)
+simply rewrites the same file with the same bytes.  Tasks are deterministic
+in their seed, so the table does not depend on worker count, order or
+retries.  Result files are written by the client, so remote workers need no
+shared file system.  :func:`run_studies` runs several specs on one cluster
+and computes a task that several of them share (same key and seed) once.
+"""
+from __future__ import annotations
+
+import contextlib
+import json
+import logging
+import os
+import time
+from pathlib import Path
+
+import pandas as pd
+
+from hydrotheory.core.errors import HydrotheoryError
+from hydrotheory.core.io import atomic_write_bytes, atomic_write_text
+from hydrotheory.sweep.spec import SweepSpec, Task, expand, load_spec
+from hydrotheory.sweep.tasks import run_task
+import io
+from tqdm import tqdm
+
+__all__ = ["run_sweep", "run_studies", "pending_tasks", "load_spec", "expand", "results_table", "execute_task",
+           "local_cluster", "flat_params"]
+
+RESULT_FORMAT = "hydrotheory-sweep-task-v1"
+
+
+def execute_task(task: str, params, seed: int, args: dict) -> dict:
+    """What a worker runs: the task function, timed."""
+
+    start = time.perf_counter()
+    result = run_task(task, params, seed, args)
+    return {"result": result, "elapsed_s": time.perf_counter() - start}
+
+
+def _record_path(out_dir: Path, task: Task) -> Path:
+    return out_dir / "tasks" / f"{task.key}.json"
+
+
+def _read_record(out_dir: Path, task: Task) -> dict | None:
+    """The stored result of ``task``, or None if absent, unreadable or for another seed."""
+    try:
+        rec = json.loads(_record_path(out_dir, task).read_text())
+    except (FileNotFoundError, json.JSONDecodeError, UnicodeDecodeError):
+        return None
+    if rec.get("format") != RESULT_FORMAT or rec.get("key") != task.key or rec.get("seed") != task.seed:
+        return None
+    return rec
+
+
+def _write_record(out_dir: Path, task: Task, outcome: dict) -> dict:
+    rec = {"format": RESULT_FORMAT, "key": task.key, "task": task.task, "replicate": task.replicate,
+           "seed": task.seed, "args": task.args, "point": task.point, "params": task.params.to_dict(),
+           "result": outcome["result"], "elapsed_s": outcome["elapsed_s"]}
+    atomic_write_text(_record_path(out_dir, task), json.dumps(rec, indent=1, sort_keys=True) + "\n")
+    return rec
+
+
+def flat_params(params) -> dict:
+    """Every parameter as a column ``section.field`` (the varied ones included)."""
+    return {f"{sec}.{k}": v for sec, fields in params.to_dict().items() for k, v in fields.items()}
+
+
+def results_table(tasks: list[Task], records: dict[str, dict]) -> pd.DataFrame:
+    """One row per task: key, task, replicate, seed, every parameter, the result scalars (timings stay in tasks/*.json)."""
+    rows = []
+    for t in tasks:
+        rows.append({"key": t.key, "task": t.task, "replicate": t.replicate, "seed": t.seed,
+                     "params_digest": t.params.digest(), **flat_params(t.params), **records[t.key]["result"]})
+    return pd.DataFrame(rows)
+
+
+def _usable_cores() -> int:
+    return max(1, len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1)
+
+
+@contextlib.contextmanager
+def local_cluster(workers: int | None = None):
+    """A LocalCluster of single-threaded worker processes (default: one per usable core), closed on exit."""
+    from distributed import LocalCluster
+
+    with LocalCluster(n_workers=workers or _usable_cores(), threads_per_worker=1, processes=True,
+                      dashboard_address=None, silence_logs=logging.ERROR) as cluster:
+        yield cluster
+
+
+@contextlib.contextmanager
+def _client(scheduler: str | None, workers: int | None):
+    """A distributed Client on ``scheduler``, or on a fresh LocalCluster closed on exit.
+
+    The connection timeout is Dask's ``distributed.comm.timeouts.connect``
+    (30 s by default; environment ``DASK_DISTRIBUTED__COMM__TIMEOUTS__CONNECT``).
+    """
+    import dask
+    from distributed import Client
+
+    if scheduler:
+        try:
+            client = Client(scheduler, timeout=dask.config.get("distributed.comm.timeouts.connect"))
+        except (OSError, TimeoutError) as exc:
+            raise HydrotheoryError(f"scheduler {scheduler!r}: cannot connect ({exc})") from None
+        with client:
+            yield client
+        return
+    with local_cluster(workers) as cluster, Client(cluster) as client:
+        yield client
+
+
+@contextlib.contextmanager
+def _session(scheduler: str | None, workers: int | None, needed: bool):
+    """A client when there is work (connecting first, so a bad address fails before any file), else None."""
+    if not needed:
+        yield None
+        return
+    with _client(scheduler, workers) as client:
+        yield client
+
+
+def _compute(todo: list[Task], dest, client, progress) -> tuple[dict, list]:
+    """Run ``todo`` once each on ``client``; write each finished record under every folder of ``dest``.
+
+    ``dest`` is one folder, or ``{(key, seed): [folders]}`` when several sweeps
+    share a task.  Returns ({(key, seed): record}, [(key, error), ...]).
+    """
+    from distributed import as_completed
+
+    if not isinstance(dest, dict):
+        dest = {(t.key, t.seed): [Path(dest)] for t in todo}
+    records, failures = {}, []
+    bar = None
+    if progress:
+        bar = tqdm(total=len(todo), unit="task", desc="sweep")
+    try:
+        futures = {client.submit(execute_task, t.task, t.params, t.seed, t.args,
+                                 key=f"hydrotheory-{t.key}-s{t.seed}", pure=False): t for t in todo}
+        for fut in as_completed(futures):
+            task = futures[fut]
+            try:
+                outcome = fut.result()
+                for folder in dest[(task.key, task.seed)]:
+                    records[(task.key, task.seed)] = _write_record(folder, task, outcome)
+            except Exception as exc:  # noqa: BLE001 - reported below, the sweep goes on
+                failures.append((task.key, f"{type(exc).__name__}: {exc}"))
+            if bar is not None:
+                bar.update(1)
+    finally:
+        if bar is not None:
+            bar.close()
+    return records, failures
+
+
+def _check_out(out_dir: Path) -> None:
+    if out_dir.exists() and not out_dir.is_dir():
+        raise HydrotheoryError(f"--out {str(out_dir)!r} exists and is not a folder")
+
+
+def _stored(out_dir: Path, tasks: list[Task]) -> dict:
+    """{(key, seed): record} of the tasks already finished under ``out_dir`` (reads only)."""
+    return {(t.key, t.seed): rec for t in tasks if (rec := _read_record(out_dir, t)) is not None}
+
+
+def _prepare(spec: SweepSpec, out_dir: Path) -> None:
+    out_dir.mkdir(parents=True, exist_ok=True)
+    atomic_write_text(out_dir / "spec.toml", spec.source)
+
+
+def _raise_failures(failures, n) -> None:
+    if failures:
+        raise HydrotheoryError(f"{len(failures)} of {n} tasks failed (rerun to retry them); "
+                               f"first: {failures[0][0]}: {failures[0][1]}")
+
+
+def run_sweep(spec, out_dir, scheduler: str | None = None, workers: int | None = None,
+              progress: bool = True) -> pd.DataFrame:
+    """Run (or finish) a sweep and return its results table, also written to ``out_dir/results.parquet``.
+
+    ``spec`` is a :class:`SweepSpec`, a path to a TOML spec or a packaged
+    study name.  ``scheduler`` is the address of a running Dask scheduler
+    (``tcp://host:8786``); without it a LocalCluster of ``workers`` processes
+    (default: all usable cores) is started and closed.
+    """
+    spec = spec if isinstance(spec, SweepSpec) else load_spec(spec)
+    _check_workers(workers)
+    out_dir = Path(out_dir)
+    _check_out(out_dir)
+    tasks = expand(spec)
+    records = _stored(out_dir, tasks)
+    todo = [t for t in tasks if (t.key, t.seed) not in records]
+    with _session(scheduler, workers, bool(todo)) as client:
+        _prepare(spec, out_dir)
+        if todo:
+            done, failures = _compute(todo, out_dir, client, progress)
+            records.update(done)
+            _raise_failures(failures, len(todo))
+    return _finish(out_dir, tasks, records)
+
+
+def _check_workers(workers) -> None:
+    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
+        raise HydrotheoryError(f"workers must be an integer >= 1, got {workers!r}")
+
+
+def _finish(out_dir: Path, tasks: list[Task], records: dict) -> pd.DataFrame:
+    table = results_table(tasks, {t.key: records[(t.key, t.seed)] for t in tasks})
+    _write_parquet(out_dir / "results.parquet", table)
+    return table
+
+
+def pending_tasks(spec, out_dir) -> list[Task]:
+    """The tasks of ``spec`` without a valid result under ``out_dir``."""
+    spec = spec if isinstance(spec, SweepSpec) else load_spec(spec)
+    return [t for t in expand(spec) if _read_record(Path(out_dir), t) is None]
+
+
+def run_studies(specs, out_root, scheduler: str | None = None, workers: int | None = None,
+                progress: bool = True) -> dict:
+    """Several sweeps on one cluster; ``out_root/<spec name>/`` each.  Returns {name: table}.
+
+    Every spec is loaded and expanded (validated) before anything runs.  A
+    task shared by several specs (same key and seed, e.g. the paper's point
+    on every axis) runs once and its record is written into each folder.  A
+    cluster is started (or the scheduler contacted) only if some task is pending.
+    """
+    specs = [s if isinstance(s, SweepSpec) else load_spec(s) for s in specs]
+    _check_workers(workers)
+    out_root = Path(out_root)
+    names = [s.name for s in specs]
+    if len(set(names)) != len(names):
+        raise HydrotheoryError(f"run_studies: two specs share a name ({names})")
+    plans = []
+    for s in specs:
+        _check_out(out_root / s.name)
+        tasks = expand(s)
+        plans.append((s, out_root / s.name, tasks, _stored(out_root / s.name, tasks)))
+    todo, dest = {}, {}
+    for _, folder, tasks, records in plans:
+        for t in tasks:
+            if (t.key, t.seed) not in records:
+                todo.setdefault((t.key, t.seed), t)
+                dest.setdefault((t.key, t.seed), []).append(folder)
+    with _session(scheduler, workers, bool(todo)) as client:
+        for s, folder, _, _ in plans:
+            _prepare(s, folder)
+        if todo:
+            done, failures = _compute(list(todo.values()), dest, client, progress)
+            _raise_failures(failures, len(todo))
+            for *_, records in plans:
+                records.update(done)
+    return {s.name: _finish(folder, tasks, records) for s, folder, tasks, records in plans}
+
+
+def _write_parquet(path: Path, table: pd.DataFrame) -> None:
+
+    buf = io.BytesIO()
+    table.to_parquet(buf, index=False, engine="pyarrow")
+    atomic_write_bytes(path, buf.getvalue())

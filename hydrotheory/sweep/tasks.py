@@ -1,0 +1,102 @@
+"""Sweep task functions: ``task(params, seed, **args) -> dict of scalars``.
+
+Each task is a plain importable function, so a Dask worker anywhere can run
+it; its keyword arguments are declared in ``TASKS`` (default and allowed
+range) and checked by :func:`check_task_args` before a sweep starts.  Every
+task reports the same performance columns for its pursuer, measured on fresh
+episodes against the uniform-random evader (the phase-1 opponent, Sec. III.B):
+
+``T_over_Tmax``        mean normalised duration <T>/Tmax (lower: better pursuer)
+``T_over_Tmax_sem``    its standard error over episodes
+``capture_fraction``   fraction of episodes ending in capture
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from hydrotheory.core.errors import HydrotheoryError
+from hydrotheory.core.params import Params
+from hydrotheory.sim.game import play_episodes
+from hydrotheory.agents.policies import pure_pursuit_policy, random_policy
+from hydrotheory.agents.policies import random_policy
+from hydrotheory.learning.training import train_learner
+from hydrotheory.core.seeding import child_seed
+from hydrotheory.core.stats import mean_sem
+
+__all__ = ["TASKS", "check_task_args", "pure_pursuit_phase", "learned_pursuer_phase1", "performance"]
+
+
+@dataclass(frozen=True)
+class Arg:
+    default: int
+    lo: int
+    hi: int
+
+
+def performance(T: np.ndarray, captured: np.ndarray, params: Params) -> dict:
+    """The shared performance columns from episode durations (in decisions)."""
+    mean, sem = mean_sem(np.asarray(T, dtype=np.float64) / params.max_decisions)
+    return {"T_over_Tmax": mean, "T_over_Tmax_sem": sem,
+            "capture_fraction": float(np.mean(captured)), "episodes": int(len(T))}
+
+
+def pure_pursuit_phase(params: Params, seed: int, *, episodes: int = 1000, N_p: int = 400) -> dict:
+    """Randomized pure pursuit with persistency N_p (Sec. III.A.1) against the random evader."""
+
+    T, cap = play_episodes(params, pure_pursuit_policy(N_p), random_policy(), episodes, seed=seed)
+    return performance(T, cap, params)
+
+
+def learned_pursuer_phase1(params: Params, seed: int, *, episodes: int = 5000, eval_episodes: int = 1000,
+                           last: int = 500) -> dict:
+    """Phase 1 of the training scheme (Sec. III.B): the pursuer learns against the random evader.
+
+    Reports the frozen learned pursuer on ``eval_episodes`` fresh episodes
+    (the shared columns) and the mean T/Tmax of the last ``last`` training
+    episodes (``train_last_T_over_Tmax``, the paper's Fig. 2a measure).  The
+    learner is :func:`hydrotheory.learning.training.train_learner` (training episode k
+    draws from ``SeedSequence(seed, spawn_key=(0, k))``); the evaluation games
+    use the independent seed ``child_seed(seed, 1)``.
+    """
+
+    learned = train_learner(params, "pursuer", random_policy(), episodes, seed=seed, key=(0,))
+    T, cap = play_episodes(params, learned.policy, random_policy(), eval_episodes, seed=child_seed(seed, 1))
+    out = performance(T, cap, params)
+    tail = np.asarray(learned.T[-min(last, episodes):], dtype=np.float64) / params.max_decisions
+    out["train_last_T_over_Tmax"] = float(tail.mean())
+    out["train_episodes"] = int(episodes)
+    return out
+
+
+TASKS = {
+    "pure_pursuit_phase": (pure_pursuit_phase, {"episodes": Arg(1000, 1, 10**7), "N_p": Arg(400, 1, 10**7)}),
+    "learned_pursuer_phase1": (learned_pursuer_phase1, {"episodes": Arg(5000, 1, 10**7),
+                                                        "eval_episodes": Arg(1000, 1, 10**7),
+                                                        "last": Arg(500, 1, 10**7)}),
+}
+
+
+def check_task_args(task: str, given: dict, where: str) -> dict:
+    """The full keyword arguments of ``task``: defaults filled in, every value range-checked."""
+    _, declared = TASKS[task]
+    if not isinstance(given, dict):
+        raise HydrotheoryError(f"{where} must be a table")
+    unknown = sorted(set(given) - set(declared))
+    if unknown:
+        raise HydrotheoryError(f"{where}: unknown argument {unknown[0]!r}; allowed: {', '.join(sorted(declared))}")
+    out = {}
+    for name, arg in declared.items():
+        value = given.get(name, arg.default)
+        if isinstance(value, bool) or not isinstance(value, int) or not arg.lo <= value <= arg.hi:
+            raise HydrotheoryError(f"{where}: {name} must be an integer in [{arg.lo}, {arg.hi}], got {value!r}")
+        out[name] = value
+    return out
+
+
+def run_task(task: str, params: Params, seed: int, args: dict) -> dict:
+    """Run one task by name (what a sweep worker executes)."""
+    func, _ = TASKS[task]
+    return func(params, seed, **args)
