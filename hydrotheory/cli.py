@@ -14,7 +14,7 @@ import sys
 
 from hydrotheory.core.errors import HydrotheoryError
 
-COMMANDS = ("simulate", "verify", "baseline", "train", "reproduce", "sweep", "exploit")
+COMMANDS = ("simulate", "verify", "baseline", "train", "reproduce", "sweep", "exploit", "tournament", "gap", "movie")
 
 
 def build_parser() -> argparse.ArgumentParser:
