@@ -1,10 +1,14 @@
-"""Decisions per second of random-vs-random games on one core (issue 2, item 9).
+"""Decisions per second of random-vs-random games on one core, against a baseline commit and
+against the number of swimmers.
 
-Compiled: the numba game loop after warm-up, best of several repeats.
-Plain: the same functions interpreted (NUMBA_DISABLE_JIT=1, a subprocess), i.e.
-the identical algorithm as a plain Python/numpy loop.  Prints both and the ratio.
+Compiled: the numba game loop after warm-up, best of several repeats.  ``--baseline REV`` checks
+out REV of this repository in a temporary worktree and measures its game loop in a subprocess
+within the same run, so the two numbers share the machine's state (compare their ratio, not
+absolute figures across runs).  ``--teams`` adds the N-swimmer table: N/2 random pursuers
+against N/2 random evaders, every swimmer carried by and sensing the flows of all others.
+Plain: the same functions interpreted (NUMBA_DISABLE_JIT=1, a subprocess).
 
-    .venv/bin/python benchmarks/throughput.py [--episodes 40] [--plain-decisions 3000]
+    .venv/bin/python benchmarks/throughput.py [--episodes 40] [--baseline a95796c] [--teams] [--plain]
 """
 from __future__ import annotations
 
@@ -12,44 +16,95 @@ import argparse
 import os
 import subprocess
 import sys
+import tempfile
 import time
 
-
-def measure(episodes: int, repeats: int = 3, max_decisions: int | None = None) -> float:
+MEASURE = """
+import sys, time
+try:
     from hydrotheory.sim.game import play_episode
     from hydrotheory.core.params import Params
     from hydrotheory.agents.policies import random_policy
+except ImportError:                                   # the flat layout before the layered package
+    from hydrotheory.game import play_episode
+    from hydrotheory.params import Params
+    from hydrotheory.policies import random_policy
+episodes, repeats, max_decisions = (int(a) for a in sys.argv[1:4])
+p = Params()
+if max_decisions > 0:
+    p = p.with_overrides([f"game.Tmax_over_T0={max_decisions * p.game.tau_over_T0}"])
+play_episode(p, random_policy(), random_policy(), seed=99)  # warm-up / compile
+best = 0.0
+for _ in range(repeats):
+    t0, n = time.perf_counter(), 0
+    for k in range(episodes):
+        n += play_episode(p, random_policy(), random_policy(), seed=0, episode=k).T
+    best = max(best, n / (time.perf_counter() - t0))
+print(best)
+"""
+
+
+def pair_rate(path: str, episodes: int, repeats: int = 3, max_decisions: int = 0, plain: bool = False) -> float:
+    """Decisions per second of the package at ``path`` (a source tree), in a fresh interpreter."""
+    env = dict(os.environ, PYTHONPATH=path, OMP_NUM_THREADS="1")
+    if plain:
+        env["NUMBA_DISABLE_JIT"] = "1"
+    out = subprocess.run([sys.executable, "-c", MEASURE, str(episodes), str(repeats), str(max_decisions)],
+                         env=env, capture_output=True, text=True, check=True, cwd=path)
+    return float(out.stdout.strip().splitlines()[-1])
+
+
+def team_rate(n: int, episodes: int, repeats: int = 3) -> float:
+    """Decisions per second of n/2 random pursuers against n/2 random evaders."""
+    from hydrotheory.agents.policies import random_policy
+    from hydrotheory.core.params import Params
+    from hydrotheory.sim.game import episode_rng, game_of, play_game, team_start
 
     p = Params()
-    if max_decisions is not None:
-        p = p.with_overrides([f"game.Tmax_over_T0={max_decisions * p.game.tau_over_T0}"])
-    play_episode(p, random_policy(), random_policy(), seed=99)  # warm-up / compile
+    half = n // 2
+    game = game_of(p, [random_policy()] * n, n_pursuers=half)
+    play_game(game, team_start(p, half, half, episode_rng(99, 0)), episode_rng(99, 0))
     best = 0.0
     for _ in range(repeats):
-        t0, n = time.perf_counter(), 0
+        t0, total = time.perf_counter(), 0
         for k in range(episodes):
-            n += play_episode(p, random_policy(), random_policy(), seed=0, episode=k).T
-        best = max(best, n / (time.perf_counter() - t0))
+            rng = episode_rng(0, k)
+            total += play_game(game, team_start(p, half, half, rng), rng)[0]
+        best = max(best, total / (time.perf_counter() - t0))
     return best
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--episodes", type=int, default=40)
-    ap.add_argument("--plain-decisions", type=int, default=3000)
+    ap.add_argument("--baseline", metavar="REV", help="git revision to compare against, in the same run")
+    ap.add_argument("--teams", action="store_true", help="decisions/s for N = 2, 4, 8, 16 swimmers")
+    ap.add_argument("--plain", action="store_true", help="also the interpreted loop (slow)")
     args = ap.parse_args()
-    if os.environ.get("_HT_PLAIN"):
-        print(measure(1, repeats=1, max_decisions=args.plain_decisions))
-        return
-    os.environ.setdefault("OMP_NUM_THREADS", "1")
-    compiled = measure(args.episodes)
-    env = dict(os.environ, NUMBA_DISABLE_JIT="1", _HT_PLAIN="1")
-    out = subprocess.run([sys.executable, __file__, "--plain-decisions", str(args.plain_decisions)],
-                         env=env, capture_output=True, text=True, check=True)
-    plain = float(out.stdout.strip().splitlines()[-1])
-    print(f"compiled (numba, 1 core): {compiled:,.0f} decisions/s")
-    print(f"plain Python/numpy loop : {plain:,.0f} decisions/s")
-    print(f"ratio                   : {compiled / plain:,.0f}x")
+    here = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    current = pair_rate(here, args.episodes)
+    print(f"compiled (numba, 1 core), this tree : {current:,.0f} decisions/s")
+    if args.baseline:
+        with tempfile.TemporaryDirectory() as tmp:
+            wt = os.path.join(tmp, "baseline")
+            subprocess.run(["git", "-C", here, "worktree", "add", "--detach", wt, args.baseline], check=True,
+                           capture_output=True)
+            try:
+                base = pair_rate(wt, args.episodes)
+                again = pair_rate(here, args.episodes)
+            finally:
+                subprocess.run(["git", "-C", here, "worktree", "remove", "--force", wt], check=True)
+        print(f"compiled (numba, 1 core), {args.baseline:>8s}  : {base:,.0f} decisions/s")
+        print(f"this tree again                      : {again:,.0f} decisions/s")
+        print(f"ratio this / baseline (mean of both) : {0.5 * (current + again) / base:.3f}")
+    if args.teams:
+        print(f"{'N':>3s} {'decisions/s':>12s} {'swimmer-decisions/s':>20s}")
+        for n in (2, 4, 8, 16):
+            r = team_rate(n, max(4, args.episodes // n))
+            print(f"{n:3d} {r:12,.0f} {n * r:20,.0f}")
+    if args.plain:
+        plain = pair_rate(here, 1, repeats=1, max_decisions=3000, plain=True)
+        print(f"plain Python/numpy loop : {plain:,.0f} decisions/s ({current / plain:,.0f}x slower)")
 
 
 if __name__ == "__main__":

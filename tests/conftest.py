@@ -13,6 +13,17 @@ def params():
     return Params()
 
 
+#: Pursuer and evader made different in every parameter a formula can mix up (speeds differ in the
+#: paper already): exchanging their roles anywhere changes a result.
+UNEQUAL = ["pursuer.D=0.05", "evader.D=0.02", "pursuer.varpi=2.5"]
+
+
+@pytest.fixture(params=["paper", "unequal"])
+def roles(request):
+    """The paper's parameters, then unequal dipoles and turning rates."""
+    return Params() if request.param == "paper" else Params().with_overrides(UNEQUAL)
+
+
 def reference_rhs(y, Om_p, Om_e, p: Params):
     """Eqs. (1)-(2) in the paper's trigonometric form (A5, A7), independent of the kernels."""
     xp, yp, tp, xe, ye, te = y

@@ -15,18 +15,18 @@ def bearings(s):
 
 
 @pytest.mark.parametrize("om", [(0.0, 0.0), (4.5, -3.0)])
-def test_relative_rates_match_the_simulator_rhs(params, om):
+def test_relative_rates_match_the_simulator_rhs(roles, om):
     """Chain rule on dynamics.rhs (Eqs. 1-2) by central differences, at random configurations."""
     rng = np.random.default_rng(0)
     for _ in range(50):
         s = np.array([*rng.normal(size=2), rng.uniform(-3, 3), *rng.normal(size=2), rng.uniform(-3, 3)])
         if bearings(s)[0] < 0.1:
             continue
-        ds = pair_rates(s, om[0], om[1], params)
+        ds = pair_rates(s, om[0], om[1], roles)
         h = 1e-6
         num = (np.array(bearings(s + h * ds)) - np.array(bearings(s - h * ds))) / (2 * h)
         num[1:] = np.angle(np.exp(1j * num[1:] * 2 * h)) / (2 * h)   # unwrap across +-pi
-        ana = np.array(defense.relative_rates(params, *bearings(s), Om_p=om[0], Om_e=om[1]))
+        ana = np.array(defense.relative_rates(roles, *bearings(s), Om_p=om[0], Om_e=om[1]))
         assert np.allclose(num, ana, rtol=1e-6, atol=1e-7)
 
 
@@ -46,12 +46,15 @@ def test_no_flow_no_stall(params):
     assert np.all(np.isnan(R))
 
 
-def test_stall_from_behind_holds_in_the_simulator(params):
-    """Pursuer straight behind a straight evader, both on the axis: R settles at 1.2."""
-    tr = defense.play_straight(params, defense.configuration_state(params, 2.4, 0.0, math.pi), 3000)
+def test_stall_from_behind_holds_in_the_simulator(roles):
+    """Pursuer straight behind a straight evader, both on the axis: R settles at (D_p + D_e)/(v_p - v_e)."""
+    p, e = roles.pursuer, roles.evader
+    R_star = (p.D + e.D) / (p.v - e.v)
+    assert defense.stall_radius(roles, 0.0, math.pi) == pytest.approx(R_star)
+    tr = defense.play_straight(roles, defense.configuration_state(roles, 2 * R_star, 0.0, math.pi), 3000)
     assert len(tr) == 3001                      # never captured
-    assert abs(tr[-1, 7] - 1.2) < 1e-3
-    assert tr[:, 7].min() > 1.2 - 1e-6          # approached from above, never overshot
+    assert abs(tr[-1, 7] - R_star) < 1e-3
+    assert tr[:, 7].min() > R_star - 1e-6       # approached from above, never overshot
 
 
 def test_head_on_stall_is_a_saddle(params):

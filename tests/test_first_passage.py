@@ -42,7 +42,8 @@ def test_reduced_monte_carlo_is_the_full_game_without_flows():
     assert np.array_equal(c_red, c_full) and np.array_equal(T_red, T_full)
 
 
-def test_reduced_with_dipole_terms_is_the_full_game_with_flows(params):
+def test_reduced_with_dipole_terms_is_the_full_game_with_flows(roles):
+    params = roles
     T_red, c_red = fp.reduced_capture_times(params, "mirroring", 30, seed=3, hydrodynamics=True)
     T_full, c_full = fp.full_capture_times(params, "mirroring", 30, seed=3)
     assert np.array_equal(c_red, c_full)

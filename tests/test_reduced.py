@@ -66,7 +66,8 @@ def test_reduced_ode_matches_solve_ivp(strategy, sign, params):
         assert abs(y[0] - path.R[k + 1]) < 1e-8 and abs(y[1] - path.Phi_e[k + 1]) < 1e-8
 
 
-def test_kinematic_pursuer_matches_solve_ivp_with_flows(params):
+def test_kinematic_pursuer_matches_solve_ivp_with_flows(roles):
+    params = roles
     """The constrained full dynamics, typed independently (conftest's Eqs. 1-2), with the dipoles on."""
     acts = evader_actions(5, 200)
     init = np.array([0.0, 0.0, 0.0, 0.8, 0.3, 1.0])
@@ -88,7 +89,8 @@ def test_kinematic_pursuer_matches_solve_ivp_with_flows(params):
 
 
 @pytest.mark.parametrize("strategy", ["mirroring", "tailgating"])
-def test_with_flows_the_dipole_terms_are_exact_and_eqs_6_7_depart(strategy, params):
+def test_with_flows_the_dipole_terms_are_exact_and_eqs_6_7_depart(strategy, roles):
+    params = roles
     frame = reduced.compare_full_reduced(params, strategy, evader_actions(1), start(params, 1))
     assert np.max(np.abs(frame.R_full - frame.R_dipole)) < 1e-6
     assert np.max(np.abs(frame.Phi_full - frame.Phi_dipole)) < 1e-6

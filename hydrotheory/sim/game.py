@@ -36,7 +36,7 @@ from hydrotheory.physics.sensing import N_FEATURES
 from hydrotheory.sim.step import (Seats, advance, choose_all, nearest_opponents, record_row, row_width, seats_of,
                                   sense_all, sensing_swimmers, step_constants, impose_all)
 
-__all__ = ["TRAJECTORY_COLUMNS", "EpisodeResult", "episode_rng", "random_start", "Game", "game_of", "play_game",
+__all__ = ["TRAJECTORY_COLUMNS", "EpisodeResult", "episode_rng", "random_start", "team_start", "Game", "game_of", "play_game",
            "play_episode", "run_episode", "play_episodes"]
 
 TRAJECTORY_COLUMNS = ("t", "x_p", "y_p", "theta_p", "x_e", "y_e", "theta_e", "R", "Phi_e", "Phi_p",
@@ -64,9 +64,10 @@ class Game:
     max_decisions: int
 
 
-def game_of(params: Params, policies) -> Game:
-    """The paper's game (one pursuer, one evader) with ``policies = [pursuer, evader]``."""
-    return Game(swimmer_table(params), step_constants(params), seats_of(policies), sensing_swimmers(policies),
+def game_of(params: Params, policies, n_pursuers: int = 1) -> Game:
+    """A game with one policy per swimmer, pursuers first: the paper's ``[pursuer, evader]`` by default."""
+    table = swimmer_table(params, n_pursuers, len(policies) - n_pursuers)
+    return Game(table, step_constants(params), seats_of(policies), sensing_swimmers(policies),
                 params.features.mu, params.max_decisions)
 
 
@@ -76,10 +77,36 @@ def episode_rng(seed: int, episode: int) -> np.random.Generator:
 
 
 def random_start(params: Params, rng: np.random.Generator) -> np.ndarray:
-    """Agents at distance R0 in a random direction, random headings (Sec. III.B)."""
-    alpha, th_p, th_e = 2.0 * np.pi * rng.random(3)
+    """The paper's start (Sec. III.B): pursuer at the origin, evader at distance R0 in a random
+    direction, random headings; the flat 6-vector (x_p, y_p, theta_p, x_e, y_e, theta_e)."""
+    return team_start(params, 1, 1, rng).reshape(6)
+
+
+def team_start(params: Params, n_pursuers: int, n_evaders: int, rng: np.random.Generator) -> np.ndarray:
+    """Start of a game between teams, as an (N, 3) state, pursuers first.
+
+    Pursuers stand equally spaced on a circle of radius R0/2 around the origin (at the origin
+    when alone), the circle turned by a random angle; evader j starts at distance R0 from
+    pursuer ``j mod n_pursuers`` in a uniformly random direction; every heading is uniform.
+    Draws, in order: the evaders' directions, every heading (pursuers first), then the
+    circle's angle if there are several pursuers.  For one pursuer and one evader this is the
+    paper's start, drawn exactly as ``2 pi rng.random(3) = (alpha, theta_p, theta_e)``.
+    """
+    n = n_pursuers + n_evaders
+    u = 2.0 * np.pi * rng.random(n_evaders + n)
     R0 = params.game.R0
-    return np.array([0.0, 0.0, th_p, R0 * math.cos(alpha), R0 * math.sin(alpha), th_e])
+    st = np.zeros((n, 3))
+    st[:, 2] = u[n_evaders:]
+    if n_pursuers > 1:
+        turn = 2.0 * np.pi * rng.random()
+        for i in range(n_pursuers):
+            a = turn + 2.0 * np.pi * i / n_pursuers
+            st[i, 0], st[i, 1] = 0.5 * R0 * math.cos(a), 0.5 * R0 * math.sin(a)
+    for j in range(n_evaders):
+        host = st[j % n_pursuers]
+        st[n_pursuers + j, 0] = host[0] + R0 * math.cos(u[j])
+        st[n_pursuers + j, 1] = host[1] + R0 * math.sin(u[j])
+    return st
 
 
 @jit
