@@ -89,48 +89,61 @@ def test_no_nan_down_to_contact(R, phi, theta, scale):
     assert all(math.isfinite(v) for v in vals)
 
 
-def test_game_moves_rigidly_with_the_configuration():
-    """A rotated + translated start gives the rotated + translated trajectory (same actions)."""
-    params = Params()
-    acts_p = sequence_policy([0, 1, 1, 2, 0, 2, 1] * 30)
-    acts_e = sequence_policy([2, 2, 0, 1, 0] * 40)
-    s0 = np.array([0.1, -0.2, 0.5, 0.45, 0.1, 2.5])
-    a, bx, by = 1.1, 3.0, -2.0
+SHORT_UNEQUAL = Params().with_overrides(["game.Tmax_over_T0=3", "pursuer.D=0.05", "evader.D=0.02",
+                                          "pursuer.varpi=2.5"])
+start = st.tuples(coord, coord, angle, dist.filter(lambda r: r > 0.1), angle, angle)
+
+
+def _state(x, y, th_p, R, phi, th_e):
+    return np.array([x, y, th_p, x + R * math.cos(phi), y + R * math.sin(phi), th_e])
+
+
+def _moved(s0, a, bx, by):
     x1, y1 = _rotate(s0[0], s0[1], a)
     x2, y2 = _rotate(s0[3], s0[4], a)
-    s1 = np.array([x1 + bx, y1 + by, s0[2] + a, x2 + bx, y2 + by, s0[5] + a])
-    r0 = play_episode(params, acts_p, acts_e, init=s0, trajectory=True)
-    r1 = play_episode(params, acts_p, acts_e, init=s1, trajectory=True)
-    assert r0.T == r1.T and r0.captured == r1.captured
+    return np.array([x1 + bx, y1 + by, s0[2] + a, x2 + bx, y2 + by, s0[5] + a])
+
+
+@given(start, angle, coord, coord)
+@settings(max_examples=15, deadline=None)
+def test_game_moves_rigidly_with_the_configuration(s, a, bx, by):
+    """A rotated + translated start gives the rotated + translated trajectory (same actions)."""
+    acts_p = sequence_policy([0, 1, 1, 2, 0, 2, 1] * 30)
+    acts_e = sequence_policy([2, 2, 0, 1, 0] * 40)
+    s0 = _state(*s)
+    r0 = play_episode(SHORT_UNEQUAL, acts_p, acts_e, init=s0, trajectory=True)
+    r1 = play_episode(SHORT_UNEQUAL, acts_p, acts_e, init=_moved(s0, a, bx, by), trajectory=True)
     t0, t1 = r0.trajectory, r1.trajectory
-    xr, yr = np.cos(a) * t0[:, 1] - np.sin(a) * t0[:, 2] + bx, np.sin(a) * t0[:, 1] + np.cos(a) * t0[:, 2] + by
-    assert np.allclose(t1[:, 1], xr, atol=1e-9) and np.allclose(t1[:, 2], yr, atol=1e-9)
-    assert np.allclose(t1[:, 3], t0[:, 3] + a, atol=1e-9)
-    assert np.allclose(t1[:, 7:10], t0[:, 7:10], atol=1e-9)   # R, Phi_e, Phi_p invariant
+    n = min(len(t0), len(t1)) - 1         # a capture substep may fall either side of Rc by rounding
+    xr, yr = np.cos(a) * t0[:n, 1] - np.sin(a) * t0[:n, 2] + bx, np.sin(a) * t0[:n, 1] + np.cos(a) * t0[:n, 2] + by
+    assert np.allclose(t1[:n, 1], xr, atol=1e-8) and np.allclose(t1[:n, 2], yr, atol=1e-8)
+    assert np.allclose(t1[:n, 3], t0[:n, 3] + a, atol=1e-8)
+    assert np.allclose(t1[:n, 7:10], t0[:n, 7:10], atol=1e-8)   # R, Phi_e, Phi_p invariant
 
 
-def test_features_invariant_under_rigid_motion():
+@given(start, angle, coord, coord, st.integers(0, 2**31))
+@settings(max_examples=15, deadline=None)
+def test_features_invariant_under_rigid_motion(s, a, bx, by, w_seed):
     """A softmax policy sees the same features after a rigid motion, so it acts identically."""
-    params = Params()
-    xi = np.random.default_rng(2).normal(size=(3, 13))
-    pol = softmax_policy(xi)
-    s0 = np.array([0.0, 0.0, 0.2, 0.3, 0.4, -1.0])
-    a = -2.0
-    x2, y2 = _rotate(s0[3], s0[4], a)
-    s1 = np.array([5.0, 5.0, s0[2] + a, x2 + 5.0, y2 + 5.0, s0[5] + a])
-    r0 = play_episode(params, pol, pol, init=s0, trajectory=True, seed=4)
-    r1 = play_episode(params, pol, pol, init=s1, trajectory=True, seed=4)
-    assert np.array_equal(r0.trajectory[:, 10:], r1.trajectory[:, 10:])
+    rng = np.random.default_rng(w_seed)
+    pol_p, pol_e = softmax_policy(rng.normal(size=(3, 13))), softmax_policy(rng.normal(size=(3, 13)))
+    s0 = _state(*s)
+    r0 = play_episode(SHORT_UNEQUAL, pol_p, pol_e, init=s0, trajectory=True, seed=4)
+    r1 = play_episode(SHORT_UNEQUAL, pol_p, pol_e, init=_moved(s0, a, bx, by), trajectory=True, seed=4)
+    n = min(len(r0.trajectory), len(r1.trajectory)) - 1
+    assert np.array_equal(r0.trajectory[:n, 10:], r1.trajectory[:n, 10:])
 
 
-def test_exchanging_labels_swaps_the_dynamics():
+@given(start, st.lists(st.tuples(st.integers(0, 2), st.integers(0, 2)), min_size=5, max_size=40))
+@settings(max_examples=25, deadline=None)
+def test_exchanging_labels_swaps_the_dynamics(s, actions):
     """With equal swimmers, swapping pursuer and evader states swaps their evolution."""
     params = Params().with_overrides(["pursuer.v=0.1", "pursuer.varpi=3.0", "pursuer.D=0.03"])
     advance = pair_stepper(params)
     rng = np.random.default_rng(0)
-    s = np.array([0.0, 0.0, 0.3, 0.3, 0.2, -2.0])
-    t = np.array([s[3], s[4], s[5], s[0], s[1], s[2]])
-    for a_p, a_e in [(1, 2), (0, 1), (2, 2), (1, 0)] * 10:
-        advance(s, a_p, a_e, rng)
-        advance(t, a_e, a_p, rng)
-    assert np.allclose(s, [t[3], t[4], t[5], t[0], t[1], t[2]], atol=1e-12)
+    x = _state(*s)
+    y = np.array([x[3], x[4], x[5], x[0], x[1], x[2]])
+    for a_p, a_e in actions:
+        if advance(x, a_p, a_e, rng) | advance(y, a_e, a_p, rng):
+            break
+    assert np.allclose(x, [y[3], y[4], y[5], y[0], y[1], y[2]], atol=1e-10)

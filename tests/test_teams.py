@@ -1,0 +1,90 @@
+"""Several swimmers on the one step kernel: against solve_ivp, label permutations, straight lines
+without flows, and the removal of a captured evader's flow."""
+import math
+
+import numpy as np
+import sympy as sp
+from scipy.integrate import solve_ivp
+
+from hydrotheory.agents.policies import sequence_policy, straight_policy
+from hydrotheory.core.params import Params
+from hydrotheory.sim.game import episode_rng, game_of, play_game, team_start
+from hydrotheory.symbolic import motion
+
+UNEQUAL = Params().with_overrides(["pursuer.D=0.05", "evader.D=0.02", "pursuer.varpi=2.5",
+                                   "game.Tmax_over_T0=2"])
+
+
+def _actions(seed, n):
+    return np.repeat(np.random.default_rng(seed).integers(0, 3, n // 10 + 1), 10)[:n]
+
+
+def test_three_swimmers_match_solve_ivp():
+    """Two pursuers and an evader with fixed actions: DOP853 at rtol 1e-11 on the sympy rates."""
+    p = UNEQUAL
+    n_dec = 150
+    acts = [_actions(s, n_dec) for s in (1, 2, 3)]
+    game = game_of(p, [sequence_policy(a) for a in acts], n_pursuers=2)
+    start = np.array([[0.0, 0.0, 0.3], [1.2, -0.4, 2.0], [0.5, 0.6, -1.0]])
+    T, cap, _, _, traj = play_game(game, start, np.random.default_rng(0), trajectory=True)
+    assert not cap
+    syms = motion.swimmer_symbols(3)
+    f = sp.lambdify([s for row in syms for s in row], [e for r in motion.swimmer_rates(3, syms) for e in r], "math")
+    table = game.table
+    y = start.reshape(-1).copy()
+    worst = 0.0
+    for k in range(min(T, n_dec)):
+        om = [table[i, 1] * (0, 1, -1)[acts[i][k]] for i in range(3)]
+
+        def rhs(t, z):
+            return f(*[v for i in range(3) for v in (z[3 * i], z[3 * i + 1], z[3 * i + 2], table[i, 0],
+                                                      table[i, 2], om[i])])
+        y = solve_ivp(rhs, (0, p.tau), y, method="DOP853", rtol=1e-11, atol=1e-12).y[:, -1]
+        worst = max(worst, np.abs(y - traj[k + 1, 1:10]).max())
+    assert worst <= 1e-6, worst
+
+
+def test_exchanging_two_identical_pursuers_permutes_the_trajectory():
+    p = UNEQUAL
+    a, b, e = _actions(4, 200), _actions(5, 200), _actions(6, 200)
+    start = team_start(p, 2, 1, episode_rng(3, 0))
+    g1 = game_of(p, [sequence_policy(a), sequence_policy(b), sequence_policy(e)], n_pursuers=2)
+    g2 = game_of(p, [sequence_policy(b), sequence_policy(a), sequence_policy(e)], n_pursuers=2)
+    r1 = play_game(g1, start, np.random.default_rng(0), trajectory=True)
+    r2 = play_game(g2, start[[1, 0, 2]], np.random.default_rng(0), trajectory=True)
+    assert r1[0] == r2[0]
+    t1, t2 = r1[4], r2[4]
+    assert np.array_equal(t1[:, 1:4], t2[:, 4:7]) and np.array_equal(t1[:, 4:7], t2[:, 1:4])
+    assert np.array_equal(t1[:, 7:10], t2[:, 7:10])
+
+
+def test_without_flows_straight_swimmers_go_straight():
+    p = UNEQUAL.with_overrides(["pursuer.D=0", "evader.D=0"])
+    start = team_start(p, 2, 3, episode_rng(1, 0))
+    game = game_of(p, [straight_policy()] * 5, n_pursuers=2)
+    T, _, _, _, traj = play_game(game, start, np.random.default_rng(0), trajectory=True)
+    t = traj[:, 0]
+    for i in range(5):
+        v = game.table[i, 0]
+        th = start[i, 2]
+        assert np.allclose(traj[:, 1 + 3 * i], start[i, 0] + v * t * math.cos(th), atol=1e-12)
+        assert np.allclose(traj[:, 2 + 3 * i], start[i, 1] + v * t * math.sin(th), atol=1e-12)
+        assert np.allclose(traj[:, 3 + 3 * i], th, atol=0)
+
+
+def test_a_captured_evader_stops_and_its_flow_is_gone():
+    """After evader 1 is caught, the pursuer and evader 2 move exactly as in a two-swimmer game
+    started from that moment; the caught evader stays where it was caught."""
+    p = UNEQUAL
+    acts = [_actions(7, 200), _actions(8, 200)]
+    start3 = np.array([[0.0, 0.0, 0.0], [0.0, 0.1, 0.0], [0.9, 0.5, 2.0]])   # side by side: flows attract
+    g3 = game_of(p, [sequence_policy(acts[0]), straight_policy(), sequence_policy(acts[1])], n_pursuers=1)
+    T3, _, _, cap3, t3 = play_game(g3, start3, np.random.default_rng(0), trajectory=True)
+    c = int(cap3[1])
+    assert 0 < c < T3 and cap3[2] in (-1, T3)
+    assert np.all(t3[c:, 4:7] == t3[c, 4:7])
+    g2 = game_of(p.with_overrides([f"game.Tmax_over_T0={(T3 - c) * p.game.tau_over_T0}"]),
+                 [sequence_policy(acts[0][c:]), sequence_policy(acts[1][c:])], n_pursuers=1)
+    T2, _, _, _, t2 = play_game(g2, t3[c, [1, 2, 3, 7, 8, 9]], np.random.default_rng(0), trajectory=True)
+    assert T2 == T3 - c
+    assert np.array_equal(t3[c:, [1, 2, 3, 7, 8, 9]], t2[:, 1:7])
