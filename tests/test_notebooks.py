@@ -1,48 +1,40 @@
-"""Every notebook runs in quick mode (HYDROTHEORY_QUICK=1) without an error, and is committed clean."""
+"""Every notebook runs in quick mode (HYDROTHEORY_QUICK=1) without an error.
+
+The notebooks are jupytext percent-format scripts (``notebooks/*.py``), the single source;
+``make notebooks`` writes the paired ``.ipynb`` files for Jupyter.
+"""
 from __future__ import annotations
 
 import os
 from pathlib import Path
 
-import nbformat
+import jupytext
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
-NOTEBOOKS = sorted((ROOT / "notebooks").glob("*.ipynb"))
+NOTEBOOKS = sorted((ROOT / "notebooks").glob("*.py"))
 
 
-def test_every_notebook_is_present_and_clean():
-    names = {p.name for p in NOTEBOOKS}
-    assert {"theory.ipynb", "model_and_angles.ipynb", "coevolution_gallery_switching.ipynb",
-            "pure_pursuit_scan.ipynb", "reduced_model.ipynb", "supplementary.ipynb"} <= names
+def test_every_notebook_is_present_and_starts_with_its_parameters():
+    names = {p.stem for p in NOTEBOOKS}
+    assert {"theory", "model_and_angles", "coevolution_gallery_switching", "pure_pursuit_scan", "reduced_model",
+            "supplementary"} <= names
     for path in NOTEBOOKS:
-        nb = nbformat.read(path, as_version=4)
-        nbformat.validate(nb)
+        nb = jupytext.read(path)
         code = [c for c in nb.cells if c.cell_type == "code"]
-        assert all(not c.outputs and c.execution_count is None for c in code), f"{path.name} has outputs"
         first = code[0]
         assert "parameters" in first.metadata.get("tags", []), f"{path.name}: first code cell is not tagged"
         assert "QUICK" in first.source and "HYDROTHEORY_QUICK" in first.source
-
-
-def test_generator_reproduces_the_committed_notebooks(tmp_path):
-    import importlib.util
-
-    spec = importlib.util.spec_from_file_location("build_notebooks", ROOT / "notebooks" / "build_notebooks.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    for path in mod.build(tmp_path):
-        assert path.read_bytes() == (ROOT / "notebooks" / path.name).read_bytes(), \
-            f"{path.name}: rerun python notebooks/build_notebooks.py"
+        assert nb.cells[0].cell_type == "markdown", f"{path.name} does not open with its title"
 
 
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=[p.stem for p in NOTEBOOKS])
-def test_notebook_runs_in_quick_mode(path, tmp_path, monkeypatch):
+def test_notebook_runs_in_quick_mode(path, monkeypatch):
     from nbclient import NotebookClient
 
     monkeypatch.setenv("HYDROTHEORY_QUICK", "1")
     monkeypatch.setenv("MPLBACKEND", "module://matplotlib_inline.backend_inline")
-    nb = nbformat.read(path, as_version=4)
+    nb = jupytext.read(path)
     client = NotebookClient(nb, timeout=120, kernel_name="python3",
                             resources={"metadata": {"path": str(path.parent)}})
     client.execute()   # raises CellExecutionError on the first failing cell

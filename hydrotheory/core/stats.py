@@ -1,7 +1,8 @@
 """Mean and standard error, in one place: every table and figure of the package uses these.
 
->>> mean_sem([0.2, 0.4, 0.6])
-(0.4, 0.11547005383792516)
+>>> mean, sem = mean_sem([0.25, 0.5, 0.75])
+>>> mean, round(sem, 6)          # sem = std(ddof=1) / sqrt(3) = 0.25 / sqrt(3)
+(0.5, 0.144338)
 >>> mean_sem([1.0])[1]
 nan
 """
