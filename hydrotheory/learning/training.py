@@ -46,10 +46,10 @@ from hydrotheory.core.jit import jit
 from hydrotheory.core.params import Params
 from hydrotheory.core.seeding import stream
 from hydrotheory.learning.nac import GAMMA, compatible_features, hyper_array, nac_update, td_error
-from hydrotheory.physics.dynamics import EVADER, PURSUER, TEAM, WORK_COLUMNS
+from hydrotheory.physics.dynamics import PURSUER, TEAM, WORK_COLUMNS
 from hydrotheory.physics.sensing import N_FEATURES, sense
 from hydrotheory.sim.game import game_of, random_start
-from hydrotheory.sim.step import advance, choose_all, nearest_opponents, record_row, row_width, sense_all
+from hydrotheory.sim.step import advance, begin_decision, count_captures, nearest_opponents, record_last, row_width
 
 __all__ = ["learn_episode", "LearnerState", "LearnerResult", "feature_scale", "episode_stream",
            "train_episodes", "train_learner"]
@@ -91,8 +91,8 @@ def learn_episode(st, table, consts, seats, needs, mu, max_decisions, learners, 
     target = np.zeros(n, dtype=np.int64)
     done = np.zeros(n_l, dtype=np.bool_)
     work = np.zeros((n, WORK_COLUMNS))
+    capture_k = np.full(n, -1, dtype=np.int64)
     reward = -1.0 if table[learners[0], TEAM] == PURSUER else 1.0
-    record = traj.shape[0] > 0
     for m in range(n_l):
         seats.weights[learners[m]] = xi
     act_xi = seats.weights[learners[0]]     # the shared actor, updated in place
@@ -101,16 +101,9 @@ def learn_episode(st, table, consts, seats, needs, mu, max_decisions, learners, 
         sense(raw[m], st, alive, table, learners[m], mu, True)
         _scaled(raw[m], c, F[learners[m]])
     for k in range(max_decisions):
-        sense_all(F, st, alive, table, needs, mu, k == 0)
-        choose_all(st, alive, table, seats, k, F, target, pstate, probs, consts, actions, rng)
-        if record:
-            record_row(traj, k, st, alive, table, consts.tau, actions, target)
+        begin_decision(st, alive, table, consts, seats, needs, mu, k, F, target, pstate, probs, actions, rng, traj)
         advance(st, alive, actions, table, consts, seats, k, target, work, rng)
-        left = 0
-        for j in range(n):
-            if table[j, TEAM] == EVADER:
-                left += alive[j]
-        over = left == 0
+        over = count_captures(table, alive, capture_k, k) == 0
         for m in range(n_l):
             i = learners[m]
             if done[m]:
@@ -128,16 +121,12 @@ def learn_episode(st, table, consts, seats, needs, mu, max_decisions, learners, 
             if not terminal:
                 F[i] = X_next[m]
         if over:
-            if record:
-                actions[:] = -1
-                record_row(traj, k + 1, st, alive, table, consts.tau, actions, target)
+            record_last(traj, k + 1, st, alive, table, consts.tau, actions, target)
             xi[:, :] = act_xi
             return k + 1, True
         if n > 2:
             nearest_opponents(st, alive, table, target)
-    if record:
-        actions[:] = -1
-        record_row(traj, max_decisions, st, alive, table, consts.tau, actions, target)
+    record_last(traj, max_decisions, st, alive, table, consts.tau, actions, target)
     xi[:, :] = act_xi
     return max_decisions, False
 

@@ -31,10 +31,10 @@ from hydrotheory.core.batch import run_batch
 from hydrotheory.core.jit import jit
 from hydrotheory.core.params import Params
 from hydrotheory.core.seeding import stream
-from hydrotheory.physics.dynamics import EVADER, TEAM, WORK_COLUMNS, swimmer_table
+from hydrotheory.physics.dynamics import WORK_COLUMNS, swimmer_table
 from hydrotheory.physics.sensing import N_FEATURES
-from hydrotheory.sim.step import (Seats, advance, choose_all, nearest_opponents, record_row, row_width, seats_of,
-                                  sense_all, sensing_swimmers, step_constants, impose_all)
+from hydrotheory.sim.step import (Seats, advance, begin_decision, count_captures, nearest_opponents, record_last,
+                                  row_width, seats_of, sensing_swimmers, step_constants)
 
 __all__ = ["TRAJECTORY_COLUMNS", "EpisodeResult", "episode_rng", "random_start", "team_start", "Game", "game_of", "play_game",
            "play_episode", "run_episode", "play_episodes"]
@@ -124,31 +124,16 @@ def run_episode(st, table, consts, seats, needs, mu, max_decisions, rng, traj, c
     actions = np.zeros(n, dtype=np.int64)
     target = np.zeros(n, dtype=np.int64)
     work = np.zeros((n, WORK_COLUMNS))
-    record = traj.shape[0] > 0
     nearest_opponents(st, alive, table, target)
     for k in range(max_decisions):
-        impose_all(st, alive, seats, k, target)
-        sense_all(F, st, alive, table, needs, mu, k == 0)
-        choose_all(st, alive, table, seats, k, F, target, pstate, probs, consts, actions, rng)
-        if record:
-            record_row(traj, k, st, alive, table, consts.tau, actions, target)
+        begin_decision(st, alive, table, consts, seats, needs, mu, k, F, target, pstate, probs, actions, rng, traj)
         if advance(st, alive, actions, table, consts, seats, k, target, work, rng) > 0:
-            left = 0
-            for j in range(n):
-                if table[j, TEAM] == EVADER:
-                    if alive[j] == 0 and capture_k[j] < 0:
-                        capture_k[j] = k + 1
-                    left += alive[j]
-            if left == 0:
-                if record:
-                    actions[:] = -1
-                    record_row(traj, k + 1, st, alive, table, consts.tau, actions, target)
+            if count_captures(table, alive, capture_k, k) == 0:
+                record_last(traj, k + 1, st, alive, table, consts.tau, actions, target)
                 return k + 1, True
         if n > 2:
             nearest_opponents(st, alive, table, target)
-    if record:
-        actions[:] = -1
-        record_row(traj, max_decisions, st, alive, table, consts.tau, actions, target)
+    record_last(traj, max_decisions, st, alive, table, consts.tau, actions, target)
     return max_decisions, False
 
 

@@ -42,7 +42,8 @@ from hydrotheory.physics.flows import BOUNDARIES
 from hydrotheory.physics.geometry import bearing_angle, wrap_angle
 from hydrotheory.physics.sensing import N_FEATURES, sense
 
-__all__ = ["StepConstants", "step_constants", "Seats", "seats_of", "sensing_swimmers", "REFINE", "impose_all", "advance", "choose_all", "sense_all",
+__all__ = ["StepConstants", "step_constants", "Seats", "seats_of", "sensing_swimmers", "REFINE", "impose_all", "advance",
+           "begin_decision", "count_captures", "record_last", "choose_all", "sense_all",
            "nearest_opponents", "min_distance", "row_width", "record_row"]
 
 #: Substeps per simulator substep while a controller imposes a heading.  The imposed heading turns
@@ -248,6 +249,37 @@ def sense_all(F, st, alive, table, needs, mu, first):
     for i in range(st.shape[0]):
         if needs[i] and alive[i] != 0:
             sense(F[i], st, alive, table, i, mu, first)
+
+
+@jit
+def begin_decision(st, alive, table, consts, seats, needs, mu, k, F, target, pstate, probs, actions, rng, traj):
+    """Decision k up to the integration: headings of controllers imposed, features sensed,
+    actions chosen (in swimmer order), the row recorded if ``traj`` records."""
+    impose_all(st, alive, seats, k, target)
+    sense_all(F, st, alive, table, needs, mu, k == 0)
+    choose_all(st, alive, table, seats, k, F, target, pstate, probs, consts, actions, rng)
+    if traj.shape[0] > 0:
+        record_row(traj, k, st, alive, table, consts.tau, actions, target)
+
+
+@jit
+def count_captures(table, alive, capture_k, k):
+    """Give each newly captured evader its capture time k + 1 (in decisions); returns evaders left."""
+    left = 0
+    for j in range(table.shape[0]):
+        if table[j, TEAM] == EVADER:
+            if alive[j] == 0 and capture_k[j] < 0:
+                capture_k[j] = k + 1
+            left += alive[j]
+    return left
+
+
+@jit
+def record_last(traj, k, st, alive, table, tau, actions, target):
+    """The row after the last decision (actions -1), if ``traj`` records."""
+    if traj.shape[0] > 0:
+        actions[:] = -1
+        record_row(traj, k, st, alive, table, tau, actions, target)
 
 
 def row_width(n: int) -> int:
