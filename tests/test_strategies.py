@@ -107,7 +107,9 @@ def test_twirling_and_linear_escape(params):
     y = np.cumsum(0.01 * np.sin(th))
     tr = make_traj(np.zeros(n), np.zeros(n), np.zeros(n), x, y, th, ae=ae)
     segs = st.label_segments(tr, params)
-    assert st.Segment(0, 120, st.LINEAR_ESCAPE) in segs
+    # a 50-row window stays straighter than 0.98 for a few rows into the loop: 3 turns of 0.3 rad
+    (escape,) = [s for s in segs if s.label == st.LINEAR_ESCAPE]
+    assert escape.start == 0 and 120 <= escape.end <= 125
     assert [(s.start, s.end) for s in segs if s.label == st.TWIRLING] == [(120, 200)]
     # Turning by less than a full loop is not twirling.
     assert st.TWIRLING not in st.episode_strategies(tr[:135], params)
@@ -128,7 +130,7 @@ def test_bad_shape_is_refused(params):
 # --- trajectories of controllers that do each thing by construction (hydrotheory.sim.kinematic) ---
 
 from hydrotheory.sim import kinematic as kin  # noqa: E402
-from hydrotheory.agents.policies import sequence_policy, straight_policy  # noqa: E402
+from hydrotheory.agents.policies import parse_policy, sequence_policy, straight_policy  # noqa: E402
 
 
 @pytest.mark.parametrize("strategy", [st.MIRRORING, st.TAILGATING])
@@ -188,3 +190,75 @@ def test_cue_pursuer_is_recognised_as_mirroring_or_tailgating(params):
         assert labels & {st.MIRRORING, st.TAILGATING}, k
         found |= labels
     assert {st.MIRRORING, st.TAILGATING} <= found        # the cue cannot tell them apart: both occur
+
+
+# --- validation on games of designed controllers: each recogniser, positive and negative cases ---
+
+def _games(params, pursuer, evader, n, seed=0, min_T=0):
+    """Trajectories of the first n games (from episode 0 on) lasting at least min_T decisions."""
+    out = []
+    for k in range(400):
+        res = play_episode(params, pursuer, evader, seed=seed, episode=k, trajectory=True)
+        if res.T >= min_T:
+            out.append(res)
+        if len(out) == n:
+            return out
+    raise AssertionError("too few games long enough")
+
+
+def _zigzag(params, period):
+    """Alternating turns, ``period`` decisions each way: a straight path with wiggles of period * 0.3 rad."""
+    n = params.max_decisions + 2 * period
+    return sequence_policy(np.tile(np.r_[np.ones(period), 2 * np.ones(period)].astype(int), n // (2 * period)))
+
+
+@pytest.mark.parametrize("sets, R_star", [([], 1.2), (["pursuer.D=0.05", "evader.D=0.025"], 1.5)])
+def test_tailgater_behind_a_straight_evader_stalls_at_R_star_and_is_defense(sets, R_star):
+    params = Params().with_overrides(sets)
+    assert (params.pursuer.D + params.evader.D) / (params.pursuer.v - params.evader.v) == pytest.approx(R_star)
+    for res in _games(params, kin.controller("tailgating"), straight_policy(), 3):
+        assert not res.captured and res.trajectory[-1, 7] == pytest.approx(R_star, rel=0.01)
+        labels = st.episode_strategies(res.trajectory, params)
+        assert {st.DEFENSE, st.TAILGATING, st.LINEAR_ESCAPE} <= labels
+        assert not labels & {st.TWIRLING, st.MIRRORING}
+
+
+def test_without_flows_the_tailgater_catches_and_there_is_no_defense():
+    params = Params().with_overrides(["pursuer.D=0", "evader.D=0"])
+    for res in _games(params, kin.controller("tailgating"), straight_policy(), 3):
+        assert res.captured
+        assert st.DEFENSE not in st.episode_strategies(res.trajectory, params)
+
+
+@pytest.mark.parametrize("period", [0, 1, 2])
+def test_evader_fleeing_along_a_line_against_mirroring_is_linear_escape(params, period):
+    """Straight, and zig-zags of 0.3 and 0.6 rad (no decision straight: the old action-share test missed them)."""
+    evader = straight_policy() if period == 0 else _zigzag(params, period)
+    one_T0 = round(params.T0 / params.tau)
+    for res in _games(params, kin.controller("mirroring"), evader, 4, min_T=one_T0):
+        labels = st.episode_strategies(res.trajectory, params)
+        assert st.LINEAR_ESCAPE in labels and st.MIRRORING in labels
+        assert not labels & {st.TWIRLING, st.DEFENSE}
+
+
+@pytest.mark.parametrize("pursuer", ["mirroring", "tailgating"])
+@pytest.mark.parametrize("spec", ["actions:+", "actions:-"])
+def test_always_turning_evader_is_twirling_only(params, pursuer, spec):
+    for res in _games(params, kin.controller(pursuer), parse_policy(spec), 2):
+        labels = st.episode_strategies(res.trajectory, params)
+        assert st.TWIRLING in labels and not labels & {st.LINEAR_ESCAPE, st.DEFENSE}
+
+
+@pytest.mark.parametrize("pursuer", ["mirroring", "tailgating", "pure-pursuit:400", "random"])
+def test_random_evader_holds_no_evader_strategy(params, pursuer):
+    policy = kin.controller(pursuer) if pursuer in ("mirroring", "tailgating") else parse_policy(pursuer)
+    for res in _games(params, policy, random_policy(), 8, seed=4):
+        assert not st.episode_strategies(res.trajectory, params) & set(st.EVADER_LABELS)
+
+
+def test_straightness_of_an_arc():
+    """chord / arc = sin(a/2) / (a/2) for an arc turning by a."""
+    a, n = 0.8, 50
+    th = np.linspace(0, a, n + 1)
+    tr = make_traj(np.zeros(n + 1), np.zeros(n + 1), np.zeros(n + 1), np.sin(th), 1 - np.cos(th), th)
+    assert st.path_straightness(tr, n) == pytest.approx([np.sin(a / 2) / (a / 2)], rel=1e-3)

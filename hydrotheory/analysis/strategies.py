@@ -28,12 +28,22 @@ Evader (Sec. III.B):
   :math:`c = v_p\cos\Phi_e + v_e\cos\Phi_p > 0`, but the dipole flows, which are
   purely radial, open the gap at the rate
   :math:`h = (D_p\cos 2\Phi_e + D_e\cos 2\Phi_p)/R` (see :mod:`hydrotheory.theory.defense`)
-  and cancel most of it (``h >= cancel * c``), so the pursuer is kept at bay;
-* ``linear_escape``: the evader keeps swimming straight (action 0 on at least
-  ``straight_fraction`` of decisions) and its heading stays in a band of
-  ``heading_band`` rad, for at least ``escape_T0``;
-* ``twirling``: the evader keeps turning the same way and completes at least
-  one full loop (net heading change >= 2 pi).
+  and cancel most of it (``h >= cancel * c``), so the pursuer is kept at bay, for at
+  least ``defense_T0`` ("at a fixed distance", Sec. III.B: a tailgater behind a straight
+  evader stalls at R = (D_p + D_e)/(v_p - v_e) = 1.2 for good);
+* ``linear_escape``: the evader's *path* is straight: over every window of
+  ``escape_window_T0`` its displacement is at least ``straightness`` times the length of
+  the path it swam (a chord-to-arc ratio 0.98 allows an arc of 0.69 rad per window), for
+  at least ``escape_T0``.  The geometry, not the action share, so small zig-zags and the
+  turns the flows impose near the pursuer still count (Figs. 2i-j);
+* ``twirling``: the evader keeps turning the same way (that action on at least
+  ``twirl_fraction`` of a run, single other decisions bridged), its own turns add up to
+  a full loop and its heading completes one (net change >= 2 pi, flows included).
+
+Calibration of the evader labels (paper parameters, games of designed controllers, see
+``tests/test_strategies.py``): a uniform-random evader has straight windows (ratio >= 0.98
+over 0.5 T0) for at most 0.8 T0 in 160 games against four pursuers, stalls a tailgater for
+at most 1.0 T0, and completes a loop by chance in 1 game of 160 without the share test.
 
 Segments are ``(start, end, label)`` with row indices, ``end`` exclusive.
 Pursuer segments never overlap each other, nor do two segments with the same
@@ -53,7 +63,7 @@ import pandas as pd
 
 __all__ = ["MIRRORING", "TAILGATING", "SWITCHING", "DEFENSE", "LINEAR_ESCAPE", "TWIRLING",
            "PURSUER_LABELS", "EVADER_LABELS", "Segment", "Switch", "Thresholds",
-           "bearing_sum", "pursuit_relation", "label_segments", "episode_strategies",
+           "bearing_sum", "pursuit_relation", "path_straightness", "label_segments", "episode_strategies",
            "find_switch", "segments_frame"]
 
 MIRRORING, TAILGATING, SWITCHING = "mirroring", "tailgating", "switching"
@@ -83,14 +93,16 @@ class Thresholds:
     tol: float = math.pi / 4             # band of Sigma around 0 / pi
     hold_window_T0: float = 0.5          # window of the held-relation test
     hold_fraction: float = 0.8           # share of the window in the band
-    min_duration_T0: float = 0.5         # shortest run of qualifying windows (and of a defense)
+    min_duration_T0: float = 0.5         # shortest run of qualifying windows
     max_gap_T0: float = 0.02             # excursions bridged inside a defense or escape
     max_switch_gap_T0: float = 1.0       # largest pause between the two sides of a switch
     cancel: float = 0.75                 # defense: flows cancel this fraction of c
     min_closing: float = 0.25            # defense: c > min_closing * v_p
-    escape_T0: float = 1.0               # linear escape: shortest straight run
-    straight_fraction: float = 0.9
-    heading_band: float = 0.5            # rad
+    defense_T0: float = 2.0              # defense: shortest stall
+    escape_T0: float = 1.0               # linear escape: shortest straight path
+    escape_window_T0: float = 0.5        # linear escape: window of the straightness test
+    straightness: float = 0.98           # linear escape: displacement / path length per window
+    twirl_fraction: float = 0.75         # twirling: share of the run turning the same way
 
 
 def _array(traj) -> np.ndarray:
@@ -168,7 +180,7 @@ def _defense_segments(arr, params, th: Thresholds) -> list[Segment]:
     closing = p.v * np.cos(phi_e) + e.v * np.cos(phi_p)
     opening = (p.D * np.cos(2 * phi_e) + e.D * np.cos(2 * phi_p)) / R
     mask = (closing > th.min_closing * p.v) & (opening >= th.cancel * closing)
-    runs = _runs(mask, _decisions(params, th.min_duration_T0), _decisions(params, th.max_gap_T0))
+    runs = _runs(mask, _decisions(params, th.defense_T0), _decisions(params, th.max_gap_T0))
     t = arr[:, _COL["t"]]
     segs = []
     for a, b in runs:   # the stall must show in R itself, not only in the rates
@@ -179,26 +191,38 @@ def _defense_segments(arr, params, th: Thresholds) -> list[Segment]:
     return segs
 
 
+def path_straightness(traj, window: int) -> np.ndarray:
+    """Per start row k: |x_e(k + window) - x_e(k)| / (path length of the evader from k to k + window).
+
+    1 on a straight path, sin(a/2)/(a/2) on an arc turning by a, near 0 on a loop.
+    """
+    arr = _array(traj)
+    x, y = arr[:, _COL["x_e"]], arr[:, _COL["y_e"]]
+    if len(x) <= window:
+        return np.zeros(0)
+    path = np.concatenate(([0.0], np.cumsum(np.hypot(np.diff(x), np.diff(y)))))
+    chord = np.hypot(x[window:] - x[:-window], y[window:] - y[:-window])
+    return chord / np.maximum(path[window:] - path[:-window], 1e-300)
+
+
 def _escape_segments(arr, params, th: Thresholds) -> list[Segment]:
-    straight = arr[:, _COL["action_e"]] == 0
-    heading = np.unwrap(arr[:, _COL["theta_e"]])
-    n_min = _decisions(params, th.escape_T0)
-    segs = []
-    for a, b in _runs(straight, n_min, _decisions(params, th.max_gap_T0)):
-        if straight[a:b].mean() < th.straight_fraction:
-            continue
-        if np.ptp(heading[a:b]) <= th.heading_band:
-            segs.append(Segment(a, b, LINEAR_ESCAPE))
-    return segs
+    window = _decisions(params, th.escape_window_T0)
+    straight = path_straightness(arr, window) >= th.straightness
+    n_min = max(1, _decisions(params, th.escape_T0) - window)      # a run of k starts spans k + window rows
+    return [Segment(a, min(b + window, len(arr)), LINEAR_ESCAPE)
+            for a, b in _runs(straight, n_min, _decisions(params, th.max_gap_T0))]
 
 
 def _twirl_segments(arr, params, th: Thresholds) -> list[Segment]:
     act = arr[:, _COL["action_e"]]
     heading = np.unwrap(arr[:, _COL["theta_e"]])
+    turn = params.evader.varpi * params.tau          # the evader's own turn per decision
     segs = []
     for code, sign in ((1, 1.0), (2, -1.0)):
         for a, b in _runs(act == code, 2, 1):
-            if sign * (heading[min(b, len(heading) - 1)] - heading[a]) >= 2 * np.pi:
+            own = turn * (np.sum(act[a:b] == code) - np.sum(act[a:b] == 3 - code))
+            looped = sign * (heading[min(b, len(heading) - 1)] - heading[a]) >= 2 * np.pi
+            if looped and own >= 2 * np.pi and np.mean(act[a:b] == code) >= th.twirl_fraction:
                 segs.append(Segment(a, b, TWIRLING))
     return sorted(segs)
 
