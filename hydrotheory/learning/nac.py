@@ -83,10 +83,10 @@ from hydrotheory.core.jit import jit
 from hydrotheory.agents.policies import N_ACTIONS
 from hydrotheory.physics.sensing import N_FEATURES
 
-__all__ = ["ALPHA_CRITIC", "ALPHA_ADVANTAGE", "ALPHA_ACTOR", "LAM", "GAMMA", "RIDGE", "XI_BOUND", "hyper_array",
+__all__ = ["ALPHA_CRITIC", "ALPHA_ADVANTAGE", "ALPHA_ACTOR", "LAM", "DISCOUNT", "RIDGE", "XI_BOUND", "hyper_array",
            "compatible_features", "critic_value", "td_error", "nac_update"]
 
-ALPHA_CRITIC, ALPHA_ADVANTAGE, ALPHA_ACTOR, LAM, GAMMA, RIDGE, XI_BOUND = range(7)
+ALPHA_CRITIC, ALPHA_ADVANTAGE, ALPHA_ACTOR, LAM, DISCOUNT, RIDGE, XI_BOUND = range(7)
 
 
 def hyper_array(learner) -> np.ndarray:
@@ -128,7 +128,7 @@ def nac_update(xi, v, w, e, z, X, psi, delta, hp):
     policy that chose a_t; ``delta`` is the TD error of that step.  Order of the
     module docstring: traces, then v, then w, then xi with the new w, projected.
     """
-    gl = hp[GAMMA] * hp[LAM]
+    gl = hp[DISCOUNT] * hp[LAM]
     a_c, a_w, a_a, eps, bound = hp[ALPHA_CRITIC], hp[ALPHA_ADVANTAGE], hp[ALPHA_ACTOR], hp[RIDGE], hp[XI_BOUND]
     for j in range(N_FEATURES):
         e[j] = gl * e[j] + X[j]

@@ -45,7 +45,7 @@ from hydrotheory.core.errors import HydrotheoryError
 from hydrotheory.core.jit import jit
 from hydrotheory.core.params import Params
 from hydrotheory.core.seeding import stream
-from hydrotheory.learning.nac import GAMMA, compatible_features, hyper_array, nac_update, td_error
+from hydrotheory.learning.nac import DISCOUNT, compatible_features, hyper_array, nac_update, td_error
 from hydrotheory.physics.dynamics import PURSUER, TEAM, WORK_COLUMNS
 from hydrotheory.physics.sensing import N_FEATURES, sense
 from hydrotheory.sim.game import game_of, random_start
@@ -113,7 +113,7 @@ def learn_episode(st, table, consts, seats, needs, mu, max_decisions, learners, 
                 sense(raw[m], st, alive, table, i, mu, False)
                 _scaled(raw[m], c, X_next[m])
             compatible_features(F[i], probs[i], actions[i], psi)
-            delta = td_error(reward, v, F[i], X_next[m], hp[GAMMA], terminal)
+            delta = td_error(reward, v, F[i], X_next[m], hp[DISCOUNT], terminal)
             nac_update(act_xi, v, w, e[m], z[m], F[i], psi, delta, hp)
             for q in range(n_l):
                 seats.weights[learners[q]] = act_xi

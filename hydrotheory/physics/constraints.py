@@ -21,9 +21,9 @@ NO_LAW, LAW_CONSTRAINT, LAW_PURSUIT = -1, 0, 1
 
 
 @jit
-def imposed_heading(xp, yp, xe, ye, te, law, gamma):
+def imposed_heading(xp, yp, xe, ye, te, law, Gamma):
     """The imposed theta_p (Eq. C4 or ideal pure pursuit) of a swimmer at (xp, yp) chasing (xe, ye, te)."""
     phi_e = math.atan2(ye - yp, xe - xp)
     if law == LAW_CONSTRAINT:
-        return 2.0 * phi_e - gamma - te
-    return phi_e + gamma
+        return 2.0 * phi_e - Gamma - te
+    return phi_e + Gamma

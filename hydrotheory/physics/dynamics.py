@@ -36,7 +36,7 @@ from hydrotheory.core.jit import jit
 from hydrotheory.physics.flows import FLOW_MODELS, FREE, flow, image_flow
 
 __all__ = ["V", "VARPI", "D", "TEAM", "FLOW", "PURSUER", "EVADER", "swimmer_table", "turn_rate", "rates",
-           "rotate", "rk4_substep", "substeps_for", "new_work", "COURANT", "C0", "S0", "OM", "GAMMA"]
+           "rotate", "rk4_substep", "substeps_for", "new_work", "COURANT", "C0", "S0", "OM", "GAMMA_LAW"]
 
 V, VARPI, D, TEAM, FLOW = range(5)
 N_COLUMNS = 5
@@ -45,8 +45,8 @@ PURSUER, EVADER = 0.0, 1.0
 COURANT = 0.04
 #: Columns of the per-swimmer scratch of :func:`rk4_substep`: four stages of (vx, vy, theta rate),
 #: stage x, y, cos, sin, theta, and the substep's starting cos and sin.
-#: OM and GAMMA hold each swimmer's control and controller Gamma for the decision.
-_K1, _K2, _K3, _K4, _XS, _YS, _CS, _SS, _TS, C0, S0, OM, GAMMA = 0, 3, 6, 9, 12, 13, 14, 15, 16, 17, 18, 19, 20
+#: OM and GAMMA_LAW hold each swimmer's control and controller Gamma for the decision.
+_K1, _K2, _K3, _K4, _XS, _YS, _CS, _SS, _TS, C0, S0, OM, GAMMA_LAW = 0, 3, 6, 9, 12, 13, 14, 15, 16, 17, 18, 19, 20
 WORK_COLUMNS = 21
 
 
@@ -129,7 +129,7 @@ def rotate(c, s, d):
 
 
 @jit
-def _stage(st, work, law, gamma, target, frac, k, h):
+def _stage(st, work, law, Gamma, target, frac, k, h):
     """Stage state x0 + frac h k into the stage columns; imposed headings from their law."""
     n = st.shape[0]
     for i in range(n):
@@ -138,22 +138,22 @@ def _stage(st, work, law, gamma, target, frac, k, h):
         work[i, _YS] = st[i, 1] + d * work[i, k + 1]
         work[i, _TS] = st[i, 2] + d * work[i, k + 2]
         work[i, _CS], work[i, _SS] = rotate(work[i, C0], work[i, S0], d * work[i, k + 2])
-    _impose_stage(work, law, gamma, target)
+    _impose_stage(work, law, Gamma, target)
 
 
 @jit
-def _impose_stage(work, law, gamma, target):
+def _impose_stage(work, law, Gamma, target):
     """Headings of the swimmers under a heading law, from the stage state of their targets."""
     for i in range(work.shape[0]):
         if law[i] != NO_LAW:
             j = target[i]
             tp = imposed_heading(work[i, _XS], work[i, _YS], work[j, _XS], work[j, _YS], work[j, _TS], law[i],
-                                 gamma[i])
+                                 Gamma[i])
             work[i, _CS], work[i, _SS] = math.cos(tp), math.sin(tp)
 
 
 @jit
-def rk4_substep(st, alive, table, Om, law, gamma, target, boundary, h, work):
+def rk4_substep(st, alive, table, Om, law, Gamma, target, boundary, h, work):
     """One classical RK4 step of size h for all swimmers, in place on ``st`` (N, 3).
 
     ``work[:, C0], work[:, S0]`` hold the headings' cosines and sines at the start and are
@@ -167,14 +167,14 @@ def rk4_substep(st, alive, table, Om, law, gamma, target, boundary, h, work):
         work[i, _TS] = st[i, 2]
         work[i, _CS] = work[i, C0]
         work[i, _SS] = work[i, S0]
-    _impose_stage(work, law, gamma, target)
+    _impose_stage(work, law, Gamma, target)
     xs, ys, cs, ss = work[:, _XS], work[:, _YS], work[:, _CS], work[:, _SS]
     rates(xs, ys, cs, ss, alive, table, Om, boundary, work, _K1)
-    _stage(st, work, law, gamma, target, 0.5, _K1, h)
+    _stage(st, work, law, Gamma, target, 0.5, _K1, h)
     rates(xs, ys, cs, ss, alive, table, Om, boundary, work, _K2)
-    _stage(st, work, law, gamma, target, 0.5, _K2, h)
+    _stage(st, work, law, Gamma, target, 0.5, _K2, h)
     rates(xs, ys, cs, ss, alive, table, Om, boundary, work, _K3)
-    _stage(st, work, law, gamma, target, 1.0, _K3, h)
+    _stage(st, work, law, Gamma, target, 1.0, _K3, h)
     rates(xs, ys, cs, ss, alive, table, Om, boundary, work, _K4)
     h6 = h / 6.0
     for i in range(n):

@@ -9,7 +9,7 @@ evader advected and rotated by the pursuer's; the vorticity acting on the pursue
 overridden by the constraint; substeps are ``REFINE`` times the simulator's; capture is checked
 at every substep; rotational noise (``game.D_r``) kicks the evader's heading only.
 
-``gammas`` is an array of Gamma per decision, the last one repeated, so a controller can switch
+``Gammas`` is an array of Gamma per decision, the last one repeated, so a controller can switch
 strategy at a chosen decision (Fig. 3).  Trajectories use
 :data:`hydrotheory.sim.game.TRAJECTORY_COLUMNS` with ``action_p = -1`` (no discrete action).
 """
@@ -32,7 +32,7 @@ def controller(strategy, law: int = LAW_CONSTRAINT) -> Policy:
         return controller_policy(law, [strategy_gamma(strategy)], name=strategy)
     arr = np.asarray(strategy, dtype=np.float64).reshape(-1)
     if arr.size == 0 or not np.all(np.isfinite(arr)):
-        raise ValueError("gammas must be a non-empty array of finite angles")
+        raise ValueError("Gammas must be a non-empty array of finite angles")
     return controller_policy(law, arr, name="controller")
 
 

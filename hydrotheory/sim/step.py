@@ -36,7 +36,7 @@ import numpy as np
 from hydrotheory.physics.constraints import NO_LAW, imposed_heading
 from hydrotheory.agents.policies import CONTROLLER, N_ACTIONS, choose_action, needs_features
 from hydrotheory.core.jit import jit
-from hydrotheory.physics.dynamics import (C0, D, EVADER, GAMMA, OM, S0, TEAM, V, VARPI, rk4_substep, rotate,
+from hydrotheory.physics.dynamics import (C0, D, EVADER, GAMMA_LAW, OM, S0, TEAM, V, VARPI, rk4_substep, rotate,
                                           substeps_for, turn_rate)
 from hydrotheory.physics.flows import BOUNDARIES
 from hydrotheory.physics.geometry import bearing_angle, wrap_angle
@@ -56,8 +56,8 @@ StepConstants = namedtuple("StepConstants", "Rc tau D_r substeps adaptive bounda
 
 #: Policies of all swimmers as arrays for compiled code: ``kinds`` (N,), ``ints`` (N, L) with
 #: ``n_ints`` (N,) used entries, softmax ``weights`` (N, 3, 13), and for controllers ``laws`` (N,)
-#: and ``gammas`` (N, G) with ``n_gammas`` (N,) used entries.
-Seats = namedtuple("Seats", "kinds ints n_ints weights laws gammas n_gammas")
+#: and ``Gammas`` (N, G) with ``n_Gammas`` (N,) used entries.
+Seats = namedtuple("Seats", "kinds ints n_ints weights laws Gammas n_Gammas")
 
 
 def step_constants(params) -> StepConstants:
@@ -73,20 +73,20 @@ def seats_of(policies) -> Seats:
     gwidth = max([1] + [p.weights.shape[1] for p in policies if p.kind == CONTROLLER])
     ints = np.zeros((n, width), dtype=np.int64)
     weights = np.zeros((n, N_ACTIONS, N_FEATURES))
-    gammas = np.zeros((n, gwidth))
+    Gammas = np.zeros((n, gwidth))
     laws = np.full(n, NO_LAW, dtype=np.int64)
-    n_ints, n_gammas = np.zeros(n, dtype=np.int64), np.ones(n, dtype=np.int64)
+    n_ints, n_Gammas = np.zeros(n, dtype=np.int64), np.ones(n, dtype=np.int64)
     for i, p in enumerate(policies):
         ints[i, :p.ints.shape[0]] = p.ints
         n_ints[i] = p.ints.shape[0]
         if p.kind == CONTROLLER:
             laws[i] = p.ints[0]
-            gammas[i, :p.weights.shape[1]] = p.weights[0]
-            n_gammas[i] = p.weights.shape[1]
+            Gammas[i, :p.weights.shape[1]] = p.weights[0]
+            n_Gammas[i] = p.weights.shape[1]
         else:
             weights[i] = p.weights
     kinds = np.array([p.kind for p in policies], dtype=np.int64)
-    return Seats(kinds, ints, n_ints, weights, laws, gammas, n_gammas)
+    return Seats(kinds, ints, n_ints, weights, laws, Gammas, n_Gammas)
 
 
 def sensing_swimmers(policies) -> np.ndarray:
@@ -161,14 +161,14 @@ def _capture(st, alive, table, rc2):
 
 
 @jit
-def _impose(st, alive, laws, gamma, target):
+def _impose(st, alive, laws, Gamma, target):
     """Set each controlled swimmer's heading to its law, continuous with its previous value."""
     for i in range(st.shape[0]):
         law = laws[i]
         if law == NO_LAW or alive[i] == 0 or target[i] < 0:
             continue
         j = target[i]
-        tp = imposed_heading(st[i, 0], st[i, 1], st[j, 0], st[j, 1], st[j, 2], law, gamma[i])
+        tp = imposed_heading(st[i, 0], st[i, 1], st[j, 0], st[j, 1], st[j, 2], law, Gamma[i])
         st[i, 2] = st[i, 2] + wrap_angle(tp - st[i, 2])
 
 
@@ -178,8 +178,8 @@ def impose_all(st, alive, seats, k, target):
     for i in range(st.shape[0]):
         if seats.laws[i] != NO_LAW and alive[i] != 0 and target[i] >= 0:
             j = target[i]
-            gamma = seats.gammas[i, min(k, seats.n_gammas[i] - 1)]
-            tp = imposed_heading(st[i, 0], st[i, 1], st[j, 0], st[j, 1], st[j, 2], seats.laws[i], gamma)
+            Gamma = seats.Gammas[i, min(k, seats.n_Gammas[i] - 1)]
+            tp = imposed_heading(st[i, 0], st[i, 1], st[j, 0], st[j, 1], st[j, 2], seats.laws[i], Gamma)
             st[i, 2] = st[i, 2] + wrap_angle(tp - st[i, 2])
 
 
@@ -193,11 +193,11 @@ def advance(st, alive, actions, table, consts, seats, k, target, work, rng):
     ``rng`` (a numpy Generator) is used only if D_r > 0.
     """
     n = st.shape[0]
-    Om, gamma = work[:, OM], work[:, GAMMA]
+    Om, Gamma = work[:, OM], work[:, GAMMA_LAW]
     controlled = False
     for i in range(n):
         Om[i] = turn_rate(actions[i], table[i, VARPI])
-        gamma[i] = seats.gammas[i, min(k, seats.n_gammas[i] - 1)]
+        Gamma[i] = seats.Gammas[i, min(k, seats.n_Gammas[i] - 1)]
         controlled = controlled or seats.laws[i] != NO_LAW
     vsum, dsum = _speed_bounds(alive, table)
     m = substeps_for(min_distance(st, alive, table, False), vsum, dsum, consts.tau, consts.Rc, consts.substeps,
@@ -212,7 +212,7 @@ def advance(st, alive, actions, table, consts, seats, k, target, work, rng):
         work[i, S0] = math.sin(st[i, 2])
     caught = 0
     for _ in range(m):
-        rk4_substep(st, alive, table, Om, seats.laws, gamma, target, consts.boundary, h, work)
+        rk4_substep(st, alive, table, Om, seats.laws, Gamma, target, consts.boundary, h, work)
         if noise > 0.0:
             for i in range(n):
                 if alive[i] == 0 or seats.laws[i] != NO_LAW:
@@ -221,7 +221,7 @@ def advance(st, alive, actions, table, consts, seats, k, target, work, rng):
                 st[i, 2] += kick
                 work[i, C0], work[i, S0] = rotate(work[i, C0], work[i, S0], kick)
         if controlled:
-            _impose(st, alive, seats.laws, gamma, target)
+            _impose(st, alive, seats.laws, Gamma, target)
         got, left = _capture(st, alive, table, rc2)
         caught += got
         if left == 0:
