@@ -18,7 +18,7 @@ defines the meta-game of :mod:`hydrotheory.analysis.metagame`: A[i, j] = <T>/Tma
 against evader j, the pursuer minimising.
 
 Per-pair results are stored as ``pairs/<hash>.npz`` with their identity (both policies' arrays,
-parameters, seed, the package source hash); a rerun reuses a stored pair whose identity matches
+parameters, seed, a hash of the sources that decide games and labels); a rerun reuses a stored pair whose identity matches
 and plays only the episodes it lacks.
 """
 from __future__ import annotations
@@ -34,6 +34,7 @@ import pandas as pd
 from tqdm import tqdm
 
 from hydrotheory.agents.policies import Policy, parse_policy
+from hydrotheory.analysis.census import census_table
 from hydrotheory.analysis.cue_control import cue_policy
 from hydrotheory.analysis.metagame import MetaGameSolution, solve_zero_sum
 from hydrotheory.analysis.strategies import (DEFENSE, LINEAR_ESCAPE, MIRRORING, SWITCHING, TAILGATING, TWIRLING,
@@ -47,7 +48,7 @@ from hydrotheory.sim import kinematic
 from hydrotheory.sim.game import play_episode
 
 __all__ = ["ROLES", "BASELINES", "LABELS", "CROSSPLAY_COLUMNS", "Member", "Population", "PairGames",
-           "baseline_members", "phase_member", "response_member", "targeted_best_responses", "policy_digest",
+           "baseline_members", "phase_member", "code_digest", "response_member", "targeted_best_responses", "policy_digest",
            "label_mask", "play_labelled", "play_tournament", "crossplay_frame", "crossplay_matrix", "metagame_of", "metagame_json",
            "metagame_table", "run_tournament"]
 
@@ -70,6 +71,7 @@ class Member:
     role: str                   # "pursuer" or "evader"
     policy: Policy
     opponent: str | None = None  # name of the frozen opponent it learned against (None: not learned)
+    group: str = "baseline"     # run name, "best response" or "baseline" (for census tables)
 
 
 @dataclass(frozen=True)
@@ -127,18 +129,18 @@ def baseline_members(params, names=BASELINES) -> list[Member]:
 def phase_member(run_name: str, phase: int, role: str, policy: Policy) -> Member:
     """The learner of ``phase`` of a run (Sec. III.B: it learned against the other role of phase - 1).
 
-    Phase 1's frozen opponent is the uniform policy xi = 0, which draws its actions exactly as
-    the ``random`` baseline does.
+    Phase 1's frozen opponent is the uniform policy xi = 0, which turns the same random number
+    into the same action as the ``random`` baseline (up to round-off at the thresholds 1/3, 2/3).
     """
     opponent = f"{run_name}/phase{phase - 1:02d}" if phase > 1 else "random"
-    return Member(f"{run_name}/phase{phase:02d}", role, replace(policy, name=f"{run_name}/phase{phase:02d}"),
-                  opponent)
+    name = f"{run_name}/phase{phase:02d}"
+    return Member(name, role, replace(policy, name=name), opponent, run_name)
 
 
 def response_member(target: Member, policy: Policy) -> Member:
     """A best response to ``target`` (of the other role), named ``br:<target>``."""
     name = f"br:{target.name}"
-    return Member(name, _other(target.role), replace(policy, name=name), target.name)
+    return Member(name, _other(target.role), replace(policy, name=name), target.name, "best response")
 
 
 def _other(role: str) -> str:
@@ -248,8 +250,22 @@ def _write_pair(path: Path, identity: str, games: PairGames) -> None:
     atomic_savez(path, identity=np.array(identity), T=games.T, captured=games.captured, labels=games.labels)
 
 
+#: What a pair's games and labels depend on: the layers below analysis and these modules.
+_GAME_CODE = ("core", "physics", "agents", "sim")
+_LABEL_CODE = ("strategies.py", "cue_control.py", "tournament.py")
+
+
+def code_digest() -> str:
+    """Hash of the sources that decide a pair's games and labels (edits elsewhere keep stored pairs)."""
+    package = Path(__file__).resolve().parents[1]
+    here = Path(__file__).resolve().parent
+    parts = [source_hash(package / sub) for sub in _GAME_CODE]
+    parts += [hashlib.sha256((here / name).read_bytes()).hexdigest()[:16] for name in _LABEL_CODE]
+    return hashlib.sha256("|".join(parts).encode()).hexdigest()[:16]
+
+
 def _jobs(population: Population, params, seed: int, store: Path | None) -> list[_Job]:
-    code = source_hash()
+    code = code_digest()
     jobs = []
     for p in population.pursuers:
         for e in population.evaders:
@@ -366,7 +382,8 @@ def metagame_table(solution: MetaGameSolution, matrix: pd.DataFrame) -> str:
 
 def run_tournament(population: Population, params, episodes: int, seed: int, out, workers: int = 1,
                    progress: bool = False) -> pd.DataFrame:
-    """Play the tournament, write ``out/crossplay.csv``, ``out/metagame.json`` and ``out/pairs/``.
+    """Play the tournament, write ``out/crossplay.csv``, ``out/metagame.json``, ``out/census.csv``
+    (:func:`hydrotheory.analysis.census.census_table`) and ``out/pairs/``.
 
     Returns the cross-play frame; nothing is written if the input is refused.
     """
@@ -380,4 +397,6 @@ def run_tournament(population: Population, params, episodes: int, seed: int, out
     atomic_write_text(out / "crossplay.csv", frame.to_csv(index=False, float_format="%.17g"))
     info = metagame_json(solution, matrix, episodes=int(episodes), seed=int(seed), params_digest=params.digest())
     atomic_write_text(out / "metagame.json", json.dumps(info, indent=1) + "\n")
+    census = census_table(population, results)
+    atomic_write_text(out / "census.csv", census.to_csv(index=False, float_format="%.17g"))
     return frame
