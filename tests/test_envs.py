@@ -19,7 +19,7 @@ from hydrotheory.core.params import Params  # noqa: E402
 from hydrotheory.agents.policies import pure_pursuit_policy, random_policy, sequence_policy  # noqa: E402
 
 NOISY = Params().with_overrides(["game.D_r=0.05", "game.Tmax_over_T0=10"])
-EXPECTED_GYM_WARNINGS = ("is -infinity", "is infinity", "not having a spec")
+EXPECTED_GYM_WARNINGS = ("not having a spec",)   # the Box bounds are finite: no infinity warning
 
 
 def test_pettingzoo_checkers_pass():
@@ -121,3 +121,41 @@ def test_core_does_not_import_the_extras():
             "bad = [m for m in ('pettingzoo', 'gymnasium', 'distributed') if m in sys.modules]; "
             "assert not bad, bad")
     subprocess.run([sys.executable, "-c", code], check=True)
+
+
+@pytest.mark.parametrize("teams", [(2, 1), (1, 3), (3, 2)])
+def test_team_environment_passes_the_checkers(teams):
+    n_p, n_e = teams
+    parallel_api_test(parallel_env(NOISY, n_pursuers=n_p, n_evaders=n_e), num_cycles=300)
+    parallel_seed_test(lambda: parallel_env(NOISY, n_pursuers=n_p, n_evaders=n_e))
+
+
+def test_team_environment_is_the_game_loop():
+    """Fixed actions for 2 pursuers and 2 evaders: same capture times and states as play_game."""
+    from hydrotheory.sim.game import episode_rng, game_of, play_game, team_start
+
+    env = parallel_env(NOISY, n_pursuers=2, n_evaders=2)
+    acts = {a: _actions(i, NOISY.max_decisions) for i, a in enumerate(env.possible_agents)}
+    env.reset(seed=9)
+    k, returns = 0, dict.fromkeys(env.possible_agents, 0.0)
+    while env.agents:
+        _, rew, term, trunc, _ = env.step({a: int(acts[a][k]) for a in env.agents})
+        for a in rew:
+            returns[a] += rew[a]
+        k += 1
+    rng = episode_rng(9, 0)
+    game = game_of(NOISY, [sequence_policy(acts[a]) for a in env.possible_agents], n_pursuers=2)
+    T, cap, st, capture_k, _ = play_game(game, team_start(NOISY, 2, 2, rng), rng)
+    assert k == T and np.array_equal(env.pair.st, st)
+    assert returns["pursuer_0"] == returns["pursuer_1"] == -T
+    for j, a in enumerate(("evader_0", "evader_1")):
+        assert returns[a] == (capture_k[2 + j] if capture_k[2 + j] > 0 else T)
+
+
+def test_observations_stay_within_the_box():
+    env = parallel_env(NOISY, n_pursuers=2, n_evaders=2)
+    env.reset(seed=1)
+    while env.agents:
+        obs, *_ = env.step({a: 1 for a in env.agents})
+        for a, o in obs.items():
+            assert env.observation_space(a).contains(o)

@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from hydrotheory.sim.envs.swimmer_pair import SwimmerPair
+from hydrotheory.sim.envs.swimmers import SwimmerPair
 from hydrotheory.sim.game import episode_rng
 from hydrotheory.sim.kinematic import play_kinematic
 from hydrotheory.core.params import Params

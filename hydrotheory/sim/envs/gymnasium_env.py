@@ -6,7 +6,7 @@ plays a frozen :class:`hydrotheory.agents.policies.Policy` (or a command-line KI
 ``random``, ``straight``, ``pure-pursuit:N_P``, ``FILE.npz``).
 
 * Observation: ``Box(16,)`` float64, the raw cues (omega, L, S) and the 13
-  features of Table I (:data:`hydrotheory.sim.envs.swimmer_pair.OBSERVATION_NAMES`).
+  features of Table I (:data:`hydrotheory.sim.envs.swimmers.OBSERVATION_NAMES`).
 * Action: ``Discrete(3)``: 0 straight, 1 '+' (counterclockwise), 2 '-'.
 * Reward per decision: -1 for the pursuer, +1 for the evader (return -T / +T).
 * ``terminated`` at capture (R <= Rc); ``truncated`` at Tmax: the cap is a
@@ -26,7 +26,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from hydrotheory.sim.envs.swimmer_pair import REWARD, SwimmerPair, observation_bounds
+from hydrotheory.sim.envs.swimmers import REWARD, SwimmerPair
 from hydrotheory.core.errors import HydrotheoryError
 from hydrotheory.sim.game import episode_rng
 from hydrotheory.core.params import Params
@@ -73,7 +73,7 @@ class MicroswimmerEnv(gym.Env):
         self.opponent = as_policy(opponent)
         self.pair = SwimmerPair(params)
         self.render_mode = None
-        low, high = observation_bounds()
+        low, high = self.pair.observation_bounds(role)
         self.observation_space = spaces.Box(low, high, dtype=np.float64)
         self.action_space = spaces.Discrete(3)
         self._streams = EpisodeStreams()

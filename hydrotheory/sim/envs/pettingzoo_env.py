@@ -1,11 +1,13 @@
-"""PettingZoo ``ParallelEnv``: both swimmers act at every decision time (Sec. III).
+"""PettingZoo ``ParallelEnv``: every swimmer acts at every decision time (Sec. III).
 
-Agents ``pursuer`` and ``evader``; each observes the raw cues (omega, L, S)
-of Eqs. (3)-(5) and the 13 features of Table I (``Box(16,)`` float64,
-:data:`hydrotheory.sim.envs.swimmer_pair.OBSERVATION_NAMES`) and chooses one of
-``Discrete(3)``: 0 straight, 1 '+', 2 '-'.  Rewards per decision: -1 to the
-pursuer, +1 to the evader (the zero-sum game; returns -T / +T).  Capture
-(R <= Rc) terminates both agents; reaching Tmax truncates both.
+Agents ``pursuer`` and ``evader`` for the paper's game, ``pursuer_0, ..., evader_0, ...`` for teams
+(``n_pursuers``, ``n_evaders``); each observes the raw cues (omega, L, S) of Eqs. (3)-(5) of the
+total flow gradient and the 13 features of Table I (``Box(16,)`` float64 with the finite bounds
+of :meth:`hydrotheory.sim.envs.swimmers.Swimmers.observation_bounds`,
+:data:`hydrotheory.sim.envs.swimmers.OBSERVATION_NAMES`) and chooses one of ``Discrete(3)``:
+0 straight, 1 '+', 2 '-'.  Rewards per decision: -1 to each pursuer, +1 to each live evader
+(for the pair the zero-sum game; returns -T / +T).  A caught evader terminates; the capture of
+the last evader terminates every agent; reaching Tmax truncates every live agent.
 
 Seeding as in :class:`hydrotheory.sim.envs.gymnasium_env.MicroswimmerEnv`:
 ``reset(seed=s)`` is episode 0 of root ``s``, each later ``reset()`` the next
@@ -22,7 +24,7 @@ from gymnasium import spaces
 from pettingzoo import ParallelEnv
 
 from hydrotheory.sim.envs.gymnasium_env import EpisodeStreams
-from hydrotheory.sim.envs.swimmer_pair import AGENTS, REWARD, SwimmerPair, observation_bounds
+from hydrotheory.sim.envs.swimmers import REWARD, Swimmers
 from hydrotheory.core.errors import HydrotheoryError
 from hydrotheory.core.params import Params
 
@@ -32,19 +34,22 @@ __all__ = ["PursuitEvasionEnv", "parallel_env"]
 class PursuitEvasionEnv(ParallelEnv):
     metadata = {"name": "hydrotheory_pursuit_evasion_v0", "render_modes": [], "is_parallelizable": True}
 
-    def __init__(self, params: Params | None = None, render_mode=None):
+    def __init__(self, params: Params | None = None, render_mode=None, n_pursuers: int = 1, n_evaders: int = 1):
         if render_mode is not None:
             raise HydrotheoryError("PursuitEvasionEnv has no render modes")
+        for name, n in (("n_pursuers", n_pursuers), ("n_evaders", n_evaders)):
+            if isinstance(n, bool) or int(n) != n or not 1 <= n <= 64:
+                raise HydrotheoryError(f"{name} must be an integer in [1, 64], got {n!r}")
         self.render_mode = None
-        self.possible_agents = list(AGENTS)
+        self.pair = Swimmers(params, int(n_pursuers), int(n_evaders))
+        self.possible_agents = list(self.pair.agents)
         self.agents: list[str] = []
-        self.pair = SwimmerPair(params)
         self._streams = EpisodeStreams()
-        self._low, self._high = observation_bounds()
 
     @functools.lru_cache(maxsize=None)
     def observation_space(self, agent):
-        return spaces.Box(self._low, self._high, dtype=np.float64)
+        low, high = self.pair.observation_bounds(agent)
+        return spaces.Box(low, high, dtype=np.float64)
 
     @functools.lru_cache(maxsize=None)
     def action_space(self, agent):
@@ -52,7 +57,7 @@ class PursuitEvasionEnv(ParallelEnv):
 
     def reset(self, seed: int | None = None, options: dict | None = None):
         self.pair.reset(self._streams.next(seed), init=(options or {}).get("init"))
-        self.agents = list(AGENTS)
+        self.agents = list(self.possible_agents)
         return self._observations(), self._infos()
 
     def _observations(self):
@@ -70,19 +75,22 @@ class PursuitEvasionEnv(ParallelEnv):
         for a in self.agents:
             if not self.action_space(a).contains(actions[a]):
                 raise HydrotheoryError(f"action of {a} must be 0, 1 or 2, got {actions[a]!r}")
-        captured, truncated = self.pair.step(actions["pursuer"], actions["evader"])
+        live = list(self.agents)
+        captured, truncated = self.pair.step_all([actions.get(a, -1) if a in live else -1
+                                                  for a in self.possible_agents])
         obs, infos = self._observations(), self._infos()
-        rewards = {a: REWARD[a] for a in self.agents}
-        terms = {a: captured for a in self.agents}
-        truncs = {a: truncated for a in self.agents}
-        if captured or truncated:
-            self.agents = []
+        rewards = {a: REWARD[self.pair.role(a)] for a in live}
+        caught = {a: self.pair.alive[self.pair.index[a]] == 0 for a in live}
+        terms = {a: bool(captured or caught[a]) for a in live}
+        truncs = {a: bool(truncated and not terms[a]) for a in live}
+        self.agents = [a for a in live if not (terms[a] or truncs[a])]
         return obs, rewards, terms, truncs, infos
 
     def close(self):
         pass
 
 
-def parallel_env(params: Params | None = None, render_mode=None) -> PursuitEvasionEnv:
+def parallel_env(params: Params | None = None, render_mode=None, n_pursuers: int = 1,
+                 n_evaders: int = 1) -> PursuitEvasionEnv:
     """The PettingZoo parallel environment (PettingZoo's conventional constructor name)."""
-    return PursuitEvasionEnv(params=params, render_mode=render_mode)
+    return PursuitEvasionEnv(params=params, render_mode=render_mode, n_pursuers=n_pursuers, n_evaders=n_evaders)

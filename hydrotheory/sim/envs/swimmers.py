@@ -1,15 +1,22 @@
-"""The two swimmers stepped one decision at a time, for the environment wrappers.
+"""Swimmers stepped one decision at a time, for the environment wrappers.
 
-This is :func:`hydrotheory.sim.game.run_episode` opened up: the same compiled kernels of the
-one step kernel (:func:`hydrotheory.sim.step.advance`, :func:`hydrotheory.sim.step.sense_all`,
-:func:`hydrotheory.sim.step.choose_all`) called once per decision from Python, with the random
-stream consumed in the same order (pursuer's action, evader's action, substep noise) and the
-episode stream :func:`hydrotheory.sim.game.episode_rng`.  An agent whose actions come from
-outside draws nothing, so with deterministic external actions an environment episode
-reproduces ``play_episode`` with a ``sequence_policy`` exactly.
+This is :func:`hydrotheory.sim.game.run_episode` opened up: the same compiled kernels of the one
+step kernel (:func:`hydrotheory.sim.step.advance`, :func:`hydrotheory.sim.step.sense_all`) called
+once per decision from Python, with the random stream consumed in the same order (actions in
+swimmer order, then substep noise) and the episode stream :func:`hydrotheory.sim.game.episode_rng`.
+An agent whose actions come from outside draws nothing, so with deterministic external actions an
+environment episode reproduces ``play_episode`` with a ``sequence_policy`` exactly.
 
-Observation of one agent, 16 float64 values (``OBSERVATION_NAMES``): the raw cues (omega, L, S)
-of Eqs. (3)-(5) in its own frame, then the 13 features of Table I (with memory mu).
+Agents: ``pursuer`` and ``evader`` for the paper's pair; ``pursuer_0 ...`` and ``evader_0 ...`` for
+teams (start: :func:`hydrotheory.sim.game.team_start`).  Observation of one agent, 16 float64
+values (``OBSERVATION_NAMES``): the raw cues (omega, L, S) of Eqs. (3)-(5) of the total flow
+gradient in its own frame, then the 13 features of Table I (with memory mu).
+
+Bounds (:meth:`Swimmers.observation_bounds`): a source j at distance R >= Rc contributes at most
+|D_j|/Rc^2 to |L| and |S| and 2|D_j|/Rc^2 to |omega| (Eqs. 3-5), so the cues of agent i are
+bounded by the sums over the others; the harmonics lie in [-1, 1], the memories (convex
+combinations) within the same bounds, the bias is 1.  Teammates are not captured and may come
+closer than Rc: their cues, and those of the capture substep itself, are clipped to the bounds.
 """
 from __future__ import annotations
 
@@ -19,13 +26,13 @@ import numpy as np
 
 from hydrotheory.agents.policies import N_ACTIONS, Policy, choose_action, random_policy
 from hydrotheory.core.params import Params
-from hydrotheory.physics.dynamics import WORK_COLUMNS
+from hydrotheory.physics.dynamics import D, EVADER, TEAM, VARPI, WORK_COLUMNS
 from hydrotheory.physics.geometry import bearing_angle
 from hydrotheory.physics.sensing import N_FEATURES, total_cues
-from hydrotheory.sim.game import game_of, random_start
-from hydrotheory.sim.step import advance, nearest_opponents, sense_all
+from hydrotheory.sim.game import game_of, team_start
+from hydrotheory.sim.step import advance, count_captures, min_distance, nearest_opponents, sense_all
 
-__all__ = ["SwimmerPair", "OBSERVATION_NAMES", "AGENTS", "observation_bounds"]
+__all__ = ["Swimmers", "SwimmerPair", "OBSERVATION_NAMES", "AGENTS", "REWARD", "agent_names"]
 
 AGENTS = ("pursuer", "evader")
 _F = ("Rhat", "sin_gamma", "cos_gamma", "sin_2gamma", "cos_2gamma", "omega")
@@ -34,92 +41,125 @@ OBSERVATION_NAMES = (("omega", "L", "S") + tuple(f"F{i + 1}_{n}" for i, n in enu
 REWARD = {"pursuer": -1.0, "evader": 1.0}   # per decision (Sec. III): returns -T and +T
 
 
-def observation_bounds() -> tuple[np.ndarray, np.ndarray]:
-    """Box bounds: harmonics in [-1, 1], Rhat >= 0, cues and vorticity unbounded.
-
-    The bias feature is always 1; its bound is [0, 1] so that wrappers that
-    normalise by the bounds do not divide by zero.
-    """
-    inf, one = np.inf, [-1.0, 1.0]
-    feats = [[0.0, inf]] + [one] * 4 + [[-inf, inf]]          # F1..F6; memories F7..F12 alike
-    rows = [[-inf, inf]] * 3 + feats + feats + [[0.0, 1.0]]
-    arr = np.array(rows)
-    return arr[:, 0].copy(), arr[:, 1].copy()
+def agent_names(n_pursuers: int, n_evaders: int) -> tuple:
+    """``("pursuer", "evader")`` for the pair, else ``pursuer_0, ..., evader_0, ...``."""
+    if n_pursuers == 1 and n_evaders == 1:
+        return AGENTS
+    return tuple(f"pursuer_{i}" for i in range(n_pursuers)) + tuple(f"evader_{j}" for j in range(n_evaders))
 
 
-class SwimmerPair:
+class Swimmers:
     """State, features and random stream of one game; ``step`` advances one decision tau."""
 
-    def __init__(self, params: Params | None = None):
+    def __init__(self, params: Params | None = None, n_pursuers: int = 1, n_evaders: int = 1):
         self.params = params or Params()
-        self.game = game_of(self.params, [random_policy(), random_policy()])
-        self.needs = np.ones(2, dtype=np.bool_)
+        self.n_pursuers, self.n_evaders = n_pursuers, n_evaders
+        n = n_pursuers + n_evaders
+        self.agents = agent_names(n_pursuers, n_evaders)
+        self.index = {a: i for i, a in enumerate(self.agents)}
+        self.game = game_of(self.params, [random_policy()] * n, n_pursuers)
+        self.needs = np.ones(n, dtype=np.bool_)
         self.mu = self.params.features.mu
         self.max_decisions = self.params.max_decisions
-        self.half_step = {a: 0.5 * self.game.table[i, 1] * self.params.tau for i, a in enumerate(AGENTS)}
-        self.st = np.zeros((2, 3))
-        self.alive = np.ones(2, dtype=np.int64)
-        self.target = np.array([1, 0], dtype=np.int64)
-        self.work = np.zeros((2, WORK_COLUMNS))
+        self.st = np.zeros((n, 3))
+        self.alive = np.ones(n, dtype=np.int64)
+        self.target = np.zeros(n, dtype=np.int64)
+        self.capture_k = np.full(n, -1, dtype=np.int64)
+        self.work = np.zeros((n, WORK_COLUMNS))
         self.k = 0
-        self.captured = False
-        self.F = np.zeros((2, N_FEATURES))
+        self.F = np.zeros((n, N_FEATURES))
         self._probs = np.zeros(N_ACTIONS)
-        self._pstate = {a: np.zeros(1) for a in AGENTS}
+        self._pstate = np.zeros((n, 1))
         self.rng = None
+
+    def role(self, agent: str) -> str:
+        return "evader" if self.game.table[self.index[agent], TEAM] == EVADER else "pursuer"
 
     @property
     def s(self) -> np.ndarray:
-        """The paper's state (x_p, y_p, theta_p, x_e, y_e, theta_e), a view."""
-        return self.st.reshape(6)
+        """The flat state (x, y, theta) per swimmer, a view: the paper's 6-vector for the pair."""
+        return self.st.reshape(-1)
 
     @property
-    def features(self) -> dict:
-        return {a: self.F[i] for i, a in enumerate(AGENTS)}
+    def captured(self) -> bool:
+        """Every evader captured."""
+        return not any(self.alive[self.n_pursuers:])
 
     def reset(self, rng: np.random.Generator, init=None) -> None:
-        """Random start (Sec. III.B) drawn from ``rng``, or the explicit state ``init``."""
+        """Random start drawn from ``rng``, or the explicit flat state ``init``."""
         self.rng = rng
-        start = random_start(self.params, rng)
-        self.st = (start if init is None else np.array(init, dtype=np.float64)).reshape(2, 3).copy()
+        start = team_start(self.params, self.n_pursuers, self.n_evaders, rng)
+        self.st = (start if init is None else np.array(init, dtype=np.float64)).reshape(-1, 3).copy()
         self.alive[:] = 1
+        self.capture_k[:] = -1
         self.k = 0
-        self.captured = False
-        for a in AGENTS:
-            self._pstate[a][:] = 0.0
+        self._pstate[:] = 0.0
         nearest_opponents(self.st, self.alive, self.game.table, self.target)
         self._sense(first=True)
 
-    def _sense(self, first: bool) -> None:
-        sense_all(self.F, self.st, np.ones(2, dtype=np.int64), self.game.table, self.needs, self.mu, first)
+    def _sense(self, first: bool, sources=None) -> None:
+        """Features as the game loop senses them: the live swimmers sense the live ones' flows.
+
+        ``sources`` overrides whose flows count and who senses: the observation that ends the
+        game still shows the evaders caught during its last decision."""
+        self._sources = self.alive.copy() if sources is None else sources
+        sense_all(self.F, self.st, self._sources, self.game.table, self.needs, self.mu, first)
 
     def bearing(self, agent: str) -> float:
-        """Bearing of the opponent seen by ``agent`` (Phi_e for the pursuer, Phi_p for the evader)."""
-        i = AGENTS.index(agent)
-        j = 1 - i
-        st = self.st
-        return bearing_angle(st[i, 0], st[i, 1], st[i, 2], st[j, 0], st[j, 1])
+        """Bearing of the nearest live opponent (Phi_e for the pursuer, Phi_p for the evader)."""
+        i = self.index[agent]
+        j = self.target[i]
+        return bearing_angle(self.st[i, 0], self.st[i, 1], self.st[i, 2], self.st[j, 0], self.st[j, 1])
+
+    def observation_bounds(self, agent: str) -> tuple[np.ndarray, np.ndarray]:
+        """Finite Box bounds of the observation (module docstring)."""
+        i = self.index[agent]
+        dsum = sum(abs(self.game.table[j, D]) for j in range(len(self.agents)) if j != i)
+        c = dsum / self.params.Rc ** 2
+        feats_hi = [c, 1, 1, 1, 1, 2 * c]
+        feats_lo = [0.0, -1, -1, -1, -1, -2 * c]
+        hi = np.array([2 * c, c, c] + feats_hi + feats_hi + [1.0])
+        lo = np.array([-2 * c, -c, -c] + feats_lo + feats_lo + [0.0])
+        return lo, hi
 
     def observation(self, agent: str) -> np.ndarray:
-        cues = total_cues(self.st, np.ones(2, dtype=np.int64), self.game.table, AGENTS.index(agent))
-        return np.concatenate([np.asarray(cues, dtype=np.float64), self.F[AGENTS.index(agent)]])
+        i = self.index[agent]
+        cues = total_cues(self.st, self._sources, self.game.table, i)
+        obs = np.concatenate([np.asarray(cues, dtype=np.float64), self.F[i]])
+        lo, hi = self.observation_bounds(agent)
+        return np.clip(obs, lo, hi)
 
     def policy_action(self, agent: str, policy: Policy) -> int:
         """Action of a frozen policy for ``agent`` at the current decision (draws from the stream)."""
-        return int(choose_action(policy.kind, policy.ints, policy.weights, self.k, self.F[AGENTS.index(agent)],
-                                 self.bearing(agent), self.half_step[agent], self._pstate[agent],
+        i = self.index[agent]
+        return int(choose_action(policy.kind, policy.ints, policy.weights, self.k, self.F[i], self.bearing(agent),
+                                 0.5 * self.game.table[i, VARPI] * self.params.tau, self._pstate[i],
                                  self._probs, self.rng))
 
-    def step(self, a_p: int, a_e: int) -> tuple[bool, bool]:
-        """Integrate one decision time; returns (captured, truncated at Tmax)."""
-        actions = np.array([int(a_p), int(a_e)], dtype=np.int64)
-        self.captured = advance(self.st, self.alive, actions, self.game.table, self.game.consts, self.game.seats,
-                                self.k, self.target, self.work, self.rng) > 0
+    def step_all(self, actions) -> tuple[bool, bool]:
+        """Integrate one decision time with one action per swimmer (-1 for a caught evader);
+        returns (every evader captured, truncated at Tmax)."""
+        acts = np.array([int(a) for a in actions], dtype=np.int64)
+        before = self.alive.copy()
+        advance(self.st, self.alive, acts, self.game.table, self.game.consts, self.game.seats, self.k, self.target,
+                self.work, self.rng)
+        count_captures(self.game.table, self.alive, self.capture_k, self.k)
         self.k += 1
-        self._sense(first=False)
-        return self.captured, (not self.captured) and self.k >= self.max_decisions
+        done = self.captured
+        # the observation that ends the game still shows the evaders caught in its last decision
+        self._sense(first=False, sources=before if done else None)
+        if len(self.agents) > 2:
+            nearest_opponents(self.st, self.alive, self.game.table, self.target)
+        return done, (not done) and self.k >= self.max_decisions
+
+    def step(self, a_p: int, a_e: int) -> tuple[bool, bool]:
+        """The pair's step: pursuer's and evader's actions."""
+        return self.step_all((a_p, a_e))
 
     def info(self) -> dict:
-        s = self.s
-        return {"decisions": self.k, "R": math.hypot(s[3] - s[0], s[4] - s[1]), "captured": self.captured,
-                "T_over_Tmax": self.k / self.max_decisions}
+        R = min_distance(self.st, np.ones_like(self.alive), self.game.table, True)
+        return {"decisions": self.k, "R": float(R), "captured": self.captured, "T_over_Tmax": self.k / self.max_decisions}
+
+
+#: The paper's pair (one pursuer, one evader).
+SwimmerPair = Swimmers
