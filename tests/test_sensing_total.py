@@ -12,7 +12,7 @@ from hydrotheory.sim.step import sense_all
 from hydrotheory.symbolic import codegen
 
 D = np.array([0.05, -0.02, 0.01])
-TABLE = np.array([[0.15, 3.0, D[0], 0.0, 0.0], [0.1, 2.5, D[1], 1.0, 0.0], [0.1, 3.0, D[2], 1.0, 0.0]])
+TABLE = np.array([[0.15, 3.0, D[0], 0.0, 0.0, 0.0], [0.1, 2.5, D[1], 1.0, 0.0, 0.0], [0.1, 3.0, D[2], 1.0, 0.0, 0.0]])
 coord = hs.floats(-2.0, 2.0)
 angle = hs.floats(-math.pi, math.pi)
 

@@ -10,7 +10,8 @@ from hydrotheory.symbolic import motion
 from hydrotheory.theory.reduced import reduced_rhs
 
 # speed, varpi (unused here), dipole strength per swimmer: all different
-SWIMMERS = np.array([[0.15, 0.0, 0.05, 0.0, 0.0], [0.1, 0.0, 0.01, 1.0, 0.0], [0.07, 0.0, -0.02, 1.0, 0.0]])
+# columns of physics.dynamics: V, VARPI, D, TEAM, FLOW, SHAPE (Jeffery's B)
+SWIMMERS = np.array([[0.15, 0.0, 0.05, 0.0, 0.0, 0.7], [0.1, 0.0, 0.01, 1.0, 0.0, -0.4], [0.07, 0.0, -0.02, 1.0, 0.0, 0.0]])
 
 
 def _lambdified_rates(n):
@@ -35,7 +36,8 @@ def test_compiled_rates_match_the_derivation(n):
         out = np.zeros((n, 3))
         rates(st[:, 0].copy(), st[:, 1].copy(), np.cos(st[:, 2]), np.sin(st[:, 2]), np.ones(n, dtype=np.int64),
               table, Om, FREE, out, 0)
-        args = [a for i in range(n) for a in (st[i, 0], st[i, 1], st[i, 2], table[i, 0], table[i, 2], Om[i])]
+        args = [a for i in range(n) for a in (st[i, 0], st[i, 1], st[i, 2], table[i, 0], table[i, 2], Om[i],
+                                              table[i, 5])]
         ref = np.array(f(*args), dtype=float).reshape(n, 3)
         worst = max(worst, np.abs(out - ref).max() / max(1.0, np.abs(ref).max()))
     assert worst < 1e-12, worst

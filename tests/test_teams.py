@@ -38,7 +38,7 @@ def test_three_swimmers_match_solve_ivp():
 
         def rhs(t, z):
             return f(*[v for i in range(3) for v in (z[3 * i], z[3 * i + 1], z[3 * i + 2], table[i, 0],
-                                                      table[i, 2], om[i])])
+                                                      table[i, 2], om[i], table[i, 5])])
         y = solve_ivp(rhs, (0, p.tau), y, method="DOP853", rtol=1e-11, atol=1e-12).y[:, -1]
         worst = max(worst, np.abs(y - traj[k + 1, 1:10]).max())
     assert worst <= 1e-6, worst

@@ -21,7 +21,7 @@ import math
 
 from hydrotheory.core.jit import jit
 
-__all__ = ["dipole_velocity", "dipole_vorticity", "dipole_gradient", "dipole_flow_n"]
+__all__ = ["dipole_velocity", "dipole_vorticity", "dipole_gradient", "dipole_gradient_n", "dipole_flow_n"]
 
 
 @jit
@@ -58,7 +58,12 @@ def dipole_gradient(dx, dy, theta, D):
     Differentiating u_i = D x_i f with f = (2c^2 - r^2)/r^4 gives
     g_ij = D [delta_ij f + x_i ((4 c n_j - 2 x_j)/r^4 - 4 (2c^2 - r^2) x_j / r^6)].
     """
-    nx, ny = math.cos(theta), math.sin(theta)
+    return dipole_gradient_n(dx, dy, math.cos(theta), math.sin(theta), D)
+
+
+@jit
+def dipole_gradient_n(dx, dy, nx, ny, D):
+    """:func:`dipole_gradient` for the heading vector (nx, ny)."""
     r2 = dx * dx + dy * dy
     r4 = r2 * r2
     c = nx * dx + ny * dy

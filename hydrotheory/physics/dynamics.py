@@ -8,7 +8,14 @@ vorticity:
 
     \dot{\mathbf x}_i = v_i \mathbf n_i + \sum_{j \ne i} \mathbf u^{(j)}(\mathbf x_i)  \qquad (1)
 
-    \dot\theta_i = \Omega_i + \tfrac12 \sum_{j \ne i} \omega^{(j)}(\mathbf x_i)      \qquad (2)
+    \dot\theta_i = \Omega_i + \tfrac12 \sum_{j \ne i} \omega^{(j)}(\mathbf x_i)
+                   + B_i\, \mathbf n_i^\perp \cdot \mathsf E\, \mathbf n_i                \qquad (2')
+
+The last term is Jeffery's rotation of an elongated swimmer by the strain rate
+:math:`\mathsf E = (\nabla\mathbf u + \nabla\mathbf u^T)/2` of the others' total flow, with shape
+factor :math:`B_i \in [-1, 1]` (the paper's conclusions: "adding to Eq. (2) rotation by the
+strain-rate tensor"); :math:`B = 1` turns the swimmer toward the extensional axis
+(:mod:`hydrotheory.symbolic.jeffery`), :math:`B = 0` is the paper's swimmer and skips the term.
 
 The paper's game is N = 2 (swimmer 0 the pursuer, 1 the evader), where each sum has the one
 term of the opponent.  The flow of swimmer j is its flow model
@@ -16,8 +23,8 @@ term of the opponent.  The flow of swimmer j is its flow model
 
 State: an (N, 3) array of rows (x, y, theta); for N = 2 its flat view is the paper's
 ``(x_p, y_p, theta_p, x_e, y_e, theta_e)``.  Swimmer parameters: an (N, 5) table with columns
-``V``, ``VARPI``, ``D``, ``TEAM`` (``PURSUER`` or ``EVADER``) and ``FLOW`` (the flow model's
-kind), built by :func:`swimmer_table`.  A swimmer whose ``alive`` flag is 0 (a captured evader)
+``V``, ``VARPI``, ``D``, ``TEAM`` (``PURSUER`` or ``EVADER``), ``FLOW`` (the flow model's
+kind) and ``SHAPE`` (Jeffery's B), built by :func:`swimmer_table`.  A swimmer whose ``alive`` flag is 0 (a captured evader)
 neither moves nor stirs the fluid.
 
 During a decision time the controls Omega are constant; the interval is split into substeps of
@@ -33,13 +40,13 @@ import numpy as np
 
 from hydrotheory.physics.constraints import NO_LAW, imposed_heading
 from hydrotheory.core.jit import jit
-from hydrotheory.physics.flows import FLOW_MODELS, FREE, flow, image_flow
+from hydrotheory.physics.flows import FLOW_MODELS, FREE, flow, flow_gradient_n, image_flow
 
-__all__ = ["V", "VARPI", "D", "TEAM", "FLOW", "PURSUER", "EVADER", "swimmer_table", "turn_rate", "rates",
+__all__ = ["V", "VARPI", "D", "TEAM", "FLOW", "SHAPE", "PURSUER", "EVADER", "swimmer_table", "turn_rate", "rates",
            "rotate", "rk4_substep", "substeps_for", "new_work", "COURANT", "C0", "S0", "OM", "GAMMA_LAW"]
 
-V, VARPI, D, TEAM, FLOW = range(5)
-N_COLUMNS = 5
+V, VARPI, D, TEAM, FLOW, SHAPE = range(6)
+N_COLUMNS = 6
 PURSUER, EVADER = 0.0, 1.0
 #: Fraction of the local time scale covered by one adaptive substep.
 COURANT = 0.04
@@ -52,7 +59,7 @@ WORK_COLUMNS = 21
 
 def swimmer_table(params, n_pursuers: int = 1, n_evaders: int = 1) -> np.ndarray:
     """The (N, 5) parameter table: pursuers first (all with ``params.pursuer``), then evaders."""
-    rows = [(a.v, a.varpi, a.D, team, FLOW_MODELS["dipole"])
+    rows = [(a.v, a.varpi, a.D, team, FLOW_MODELS["dipole"], a.B)
             for a, team, n in ((params.pursuer, PURSUER, n_pursuers), (params.evader, EVADER, n_evaders))
             for _ in range(n)]
     return np.array(rows, dtype=np.float64).reshape(-1, N_COLUMNS)
@@ -105,6 +112,24 @@ def rates(x, y, c, s, alive, table, Om, boundary, out, col):
         out[i, col] = table[i, V] * c[i] + ux
         out[i, col + 1] = table[i, V] * s[i] + uy
         out[i, col + 2] = Om[i] + 0.5 * w
+        if table[i, SHAPE] != 0.0:
+            out[i, col + 2] += table[i, SHAPE] * _strain_along(x, y, c, s, alive, table, i)
+
+
+@jit
+def _strain_along(x, y, c, s, alive, table, i):
+    """n_perp . E n of the others' total flow at swimmer i, E the strain rate (Jeffery's term)."""
+    gxx, gxy, gyx, gyy = 0.0, 0.0, 0.0, 0.0
+    for j in range(x.shape[0]):
+        if j == i or alive[j] == 0:
+            continue
+        a, b, e, d = flow_gradient_n(int(table[j, FLOW]), x[i] - x[j], y[i] - y[j], c[j], s[j], table[j, D])
+        gxx += a
+        gxy += b
+        gyx += e
+        gyy += d
+    exy = 0.5 * (gxy + gyx)
+    return (gyy - gxx) * c[i] * s[i] + exy * (c[i] * c[i] - s[i] * s[i])
 
 
 # Taylor coefficients (-1)^k / (2k)! and (-1)^k / (2k+1)! for rotate.

@@ -22,9 +22,9 @@ that a wall or a confining arena makes of a source; ``FREE`` (the paper's unboun
 has none, and the step kernel does not call the hook for it.
 """
 from hydrotheory.core.jit import jit
-from hydrotheory.physics.dipole import dipole_flow_n, dipole_gradient
+from hydrotheory.physics.dipole import dipole_flow_n, dipole_gradient, dipole_gradient_n
 
-__all__ = ["DIPOLE", "FLOW_MODELS", "FREE", "BOUNDARIES", "flow", "flow_gradient", "image_flow"]
+__all__ = ["DIPOLE", "FLOW_MODELS", "FREE", "BOUNDARIES", "flow", "flow_gradient", "flow_gradient_n", "image_flow"]
 
 DIPOLE = 0
 #: Kind of each flow model by name (the ``flow`` of a swimmer's parameters).
@@ -44,6 +44,12 @@ def flow(kind, dx, dy, nx, ny, strength):
 def flow_gradient(kind, dx, dy, theta, strength):
     """Velocity gradient (g_xx, g_xy, g_yx, g_yy) of the source's flow at displacement (dx, dy)."""
     return dipole_gradient(dx, dy, theta, strength)
+
+
+@jit
+def flow_gradient_n(kind, dx, dy, nx, ny, strength):
+    """:func:`flow_gradient` for a source heading vector (nx, ny) (the integrator's form)."""
+    return dipole_gradient_n(dx, dy, nx, ny, strength)
 
 
 @jit

@@ -1,13 +1,14 @@
 r"""Equations of motion (1)-(2) of N swimmers and their reduction to Eqs. (6)-(7), in sympy.
 
 Swimmer i at :math:`(x_i, y_i)` with heading :math:`\theta_i`, speed :math:`v_i`, dipole
-strength :math:`D_i` and control :math:`\Omega_i` moves with
+strength :math:`D_i`, control :math:`\Omega_i` and Jeffery shape factor :math:`B_i` moves with
 
 .. math::
 
     \dot{\mathbf x}_i = v_i \mathbf n_i + \sum_{j \ne i} \mathbf u_{D_j, \theta_j}(\mathbf x_i - \mathbf x_j),
     \qquad
-    \dot\theta_i = \Omega_i + \tfrac12 \sum_{j \ne i} \omega_{D_j, \theta_j}(\mathbf x_i - \mathbf x_j),
+    \dot\theta_i = \Omega_i + \tfrac12 \sum_{j \ne i} \omega_{D_j, \theta_j}(\mathbf x_i - \mathbf x_j)
+                   + B_i\, \mathbf n_i^\perp\cdot\mathsf E\,\mathbf n_i,
 
 with the dipole field of Eq. (A5) and its vorticity (A7) from :mod:`.dipole` (Stokes flow is
 linear, so the fields add).  For the pair under the constraint
@@ -25,19 +26,20 @@ since :math:`\dot\theta_p = 2\dot\phi_e - \dot\theta_e` under the constraint,
 import sympy as sp
 
 from hydrotheory.symbolic.dipole import THETA, dipole_velocity, dipole_vorticity, heading
-from hydrotheory.symbolic.flow import X, Y
+from hydrotheory.symbolic.flow import X, Y, gradient_tensor
+from hydrotheory.symbolic.jeffery import jeffery_rate
 
 __all__ = ["swimmer_symbols", "swimmer_rates", "reduced_rates_with_dipoles"]
 
 
 def swimmer_symbols(n: int):
-    """Symbols (x_i, y_i, theta_i, v_i, D_i, Omega_i) for i = 0 .. n-1."""
-    return [sp.symbols(f"x_{i} y_{i} theta_{i} v_{i} D_{i} Omega_{i}", real=True) for i in range(n)]
+    """Symbols (x_i, y_i, theta_i, v_i, D_i, Omega_i, B_i) for i = 0 .. n-1."""
+    return [sp.symbols(f"x_{i} y_{i} theta_{i} v_{i} D_{i} Omega_{i} B_{i}", real=True) for i in range(n)]
 
 
 def _field_at(source, x, y):
     """Velocity and vorticity at (x, y) of the dipole ``source`` = (x_j, y_j, theta_j, v_j, D_j, .)."""
-    xj, yj, tj, _, Dj, _ = source
+    xj, yj, tj, _, Dj = source[:5]
     dx, dy = x - xj, y - yj
     u = dipole_velocity(Dj, tj, dx, dy)
     w = dipole_vorticity(Dj, THETA).subs({THETA: tj}).subs({X: dx, Y: dy}, simultaneous=True)
@@ -48,14 +50,19 @@ def swimmer_rates(n: int, symbols=None):
     """[(dx_i/dt, dy_i/dt, dtheta_i/dt)] of Eqs. (1)-(2) for n swimmers."""
     sw = swimmer_symbols(n) if symbols is None else symbols
     out = []
-    for i, (x, y, th, v, _, Om) in enumerate(sw):
+    for i, row in enumerate(sw):
+        x, y, th, v, _, Om = row[:6]
+        shape = row[6] if len(row) > 6 else sp.Integer(0)
         n_i = heading(th)
         ux, uy, w = sp.Integer(0), sp.Integer(0), sp.Integer(0)
         for j, src in enumerate(sw):
             if j != i:
-                u, wj = _field_at(src, x, y)
+                u, wj = _field_at(src, X, Y)
                 ux, uy, w = ux + u[0], uy + u[1], w + wj
-        out.append((v * n_i[0] + ux, v * n_i[1] + uy, Om + w / 2))
+        at = {X: x, Y: y}
+        strain = jeffery_rate(sp.Matrix([ux, uy]), th).subs(at, simultaneous=True)
+        out.append((v * n_i[0] + ux.subs(at, simultaneous=True), v * n_i[1] + uy.subs(at, simultaneous=True),
+                    Om + w.subs(at, simultaneous=True) / 2 + shape * strain))
     return out
 
 
