@@ -88,6 +88,10 @@ def test_entry_equals_the_simulate_command(params, run_dir, tmp_path):
     assert {"value", "pursuer_mixture", "evader_mixture", "pursuer_regret", "evader_regret"} <= set(info)
     assert set(info["pursuer_mixture"]) == {"run0/phase01", "actions:+"}
     assert sum(info["evader_mixture"].values()) == pytest.approx(1.0)
+    census = pd.read_csv(out / "census.csv")
+    # run0/phase02 learned against run0/phase01 (its census); run0/phase01 against the absent uniform evader
+    assert set(census.member) == {"run0/phase02"} and set(census.opponent) == {"run0/phase01"}
+    assert census.share.sum() == pytest.approx(1.0)
 
 
 def test_a_rerun_reuses_finished_pairs_and_plays_only_missing_episodes(params, run_dir, tmp_path, monkeypatch):

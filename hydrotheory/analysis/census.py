@@ -5,7 +5,7 @@ for a census every game counts once, in one category per side:
 
 * pursuer: ``switch`` (a switch of Fig. 3, or both relations of Eq. C1 held in the game),
   else ``mirroring``, else ``tailgating``, else ``other``;
-* evader: ``defense`` (the stall of Sec. III.B, the most specific), else ``twirling``, else
+* evader: ``defense`` (the stall of Sec. IV.B, the most specific), else ``twirling``, else
   ``linear escape`` (a straight flight also happens inside a defense or before a loop), else
   ``other``.
 
@@ -22,7 +22,7 @@ import pandas as pd
 from hydrotheory.analysis.strategies import DEFENSE, LINEAR_ESCAPE, MIRRORING, SWITCHING, TAILGATING, TWIRLING
 
 __all__ = ["PURSUER_CATEGORIES", "EVADER_CATEGORIES", "CENSUS_COLUMNS", "categories", "census_of",
-           "census_table"]
+           "census_table", "census_text"]
 
 PURSUER_CATEGORIES = ("mirroring", "tailgating", "switch", "other")
 EVADER_CATEGORIES = ("defense", "linear escape", "twirling", "other")
@@ -73,3 +73,13 @@ def census_table(population, results: dict) -> pd.DataFrame:
     if not frames:
         return pd.DataFrame(columns=list(CENSUS_COLUMNS))
     return pd.concat(frames, ignore_index=True)[list(CENSUS_COLUMNS)]
+
+
+def census_text(table: pd.DataFrame) -> str:
+    """The census as text: per member, the share of each category (the won share in brackets)."""
+    lines = []
+    for member, rows in table.groupby("member", sort=False):
+        first = rows.iloc[0]
+        cells = "  ".join(f"{r.category} {r.share:.2f} ({r.won_share:.2f})" for r in rows.itertuples())
+        lines.append(f"  {member} ({first.role} vs {first.opponent}, {first.episodes} games): {cells}")
+    return "\n".join(["census: share of games by strategy (won share)"] + lines) if lines else ""

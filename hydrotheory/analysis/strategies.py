@@ -1,4 +1,4 @@
-r"""Recognising the strategies of Sec. III and Figs. 2-3 in a trajectory.
+r"""Recognising the strategies of Sec. IV and Figs. 2-3 in a trajectory.
 
 A trajectory is an array (or DataFrame) with the columns
 :data:`hydrotheory.sim.game.TRAJECTORY_COLUMNS`, one row per decision time.
@@ -22,14 +22,14 @@ uncorrelated random walk of 0.44 rad per decision and the longest run of
 qualifying window centres was 49 decisions (0.49 T0), so the defaults label no
 random game.
 
-Evader (Sec. III.B):
+Evader (Sec. IV.B-C):
 
 * ``hydrodynamic_defense``: the pursuer gains by swimming, closing speed
   :math:`c = v_p\cos\Phi_e + v_e\cos\Phi_p > 0`, but the dipole flows, which are
   purely radial, open the gap at the rate
   :math:`h = (D_p\cos 2\Phi_e + D_e\cos 2\Phi_p)/R` (see :mod:`hydrotheory.theory.defense`)
   and cancel most of it (``h >= cancel * c``), so the pursuer is kept at bay, for at
-  least ``defense_T0`` ("at a fixed distance", Sec. III.B: a tailgater behind a straight
+  least ``defense_T0`` ("at a fixed distance", Sec. IV.B: a tailgater behind a straight
   evader stalls at R = (D_p + D_e)/(v_p - v_e) = 1.2 for good);
 * ``linear_escape``: the evader's *path* is straight: over every window of
   ``escape_window_T0`` its displacement is at least ``straightness`` times the length of

@@ -18,8 +18,8 @@ defines the meta-game of :mod:`hydrotheory.analysis.metagame`: A[i, j] = <T>/Tma
 against evader j, the pursuer minimising.
 
 Per-pair results are stored as ``pairs/<hash>.npz`` with their identity (both policies' arrays,
-parameters, seed, a hash of the sources that decide games and labels); a rerun reuses a stored pair whose identity matches
-and plays only the episodes it lacks.
+parameters, seed, a hash of the sources that decide games and labels); a rerun reuses a stored
+pair whose identity matches and plays only the episodes it lacks.
 """
 from __future__ import annotations
 
@@ -48,9 +48,9 @@ from hydrotheory.sim import kinematic
 from hydrotheory.sim.game import play_episode
 
 __all__ = ["ROLES", "BASELINES", "LABELS", "CROSSPLAY_COLUMNS", "Member", "Population", "PairGames",
-           "baseline_members", "phase_member", "code_digest", "response_member", "targeted_best_responses", "policy_digest",
-           "label_mask", "play_labelled", "play_tournament", "crossplay_frame", "crossplay_matrix", "metagame_of", "metagame_json",
-           "metagame_table", "run_tournament"]
+           "baseline_members", "phase_member", "response_member", "targeted_best_responses", "policy_digest",
+           "code_digest", "label_mask", "play_labelled", "play_tournament", "crossplay_frame", "crossplay_matrix",
+           "metagame_of", "metagame_json", "metagame_table", "run_tournament"]
 
 ROLES = ("pursuer", "evader")
 #: Baselines of a population; the last four only pursue.

@@ -5,6 +5,9 @@ import argparse
 import os
 from pathlib import Path
 
+import pandas as pd
+
+from hydrotheory.analysis.census import census_text
 from hydrotheory.analysis.tournament import (BASELINES, ROLES, Population, baseline_members, metagame_of,
                                              metagame_table, phase_member, run_tournament, targeted_best_responses)
 from hydrotheory.commands._common import add_param_options, default_workers, params_from_args
@@ -22,8 +25,9 @@ def register(sub) -> None:
         description="Play every pursuer against every evader of a population: the learner of every phase of "
                     "every run given, plus baselines (and optional best responses trained here). Writes "
                     "OUT/crossplay.csv (one row per pair: <T>/Tmax, sem, capture fraction, share of games per "
-                    "strategy label), OUT/metagame.json (value, Nash mixtures, regrets) and OUT/pairs/ (reused "
-                    "by a rerun), and prints the meta-game.")
+                    "strategy label), OUT/metagame.json (value, Nash mixtures, regrets), OUT/census.csv (each "
+                    "learner's games against its training opponent by strategy) and OUT/pairs/ (reused by a "
+                    "rerun), and prints the meta-game and the census.")
     p.add_argument("--runs", nargs="+", required=True, metavar="DIR",
                    help="training run directories (runK/ with a manifest) or folders holding run*/")
     p.add_argument("--episodes", type=int, required=True, metavar="N", help="games per pair")
@@ -128,5 +132,8 @@ def run(args: argparse.Namespace) -> int:
                            workers=args.workers or default_workers(), progress=True)
     solution, matrix = metagame_of(frame)
     print(metagame_table(solution, matrix))
-    print(f"wrote {Path(args.out) / 'crossplay.csv'} ({len(frame)} pairs) and {Path(args.out) / 'metagame.json'}")
+    census = pd.read_csv(Path(args.out) / "census.csv")
+    if len(census):
+        print(census_text(census))
+    print(f"wrote {args.out}/crossplay.csv ({len(frame)} pairs), metagame.json and census.csv")
     return 0
