@@ -1,49 +1,89 @@
 """The ``hydrotheory`` command: one subcommand per module in ``hydrotheory.commands``.
 
 Each command module defines ``register(subparsers)``, which adds its parser and
-sets ``func``; heavy imports stay inside the command's ``run`` so that
-``hydrotheory --help`` is instant.  Errors a user can cause
-(:class:`hydrotheory.core.errors.HydrotheoryError`) are printed as one line on
-stderr with exit status 2, and no output file is written.
+sets ``func``.  Only the module of the command being run is imported (all of
+them for ``--help``), so that a command does not pay for the others' imports.
+
+One error path: whatever a user or the machine can cause -- a bad value, a
+damaged or foreign file, a folder that cannot be written, a full disk -- ends
+as one line ``hydrotheory COMMAND: error: ...`` on stderr and a non-zero exit
+status (2 for input, 1 for the file system), with no traceback.  Commands check
+their inputs and output locations before any computation, so a refused command
+writes nothing.  Ctrl-C stops the command and its workers, prints one line and
+exits with 130.
 """
 from __future__ import annotations
 
 import argparse
 import importlib
+import os
+import signal
 import sys
 
-from hydrotheory.core.errors import HydrotheoryError
+from hydrotheory.core.batch import quiet_resource_tracker
+from hydrotheory.core.errors import HydrotheoryError, StorageError
 
 COMMANDS = ("simulate", "verify", "baseline", "train", "reproduce", "sweep", "exploit", "tournament", "gap", "movie")
 
 
-def build_parser() -> argparse.ArgumentParser:
+def _register(sub, name: str) -> None:
+    try:
+        module = importlib.import_module(f"hydrotheory.commands.{name}")
+    except ModuleNotFoundError as exc:
+        if exc.name == f"hydrotheory.commands.{name}":
+            return  # command not built yet
+        raise
+    module.register(sub)
+
+
+def build_parser(argv: list[str] | None = None) -> argparse.ArgumentParser:
+    """The parser; with ``argv`` naming a command, only that command is registered."""
     parser = argparse.ArgumentParser(
         prog="hydrotheory",
         description="Pursuit and evasion of microswimmers at low Reynolds number (Borra et al. 2022).")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
-    for name in COMMANDS:
-        try:
-            module = importlib.import_module(f"hydrotheory.commands.{name}")
-        except ModuleNotFoundError as exc:
-            if exc.name == f"hydrotheory.commands.{name}":
-                continue  # command not built yet
-            raise
-        module.register(sub)
+    wanted = [argv[0]] if argv and argv[0] in COMMANDS else COMMANDS
+    for name in wanted:
+        _register(sub, name)
     return parser
 
 
+def _fail(command: str, message: str, status: int) -> int:
+    print(f"hydrotheory {command}: error: {message}", file=sys.stderr, flush=True)
+    return status
+
+
+def _interrupted(command: str, entry: bool) -> int:
+    """One line for Ctrl-C.  The command has stopped its workers; as the program's entry point, leave
+    at once, so that no clean-up hook of a library (a half-started cluster, a pool) can print more."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)   # a second Ctrl-C must not interrupt the clean-up
+    print(f"hydrotheory {command}: interrupted", file=sys.stderr, flush=True)
+    if entry:
+        sys.stdout.flush()
+        os._exit(130)
+    return 130
+
+
 def main(argv: list[str] | None = None) -> int:
-    parser = build_parser()
+    """Run the command line ``argv`` (default: the process's own, as the program's entry point)."""
+    entry = argv is None
+    argv = sys.argv[1:] if argv is None else list(argv)
+    parser = build_parser(argv)
     args = parser.parse_args(argv)
+    quiet_resource_tracker()
     try:
         return int(args.func(args) or 0)
+    except StorageError as exc:
+        return _fail(args.command, str(exc), 1)
     except HydrotheoryError as exc:
-        print(f"hydrotheory {args.command}: error: {exc}", file=sys.stderr)
-        return 2
+        return _fail(args.command, str(exc), 2)
     except KeyboardInterrupt:
-        print(f"hydrotheory {args.command}: interrupted", file=sys.stderr)
-        return 130
+        return _interrupted(args.command, entry)
+    except OSError as exc:  # a file-system fault no command foresaw: still one line naming the file
+        where = f"{exc.filename}: " if exc.filename else ""
+        return _fail(args.command, f"{where}{exc.strerror or exc}", 1)
+    except UnicodeDecodeError as exc:
+        return _fail(args.command, f"cannot decode a file as UTF-8 text ({exc.reason} at byte {exc.start})", 2)
 
 
 if __name__ == "__main__":

@@ -49,7 +49,18 @@ _ACTION_CODES = {"0": 0, "+": 1, "-": 2}
 __all__ = ["Policy", "RANDOM", "STRAIGHT", "SEQUENCE", "SOFTMAX", "PURE_PURSUIT", "N_ACTIONS",
            "random_policy", "straight_policy", "sequence_policy", "softmax_policy",
            "pure_pursuit_policy", "controller_policy", "CONTROLLER", "NO_ACTION", "parse_policy", "save_policy", "load_policy",
+           "check_seat", "MAX_WEIGHT", "MAX_PERSISTENCY",
            "choose_action", "softmax_probs", "needs_features"]
+
+
+#: Largest |xi| a policy file may hold: beyond it xi . F could overflow to inf inside the
+#: softmax (features reach |D| / Rc^2 <= 1e25 within the parameter bounds); any meaningful
+#: policy is deterministic long before (a logit gap of 1e3 is a certainty).
+MAX_WEIGHT = 1e12
+#: Largest persistency N_p: more than the decisions of any game (1e7), so every larger N_p
+#: plays alike.
+MAX_PERSISTENCY = 10**7
+ROLES = ("pursuer", "evader")
 
 
 @dataclass(frozen=True)
@@ -58,6 +69,7 @@ class Policy:
     ints: np.ndarray = field(default_factory=lambda: np.zeros(1, dtype=np.int64))
     weights: np.ndarray = field(default_factory=lambda: np.zeros((N_ACTIONS, N_FEATURES)))
     name: str = ""
+    role: str = ""      # the seat a policy file was trained for ("pursuer", "evader"; "" if none)
 
 
 def random_policy() -> Policy:
@@ -82,22 +94,26 @@ def softmax_policy(xi) -> Policy:
     return Policy(SOFTMAX, weights=xi, name="softmax-linear")
 
 
-def controller_policy(law: int, gammas, name: str = "controller") -> Policy:
+def controller_policy(law: int, Gammas, name: str = "controller") -> Policy:
     """A full-information controller: heading law ``law`` with Gamma per decision (last repeated)."""
-    arr = np.ascontiguousarray(gammas, dtype=np.float64).reshape(1, -1)
+    arr = np.ascontiguousarray(Gammas, dtype=np.float64).reshape(1, -1)
     if arr.size == 0 or not np.all(np.isfinite(arr)):
         raise PolicyFileError("a controller needs a non-empty array of finite Gamma angles")
     return Policy(CONTROLLER, ints=np.array([int(law)], dtype=np.int64), weights=arr, name=name)
 
 
 def pure_pursuit_policy(n_p: int) -> Policy:
-    if isinstance(n_p, bool) or int(n_p) != n_p or n_p < 1:
-        raise PolicyFileError(f"pure-pursuit persistency N_p must be an integer >= 1, got {n_p!r}")
+    if isinstance(n_p, bool) or int(n_p) != n_p or not 1 <= n_p <= MAX_PERSISTENCY:
+        raise PolicyFileError(f"pure-pursuit persistency N_p must be an integer in [1, {MAX_PERSISTENCY}], "
+                              f"got {n_p!r}")
     return Policy(PURE_PURSUIT, ints=np.array([int(n_p)], dtype=np.int64), name=f"pure-pursuit:{n_p}")
 
 
-def parse_policy(spec: str) -> Policy:
-    """Policy from a command-line KIND: random, straight, actions:SEQ, pure-pursuit:N_P, FILE.npz."""
+def parse_policy(spec: str, seat: str | None = None, allow_swap: bool = False) -> Policy:
+    """Policy from a command-line KIND: random, straight, actions:SEQ, pure-pursuit:N_P, FILE.npz.
+
+    ``seat`` and ``allow_swap`` go to :func:`load_policy` for a file.
+    """
     if spec == "random":
         return random_policy()
     if spec == "straight":
@@ -114,46 +130,80 @@ def parse_policy(spec: str) -> Policy:
         try:
             n_p = int(raw)
         except ValueError:
-            raise PolicyFileError(f"pure-pursuit:N_P needs an integer N_P >= 1, got {raw!r}") from None
+            raise PolicyFileError(f"pure-pursuit:N_P needs an integer N_P in [1, {MAX_PERSISTENCY}], "
+                                  f"got {raw!r}") from None
         return pure_pursuit_policy(n_p)
     if spec.endswith(".npz"):
-        return load_policy(spec)
+        return load_policy(spec, seat, allow_swap)
     raise PolicyFileError(
         f"unknown policy {spec!r}; use random, straight, actions:SEQ, pure-pursuit:N_P or a .npz file")
 
 
-def save_policy(path, xi, **extra) -> None:
-    """Write a softmax-linear policy as .npz (no pickle), atomically."""
+def save_policy(path, xi, **extra) -> dict:
+    """Write a softmax-linear policy as .npz (no pickle), atomically; returns the file's record.
+
+    A ``role`` entry among ``extra`` records the seat the policy was trained for.
+    """
 
     xi = softmax_policy(xi).weights
     arrays = {k: np.asarray(v) for k, v in extra.items()}
-    atomic_savez(path, format=np.array(POLICY_FORMAT), kind=np.array("softmax-linear"), xi=xi, **arrays)
+    return atomic_savez(path, format=np.array(POLICY_FORMAT), kind=np.array("softmax-linear"), xi=xi, **arrays)
 
 
-def load_policy(path) -> Policy:
-    """Read a softmax-linear policy file; unreadable, foreign or pickled files are refused."""
-    path = Path(path)
+def _read_policy_arrays(path: Path) -> tuple[np.ndarray, str]:
+    """(xi, recorded role) of a policy file; anything but a hydrotheory policy .npz is refused."""
     try:
-        with np.load(path, allow_pickle=False) as data:
+        data = np.load(path, allow_pickle=False)
+        if not isinstance(data, np.lib.npyio.NpzFile):
+            raise PolicyFileError(f"{path}: not a policy .npz archive (a bare .npy array)")
+        with data:
             keys = set(data.files)
             if "format" not in keys or str(data["format"]) != POLICY_FORMAT:
                 raise PolicyFileError(f"{path}: not a hydrotheory policy file (missing or foreign 'format')")
             if "xi" not in keys:
                 raise PolicyFileError(f"{path}: policy file has no 'xi' weights")
             xi = np.array(data["xi"], dtype=np.float64)
+            role = str(data["role"]) if "role" in keys and data["role"].ndim == 0 else ""
     except PolicyFileError:
         raise
     except FileNotFoundError:
         raise PolicyFileError(f"{path}: no such policy file") from None
+    except IsADirectoryError:
+        raise PolicyFileError(f"{path}: is a folder, not a policy file") from None
     except ValueError as exc:  # numpy refuses object arrays without allow_pickle
         raise PolicyFileError(f"{path}: refused, it needs pickle or is malformed ({exc})") from None
-    except (OSError, zipfile.BadZipFile, EOFError, KeyError) as exc:
+    except (OSError, zipfile.BadZipFile, EOFError, KeyError, TypeError) as exc:
         raise PolicyFileError(f"{path}: unreadable policy file ({exc})") from None
+    return xi, role
+
+
+def load_policy(path, seat: str | None = None, allow_swap: bool = False) -> Policy:
+    """Read a softmax-linear policy file; unreadable, foreign, pickled or overflowing files are refused.
+
+    With ``seat`` ("pursuer" or "evader"), a file recording the other role is refused
+    unless ``allow_swap``.
+    """
+    path = Path(path)
+    xi, role = _read_policy_arrays(path)
     try:
         pol = softmax_policy(xi)
     except PolicyFileError as exc:
         raise PolicyFileError(f"{path}: {exc}") from None
-    return Policy(SOFTMAX, weights=pol.weights, name=path.name)
+    if np.abs(pol.weights).max() > MAX_WEIGHT:
+        raise PolicyFileError(f"{path}: weights |xi| = {np.abs(pol.weights).max():g} exceed the allowed "
+                              f"{MAX_WEIGHT:g} (they would overflow the softmax)")
+    if role not in ("", *ROLES):
+        raise PolicyFileError(f"{path}: unknown recorded role {role!r}; allowed: {', '.join(ROLES)}")
+    return check_seat(Policy(SOFTMAX, weights=pol.weights, name=path.name, role=role), seat, allow_swap, path)
+
+
+def check_seat(policy: Policy, seat: str | None, allow_swap: bool = False, where=None) -> Policy:
+    """Refuse a policy file trained for the other seat (``allow_swap``: play it there on purpose)."""
+    if seat is None or not policy.role or policy.role == seat or allow_swap:
+        return policy
+    article = "an" if policy.role[0] in "aeiou" else "a"
+    raise PolicyFileError(f"{where or policy.name}: the file holds {article} {policy.role} policy, given the "
+                          f"{seat}'s seat; pass --allow-role-swap to play it there on purpose")
 
 
 def needs_features(kind: int) -> bool:

@@ -2,23 +2,24 @@
 from __future__ import annotations
 
 import argparse
-import os
-
-from hydrotheory.commands._common import add_param_options, default_workers, params_from_args
-from hydrotheory.core.errors import HydrotheoryError
-from hydrotheory.analysis.baseline import check_scan, parse_np_list
 import time
 from pathlib import Path
-from hydrotheory.analysis.baseline import best_persistency, pure_pursuit_scan
-from hydrotheory.core.stats import game_summary
+
+from hydrotheory.agents.policies import MAX_PERSISTENCY, load_policy, random_policy
+from hydrotheory.analysis.baseline import best_persistency, check_scan, parse_np_list, pure_pursuit_scan
+from hydrotheory.commands._common import (MAX_EPISODES, add_param_options, add_role_swap_option, check_int,
+                                          check_output_dir, check_seed, check_workers,
+                                          default_workers, params_from_args)
+from hydrotheory.core.errors import HydrotheoryError
 from hydrotheory.core.io import atomic_write_text
-from hydrotheory.agents.policies import load_policy
-from hydrotheory.sim.game import play_episodes
-from hydrotheory.agents.policies import random_policy
+from hydrotheory.core.stats import game_summary
 from hydrotheory.figures import style
 from hydrotheory.figures.fig4_pure_pursuit import fig4_pure_pursuit_scan
+from hydrotheory.sim.game import play_episodes
 
 DEFAULT_NP_TEXT = "1,5,20,50,100,200,400,800,1600,5000"
+SCAN_FILE = "pure_pursuit_scan.csv"
+FIGURE_STEM = "fig4_pure_pursuit"
 
 
 def register(sub) -> None:
@@ -37,60 +38,61 @@ def register(sub) -> None:
                    help="also play this learned pursuer against the random evader (same seed) "
                         "and draw it on the figure")
     p.add_argument("--figure", action="store_true", help="also write DIR/fig4_pure_pursuit.pdf/.png")
+    add_role_swap_option(p)
     add_param_options(p)
     p.set_defaults(func=run)
 
 
-def check_output_dir(path: str) -> None:
-    """Refuse an output folder that cannot be created or written, before any work."""
-    path = os.path.abspath(path)
-    if os.path.exists(path) and not os.path.isdir(path):
-        raise HydrotheoryError(f"--out {path!r} exists and is not a folder")
-    probe = path
-    while not os.path.exists(probe):
-        probe = os.path.dirname(probe)
-    if not os.path.isdir(probe) or not os.access(probe, os.W_OK | os.X_OK):
-        raise HydrotheoryError(f"--out {path!r} cannot be created: {probe!r} is not a writable folder")
+def _n_p_values(text: str) -> tuple:
+    n_p = parse_np_list(text)
+    too_big = [v for v in n_p if v > MAX_PERSISTENCY]
+    if too_big:
+        raise HydrotheoryError(f"--np: N_p must be an integer in [1, {MAX_PERSISTENCY}], got {too_big[0]}")
+    return n_p
+
+
+def _check_outputs(args) -> None:
+    """The folder and every file the scan will write, before any game."""
+    check_output_dir(args.out, "--out", parents=True)
+    out = Path(args.out)
+    names = [SCAN_FILE] + ([f"{FIGURE_STEM}.pdf", f"{FIGURE_STEM}.png"] if args.figure else [])
+    for name in names:
+        if (out / name).is_dir():
+            raise HydrotheoryError(f"--out {args.out!r}: {name} there is a folder; the scan writes a file of that name")
 
 
 def run(args: argparse.Namespace) -> int:
-
     params = params_from_args(args)
-    n_p = parse_np_list(args.n_p)
+    n_p = _n_p_values(args.n_p)
+    check_int("--episodes", args.episodes, 1, MAX_EPISODES)
     check_scan(n_p, args.episodes)
-    if args.workers is not None and args.workers < 1:
-        raise HydrotheoryError(f"--workers must be >= 1, got {args.workers}")
-    learned = None
-    if args.learned:
-        learned = load_policy(args.learned)
-    check_output_dir(args.out)
+    check_seed(args.seed)
+    check_workers(args.workers)
+    learned = load_policy(args.learned, "pursuer", args.allow_role_swap) if args.learned else None
+    _check_outputs(args)
     return _scan(params, n_p, learned, args)
 
 
 def _scan(params, n_p, learned, args) -> int:
-
-
     workers = args.workers or default_workers()
     t0 = time.perf_counter()
     scan = pure_pursuit_scan(params, n_p, args.episodes, seed=args.seed, workers=workers, progress=True)
     out = Path(args.out)
-    atomic_write_text(out / "pure_pursuit_scan.csv", scan.to_csv(index=False, float_format="%.17g"))
+    atomic_write_text(out / SCAN_FILE, scan.to_csv(index=False, float_format="%.17g"))
     best = best_persistency(scan)
-    print(f"wrote {out / 'pure_pursuit_scan.csv'} ({len(scan)} N_p x {args.episodes} games, "
+    print(f"wrote {out / SCAN_FILE} ({len(scan)} N_p x {args.episodes} games, "
           f"{time.perf_counter() - t0:.1f} s, {workers} workers)")
     print(f"minimum <T>/Tmax = {best['mean_T_over_Tmax']:.4f} +- {best['sem']:.4f} (sem) at N_p = {int(best['N_p'])}, "
           f"capture fraction {best['capture_fraction']:.3f}")
     learned_point = None
     if learned is not None:
-
         T, cap = play_episodes(params, learned, random_policy(), args.episodes, seed=args.seed,
                                workers=workers, progress=True)
         learned_point = game_summary(T, cap, params.max_decisions)
         print(f"learned pursuer {learned.name}: <T>/Tmax = {learned_point['mean_T_over_Tmax']:.4f} "
               f"+- {learned_point['sem']:.4f} (sem)")
     if args.figure:
-
         lp = None if learned_point is None else (learned_point["mean_T_over_Tmax"], learned_point["sem"])
-        paths = style.save(fig4_pure_pursuit_scan(scan, learned=lp), out / "fig4_pure_pursuit")
+        paths = style.save(fig4_pure_pursuit_scan(scan, learned=lp), out / FIGURE_STEM)
         print("wrote " + ", ".join(paths))
     return 0

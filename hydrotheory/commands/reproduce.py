@@ -3,12 +3,12 @@ from __future__ import annotations
 
 import argparse
 
-from hydrotheory.commands._common import add_param_options, default_workers, params_from_args
-from hydrotheory.reproduce.pipeline import PAPER, QUICK, plan_with
 import shlex
 import sys
-from hydrotheory.core.errors import HydrotheoryError
-from hydrotheory.reproduce.pipeline import reproduce
+
+from hydrotheory.commands._common import (MAX_EPISODES, add_param_options, check_int, check_seed, check_workers,
+                                          default_workers, params_from_args)
+from hydrotheory.reproduce.pipeline import PAPER, QUICK, plan_with, reproduce
 
 
 def register(sub) -> None:
@@ -33,7 +33,10 @@ def register(sub) -> None:
 
 
 def _plan(args):
-
+    check_seed(args.seed)
+    check_int("--episodes-per-phase", args.episodes_per_phase, 1, MAX_EPISODES // PAPER.phases)
+    check_int("--scan-episodes", args.scan_episodes, 1, MAX_EPISODES)
+    check_workers(args.workers)
     changes = {"seed": args.seed}
     if args.episodes_per_phase is not None:
         changes["episodes_per_phase"] = args.episodes_per_phase
@@ -45,12 +48,8 @@ def _plan(args):
 
 
 def run(args: argparse.Namespace) -> int:
-
-
     params = params_from_args(args)
     plan = _plan(args)
-    if args.workers is not None and args.workers < 1:
-        raise HydrotheoryError(f"--workers must be >= 1, got {args.workers}")
     command = "hydrotheory " + " ".join(shlex.quote(a) for a in sys.argv[1:]) if sys.argv[1:2] == ["reproduce"] \
         else "hydrotheory reproduce"
     ctx = reproduce(args.out, params, plan, data_dir=args.data, force=args.force,

@@ -2,17 +2,24 @@
 from __future__ import annotations
 
 import argparse
-
-from hydrotheory.commands._common import add_param_options, check_output_path, default_workers, params_from_args
-from hydrotheory.core.errors import HydrotheoryError
 import math
+
 import numpy as np
-from hydrotheory.agents.policies import parse_policy
-from hydrotheory.sim.game import TRAJECTORY_COLUMNS, play_episode
-from hydrotheory.core.io import atomic_write_text
 import pandas as pd
-from hydrotheory.sim.game import play_episodes
+
+from hydrotheory.agents.policies import parse_policy
+from hydrotheory.commands._common import (MAX_EPISODES, add_param_options, add_role_swap_option, check_int,
+                                          check_output_file, check_seed, check_workers, default_workers,
+                                          params_from_args)
+from hydrotheory.core.errors import HydrotheoryError
+from hydrotheory.core.io import atomic_write_text
 from hydrotheory.core.stats import mean_sem
+from hydrotheory.sim.game import TRAJECTORY_COLUMNS, play_episode, play_episodes
+
+#: Bounds of an explicit start: positions within 1e6 R0 of the origin, headings within 1e6 rad,
+#: so that the game stays far from overflow (and a start is a place, not a numerical accident).
+MAX_POSITION_OVER_R0 = 1e6
+MAX_HEADING = 1e6
 
 
 def register(sub) -> None:
@@ -28,54 +35,65 @@ def register(sub) -> None:
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--out", metavar="FILE.csv", help="with --episodes: one row per game")
     p.add_argument("--workers", type=int, default=None, help="processes (default: all cores)")
+    add_role_swap_option(p)
     add_param_options(p)
     p.set_defaults(func=run)
 
 
-def _parse_init(text: str):
-
+def _parse_init(text: str, R0: float):
+    """The six numbers of --init, each finite and within the bounds above."""
     try:
         values = [float(v) for v in text.split(",")]
     except ValueError:
         raise HydrotheoryError(f"--init expects six numbers XP,YP,THETA_P,XE,YE,THETA_E, got {text!r}") from None
     if len(values) != 6 or not all(math.isfinite(v) for v in values):
         raise HydrotheoryError(f"--init expects six finite numbers XP,YP,THETA_P,XE,YE,THETA_E, got {text!r}")
+    far = MAX_POSITION_OVER_R0 * R0
+    if any(abs(values[i]) > far for i in (0, 1, 3, 4)):
+        raise HydrotheoryError(f"--init: positions must lie in [-{far:g}, {far:g}] (1e6 R0), got {text!r}")
+    if any(abs(values[i]) > MAX_HEADING for i in (2, 5)):
+        raise HydrotheoryError(f"--init: headings must lie in [-{MAX_HEADING:g}, {MAX_HEADING:g}] rad, got {text!r}")
     return values
 
 
-def run(args: argparse.Namespace) -> int:
-
-
-
-    params = params_from_args(args)
-    pursuer, evader = parse_policy(args.pursuer), parse_policy(args.evader)
+def _check(args, params):
+    """Every input and output location, before any game is played; returns the initial state or None."""
     if (args.init is None) == (args.episodes is None):
         raise HydrotheoryError("give exactly one of --init (one game) or --episodes N (many games)")
+    check_seed(args.seed)
+    check_workers(args.workers)
     if args.init is not None:
         if args.out:
             raise HydrotheoryError("--out goes with --episodes; use --trajectory with --init")
-        init = _parse_init(args.init)
+        init = _parse_init(args.init, params.game.R0)
         if math.hypot(init[3] - init[0], init[4] - init[1]) <= params.Rc:
             raise HydrotheoryError(f"--init: the agents start within the capture radius Rc = {params.Rc:g}")
         if args.trajectory:
-            check_output_path(args.trajectory)
-        return _one_game(params, pursuer, evader, init, args)
-    if args.episodes < 1:
-        raise HydrotheoryError(f"--episodes must be >= 1, got {args.episodes}")
+            check_output_file(args.trajectory, "--trajectory")
+        return init
+    check_int("--episodes", args.episodes, 1, MAX_EPISODES)
     if args.trajectory:
         raise HydrotheoryError("--trajectory goes with --init")
     if args.out:
-        check_output_path(args.out)
+        check_output_file(args.out, "--out")
+    return None
+
+
+def run(args: argparse.Namespace) -> int:
+    params = params_from_args(args)
+    init = _check(args, params)
+    pursuer = parse_policy(args.pursuer, "pursuer", args.allow_role_swap)
+    evader = parse_policy(args.evader, "evader", args.allow_role_swap)
+    if init is not None:
+        return _one_game(params, pursuer, evader, init, args)
     return _many_games(params, pursuer, evader, args)
 
 
 def _one_game(params, pursuer, evader, init, args) -> int:
-
     res = play_episode(params, pursuer, evader, seed=args.seed, init=init, trajectory=bool(args.trajectory))
     print(f"T = {res.T} decisions, T/Tmax = {res.T_over_Tmax:.6f}, "
           f"{'captured' if res.captured else 'not captured (evader wins)'}")
     if args.trajectory:
-
         df = pd.DataFrame(res.trajectory, columns=list(TRAJECTORY_COLUMNS))
         df["action_p"] = df["action_p"].astype(int)
         df["action_e"] = df["action_e"].astype(int)
@@ -84,8 +102,6 @@ def _one_game(params, pursuer, evader, init, args) -> int:
 
 
 def _many_games(params, pursuer, evader, args) -> int:
-
-
     workers = args.workers or default_workers()
     T, cap = play_episodes(params, pursuer, evader, args.episodes, seed=args.seed, workers=workers,
                            progress=True)

@@ -2,10 +2,11 @@
 from __future__ import annotations
 
 import argparse
+from pathlib import Path
 
+from hydrotheory.commands._common import check_workers
 from hydrotheory.core.errors import HydrotheoryError
-from hydrotheory.commands._common import check_output_path
-from hydrotheory.sweep.dask_sweep import expand, load_spec, run_sweep
+from hydrotheory.sweep.dask_sweep import check_out, expand, load_spec, run_sweep
 
 
 def register(sub) -> None:
@@ -24,11 +25,9 @@ def register(sub) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-
     spec = load_spec(args.spec)
     tasks = expand(spec)
-    if args.workers is not None and args.workers < 1:
-        raise HydrotheoryError(f"--workers must be >= 1, got {args.workers}")
+    check_workers(args.workers)
     if args.scheduler and args.workers is not None:
         raise HydrotheoryError("--workers sizes the local cluster; with --scheduler the cluster's workers are used")
     if args.scheduler and "://" not in args.scheduler:
@@ -39,7 +38,7 @@ def run(args: argparse.Namespace) -> int:
             print(f"{t.key}  seed={t.seed}  {point}")
         print(f"{len(tasks)} tasks")
         return 0
-    check_output_path(args.out.rstrip("/") or "/")
+    check_out(Path(args.out))
     table = run_sweep(spec, args.out, scheduler=args.scheduler, workers=args.workers, progress=True)
     _summary(table, spec)
     print(f"{len(table)} tasks -> {args.out}/results.parquet")

@@ -2,18 +2,24 @@
 from __future__ import annotations
 
 import argparse
-
-from hydrotheory.commands._common import add_param_options, params_from_args
-from hydrotheory.core.errors import HydrotheoryError
-from hydrotheory.learning import runs
-from hydrotheory.core.params import Params
+import errno
+import re
 from pathlib import Path
-from hydrotheory.learning.phases import train_runs
+
 import pandas as pd
+
+from hydrotheory.commands._common import (MAX_EPISODES, add_param_options, check_int, check_output_dir,
+                                          check_seed, check_workers, params_from_args)
+from hydrotheory.core.errors import HydrotheoryError, StorageError
+from hydrotheory.core.params import Params
+from hydrotheory.learning import runs
+from hydrotheory.learning.phases import train_runs
 
 #: The paper's plan (Sec. III.B, Fig. 2a): 3 runs x 6 phases x M = 5000 episodes.
 PAPER_PLAN = {"runs": 3, "phases": 6, "episodes_per_phase": 5000, "seed": 0,
               "trajectory_every": 250, "trajectory_last": 10}
+MAX_RUNS = 1000
+_RUN_DIR = re.compile(r"^run\d+$")
 
 
 def register(sub) -> None:
@@ -23,7 +29,8 @@ def register(sub) -> None:
                     "pursuer against the frozen uniform evader, phase 2 the evader against the frozen phase-1 "
                     "pursuer, and so on. Runs go in parallel, one progress bar each; a per-phase summary is "
                     "printed at the end. With --resume, a killed run continues from its last checkpoint and "
-                    "ends identical to an uninterrupted one; the plan and parameters default to the stored ones.")
+                    "ends identical to an uninterrupted one, and damaged or missing files of a run are "
+                    "rebuilt; the plan and parameters default to the stored ones.")
     p.add_argument("--runs", type=int, default=None, help="independent runs (default 3)")
     p.add_argument("--phases", type=int, default=None, help="phases per run (default 6; may grow on --resume)")
     p.add_argument("--episodes-per-phase", type=int, default=None, metavar="M", help="episodes per phase "
@@ -43,15 +50,30 @@ def register(sub) -> None:
     p.set_defaults(func=run)
 
 
-def _stored(out):
-    """Plan and parameters of an existing run0 (for --resume without explicit values)."""
+def _run_dirs(out: Path) -> list[Path]:
+    return sorted((p for p in out.iterdir() if p.is_dir() and _RUN_DIR.match(p.name)), key=lambda p: int(p.name[3:]))
 
-    manifest = runs.read_manifest(runs.run_dir(out, 0))
-    n = len([d for d in out.glob("run*") if runs.manifest_path(d).exists()])
+
+def _started(d: Path) -> bool:
+    """Whether a run folder holds more than a run killed before its manifest leaves (lock, temporaries)."""
+    return any(p.name != "run.lock" and not p.name.endswith(".tmp") for p in d.iterdir())
+
+
+def _stored(out: Path):
+    """Plan and parameters of the existing runs (for --resume without explicit values); ({}, None) if
+    no run got as far as its manifest."""
+    dirs = _run_dirs(out)
+    with_manifest = [d for d in dirs if runs.manifest_path(d).exists()]
+    if not with_manifest:
+        return {"runs": len(dirs)} if dirs else {}, None
+    manifest = runs.read_manifest(with_manifest[0])
     plan = manifest["plan"]
-    return ({"runs": n, "phases": plan["phases"], "episodes_per_phase": plan["episodes_per_phase"],
-             "seed": plan["seed"], "trajectory_every": plan["trajectory_every"],
-             "trajectory_last": plan["trajectory_last"]}, Params.from_dict(manifest["params"]))
+    stored = {key: plan[key] for key in PAPER_PLAN if key != "runs"}
+    stored["runs"] = len(dirs)
+    try:
+        return stored, Params.from_dict(manifest["params"])
+    except HydrotheoryError as exc:
+        raise HydrotheoryError(f"{runs.manifest_path(with_manifest[0])}: stored parameters refused ({exc})") from None
 
 
 def _plan(args, out):
@@ -71,40 +93,52 @@ def _plan(args, out):
 
 
 def _check(plan, args) -> None:
-    for key, lo in (("runs", 1), ("phases", 1), ("episodes_per_phase", 1), ("seed", 0),
-                    ("trajectory_every", 1), ("trajectory_last", 0)):
-        if plan[key] < lo:
-            raise HydrotheoryError(f"--{key.replace('_', '-')} must be an integer >= {lo}, got {plan[key]}")
-    if args.checkpoint_every < 1:
-        raise HydrotheoryError(f"--checkpoint-every must be an integer >= 1, got {args.checkpoint_every}")
-    if args.workers is not None and args.workers < 1:
-        raise HydrotheoryError(f"--workers must be an integer >= 1, got {args.workers}")
+    """Every number in its range (the message names the option and the range)."""
+    check_int("--runs", plan["runs"], 1, MAX_RUNS)
+    check_int("--phases", plan["phases"], 1, MAX_EPISODES)
+    check_int("--episodes-per-phase", plan["episodes_per_phase"], 1, MAX_EPISODES)
+    if plan["phases"] * plan["episodes_per_phase"] > MAX_EPISODES:
+        raise HydrotheoryError(f"--phases x --episodes-per-phase = {plan['phases'] * plan['episodes_per_phase']} "
+                               f"episodes per run; allowed at most {MAX_EPISODES}")
+    check_seed(plan["seed"])
+    check_int("--trajectory-every", plan["trajectory_every"], 1, MAX_EPISODES)
+    check_int("--trajectory-last", plan["trajectory_last"], 0, MAX_EPISODES)
+    check_int("--checkpoint-every", args.checkpoint_every, 1, MAX_EPISODES)
+    check_workers(args.workers)
 
 
-def run(args: argparse.Namespace) -> int:
-
-    out = Path(args.out)
-    plan, params = _plan(args, out)
-    _check(plan, args)
-    if not out.parent.is_dir():
-        raise HydrotheoryError(f"output folder {str(out.parent)!r} does not exist")
-    if not args.resume and out.exists() and (not out.is_dir() or any(out.iterdir())):
+def _check_out(out: Path, resume: bool) -> None:
+    check_output_dir(out, "--out")
+    if resume or not out.exists():
+        return
+    leftovers = all(p.is_dir() and _RUN_DIR.match(p.name) and not _started(p) for p in out.iterdir())
+    if not leftovers:
         raise HydrotheoryError(f"--out {str(out)!r} exists and is not empty; pass --resume to continue "
                                "the runs in it, or choose a new folder")
 
-    train_runs(params, out, runs_=plan["runs"], seed=plan["seed"], phases=plan["phases"],
-               episodes_per_phase=plan["episodes_per_phase"], resume=args.resume,
-               workers=args.workers, progress=True,
-               checkpoint_every=args.checkpoint_every, trajectory_every=plan["trajectory_every"],
-               trajectory_last=plan["trajectory_last"])
+
+def run(args: argparse.Namespace) -> int:
+    out = Path(args.out)
+    plan, params = _plan(args, out)
+    _check(plan, args)
+    _check_out(out, args.resume)
+    try:
+        train_runs(params, out, runs_=plan["runs"], seed=plan["seed"], phases=plan["phases"],
+                   episodes_per_phase=plan["episodes_per_phase"], resume=args.resume,
+                   workers=args.workers, progress=True,
+                   checkpoint_every=args.checkpoint_every, trajectory_every=plan["trajectory_every"],
+                   trajectory_last=plan["trajectory_last"])
+    except StorageError as exc:
+        if exc.errno in (errno.ENOSPC, errno.EDQUOT, errno.EFBIG):
+            raise StorageError(f"{exc}; the runs keep their last checkpoint: free space, then rerun with "
+                               f"--resume", exc.errno) from None
+        raise
     print(summary_text(out, last=min(500, plan["episodes_per_phase"])))
     return 0
 
 
 def summary_text(out, last: int = 500) -> str:
     """The per-phase table: mean T/Tmax of the last ``last`` episodes, one column per run."""
-
-
     data = runs.load_runs(out)
     table = runs.phase_summary(pd.concat([r.episodes for r in data], ignore_index=True), last=last)
     lines = [f"mean T/Tmax over the last {last} episodes of each phase (+- sem)",

@@ -2,12 +2,13 @@
 
 Prints a table (equation, status, statement, corrected form); ``--json FILE``
 writes the same as a list of ``{equation, status, statement, corrected}`` and
-``--markdown FILE`` a Markdown table.  Files are written atomically.
+``--markdown FILE`` a Markdown table.  Output locations are checked before the
+audit runs; files are written atomically.
 """
 import json
-import os
 import sys
-import tempfile
+
+from hydrotheory.core.io import atomic_write_text, check_output_file
 from hydrotheory.symbolic.audit import as_records, render_markdown, render_table, run_audit
 
 __all__ = ["register", "run"]
@@ -25,30 +26,18 @@ def register(subparsers):
     p.set_defaults(func=run)
 
 
-def _write_atomic(path, text):
-    directory = os.path.dirname(os.path.abspath(path))
-    os.makedirs(directory, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=directory, prefix=".tmp-", suffix=os.path.basename(path))
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as f:
-            f.write(text)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
-
-
 def run(args):
     """Run the audit; returns 0, or 2 if ``--equation`` matched nothing."""
-
+    for option in ("json", "markdown"):
+        if getattr(args, option, None):
+            check_output_file(getattr(args, option), f"--{option}", parents=True)
     entries = run_audit(getattr(args, "equation", None))
     if not entries:
         print("hydrotheory verify: error: no equation matches", file=sys.stderr)
         return 2
     print(render_table(entries))
     if getattr(args, "json", None):
-        _write_atomic(args.json, json.dumps(as_records(entries), indent=2, ensure_ascii=False) + "\n")
+        atomic_write_text(args.json, json.dumps(as_records(entries), indent=2, ensure_ascii=False) + "\n")
     if getattr(args, "markdown", None):
-        _write_atomic(args.markdown, render_markdown(entries))
+        atomic_write_text(args.markdown, render_markdown(entries))
     return 0

@@ -4,16 +4,83 @@ The same contract as :func:`hydrotheory.sim.game.play_episodes`: episode k draws
 from ``episode_rng(seed, k)``, so results do not depend on the number of
 workers or on the chunking.  ``play_one(spec, seed, k)`` must be a module-level
 function returning ``(T, captured)``; ``spec`` is whatever it needs (picklable).
+
+Ctrl-C: the terminal sends SIGINT to the whole process group, workers
+included.  Workers are started ignoring it (:func:`children_ignore_interrupts`:
+they inherit SIG_IGN from the instant they exist), so only the parent reacts:
+it terminates the workers (:func:`stop_workers`) and raises
+``KeyboardInterrupt`` -- one line from the command, no traceback per worker.
 """
 from __future__ import annotations
 
+import contextlib
 import os
+import signal
+import sys
+import threading
 from concurrent.futures import ProcessPoolExecutor
 
 import numpy as np
 from tqdm import tqdm
 
-__all__ = ["run_batch"]
+__all__ = ["run_batch", "ignore_interrupts", "children_ignore_interrupts", "stop_workers", "worker_pool",
+           "quiet_resource_tracker"]
+
+_TRACKER_NOTE = "ignore:resource_tracker:UserWarning"
+
+
+def quiet_resource_tracker() -> None:
+    """Workers killed on Ctrl-C leave semaphores that multiprocessing's resource tracker (a helper
+    process, which takes its warning filters from ours) reports at exit: noise after a deliberate
+    stop.  Call before any worker starts."""
+    if _TRACKER_NOTE not in sys.warnoptions:
+        sys.warnoptions.append(_TRACKER_NOTE)
+
+
+def ignore_interrupts(*_) -> None:
+    """Pool initializer: leave Ctrl-C to the parent, which stops the pool."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+@contextlib.contextmanager
+def children_ignore_interrupts():
+    """Processes started in this block (fork, spawn or a fork server) inherit SIGINT ignored.
+
+    This process itself ignores Ctrl-C only while the block runs: keep it to the
+    starting of the processes (milliseconds), not their work.
+    """
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    old = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, old)
+
+
+def stop_workers(pool: ProcessPoolExecutor) -> None:
+    """Cancel what is queued and terminate the worker processes now (they are mid-game, not mid-write)."""
+    processes = list(getattr(pool, "_processes", {}).values())
+    pool.shutdown(wait=False, cancel_futures=True)
+    for p in processes:
+        with contextlib.suppress(OSError, ValueError):
+            p.terminate()
+    for p in processes:
+        with contextlib.suppress(OSError, ValueError, AssertionError):
+            p.join(timeout=5)
+
+
+@contextlib.contextmanager
+def worker_pool(workers: int, **kwargs):
+    """A ProcessPoolExecutor whose workers ignore Ctrl-C and are terminated if the parent stops early."""
+    pool = ProcessPoolExecutor(max_workers=workers, initializer=ignore_interrupts, **kwargs)
+    try:
+        yield pool
+    except BaseException:
+        stop_workers(pool)
+        raise
+    pool.shutdown()
 
 
 def _chunk(args):
@@ -33,20 +100,13 @@ def run_batch(play_one, spec, n: int, *, seed: int = 0, first: int = 0, workers:
     jobs = [(play_one, spec, seed, idx[i:i + chunk]) for i in range(0, n, chunk)]
     T = np.empty(n, dtype=np.int64)
     cap = np.empty(n, dtype=bool)
-    bar = None
-    if progress:
-        bar = tqdm(total=n, unit="ep", desc=desc, leave=False)
     workers = max(1, min(workers, len(jobs) or 1, os.cpu_count() or 1))
-    pool = ProcessPoolExecutor(max_workers=workers) if workers > 1 else None
-    try:
-        for ids, out in (pool.map(_chunk, jobs) if pool else map(_chunk, jobs)):
+    with tqdm(total=n, unit="ep", desc=desc, leave=False, disable=not progress) as bar, \
+            (worker_pool(workers) if workers > 1 else contextlib.nullcontext()) as pool:
+        with children_ignore_interrupts():   # map submits every job at once, which starts the workers
+            results = pool.map(_chunk, jobs) if pool else map(_chunk, jobs)
+        for ids, out in results:
             T[ids - first] = out[:, 0]
             cap[ids - first] = out[:, 1].astype(bool)
-            if bar is not None:
-                bar.update(len(ids))
-    finally:
-        if pool is not None:
-            pool.shutdown()
-        if bar is not None:
-            bar.close()
+            bar.update(len(ids))
     return T, cap

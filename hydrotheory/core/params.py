@@ -40,6 +40,16 @@ __all__ = [
 ]
 
 
+#: Bounds of the dimensional parameters.  Within them the farthest a swimmer gets in a game,
+#: v_max Tmax <= 1e3 x 1e6 x R0 / 1e-6 = 1e15 R0, and the sharpest gradient, |D| / Rc^2, stay far from
+#: overflow, so a game that passes validation never turns into inf or NaN.
+MAX_SPEED, MIN_SPEED = 1e3, 1e-6
+MAX_TURNING_RATE = 1e4
+MIN_LENGTH, MAX_LENGTH = 1e-6, 1e6
+MAX_TMAX_OVER_T0 = 1e6
+MAX_DIFFUSION = 1e6
+
+
 def _check(name: str, value, lo=None, hi=None, lo_open=False, hi_open=False, integer=False):
     """Refuse ``value`` unless it is a finite number in the stated range."""
     kind = "an integer" if integer else "a finite number"
@@ -61,19 +71,27 @@ def _check(name: str, value, lo=None, hi=None, lo_open=False, hi_open=False, int
 
 @dataclass(frozen=True)
 class SwimmerParams:
-    """One microswimmer (Eqs. 1-2): speed ``v``, turning rate ``varpi``, dipole ``D``.
+    """One microswimmer (Eqs. 1-2): speed ``v``, turning rate ``varpi``, dipole ``D``, shape ``B``.
 
-    ``D > 0`` is a pusher, ``D < 0`` a puller, ``D = 0`` switches its flow off.
+    ``D > 0`` is a pusher, ``D < 0`` a puller, ``D = 0`` switches its flow off.  ``B`` in [-1, 1]
+    is Jeffery's shape factor of an elongated swimmer, rotated by the strain rate as well as by
+    the vorticity (:mod:`hydrotheory.physics.dynamics`); ``B = 0`` is the paper's disc-like swimmer.
     """
 
     v: float = 0.1
     varpi: float = 3.0
     D: float = 0.03
+    B: float = 0.0
 
     def validate(self, section: str) -> None:
-        _check(f"{section}.v", self.v, lo=0.0)
-        _check(f"{section}.varpi", self.varpi, lo=0.0)
+        # bounds keep every intermediate of a game finite (no overflow to inf or NaN)
+        _check(f"{section}.v", self.v, lo=0.0, hi=MAX_SPEED)
+        if 0.0 < self.v < MIN_SPEED:   # an evader this slow makes T0 = R0 / v_e overflow
+            raise ParameterError(f"{section}.v = {self.v!r} is out of range; allowed 0 or "
+                                 f"[{MIN_SPEED:g}, {MAX_SPEED:g}]")
+        _check(f"{section}.varpi", self.varpi, lo=0.0, hi=MAX_TURNING_RATE)
         _check(f"{section}.D", self.D, lo=-10.0, hi=10.0)
+        _check(f"{section}.B", self.B, lo=-1.0, hi=1.0)
 
 
 @dataclass(frozen=True)
@@ -101,15 +119,15 @@ class GameParams:
     D_r: float = 0.0
 
     def validate(self, section: str = "game") -> None:
-        _check(f"{section}.R0", self.R0, lo=0.0, lo_open=True)
-        _check(f"{section}.Rc_over_R0", self.Rc_over_R0, lo=0.0, hi=1.0, lo_open=True, hi_open=True)
-        _check(f"{section}.Tmax_over_T0", self.Tmax_over_T0, lo=0.0, lo_open=True)
+        _check(f"{section}.R0", self.R0, lo=MIN_LENGTH, hi=MAX_LENGTH)
+        _check(f"{section}.Rc_over_R0", self.Rc_over_R0, lo=MIN_LENGTH, hi=1.0, hi_open=True)
+        _check(f"{section}.Tmax_over_T0", self.Tmax_over_T0, lo=0.0, hi=MAX_TMAX_OVER_T0, lo_open=True)
         _check(f"{section}.tau_over_T0", self.tau_over_T0, lo=0.0, hi=self.Tmax_over_T0,
                lo_open=True, hi_open=True)
         _check(f"{section}.substeps", self.substeps, lo=1, hi=10_000, integer=True)
         if not isinstance(self.adaptive, bool):
             raise ParameterError(f"{section}.adaptive must be true or false, got {self.adaptive!r}")
-        _check(f"{section}.D_r", self.D_r, lo=0.0)
+        _check(f"{section}.D_r", self.D_r, lo=0.0, hi=MAX_DIFFUSION)
         n = self.Tmax_over_T0 / self.tau_over_T0
         if n > 10_000_000:
             raise ParameterError(
@@ -305,10 +323,14 @@ class Params:
 
 
 def _as_field_type(default, value):
-    """An integer given for a float field becomes that float (TOML and --set write 4 for 4.0),
-    so equal parameters have equal digests; anything else is left for validation to judge."""
+    """An integer given for a float field becomes that float (TOML and --set write 4 for 4.0), and
+    an integral float for an integer field that integer (4.0 for 4), so equal parameters have
+    equal digests; anything else is left for validation to judge."""
     if isinstance(default, float) and isinstance(value, int) and not isinstance(value, bool):
         return float(value)
+    if (isinstance(default, int) and not isinstance(default, bool) and isinstance(value, float)
+            and math.isfinite(value) and value.is_integer()):
+        return int(value)
     return value
 
 

@@ -8,27 +8,49 @@ checkpoints every few hundred episodes and at each phase end
 (:mod:`hydrotheory.learning.runs` owns the files), exact resume after a kill, one
 process per run with a progress bar each.  Split from :mod:`hydrotheory.learning.training`
 so that the learner itself (the compiled loop and its state) reads on its own.
+
+Resume repairs what it finds damaged (:func:`hydrotheory.learning.runs.inspect_run`):
+the checkpoint and the episode log are rebuilt from each other and from the phase-end
+policies; a damaged policy or trajectory is rebuilt by replaying its phase from the
+end of the previous one in a scratch folder (learning is deterministic in the seed),
+and copied in only once complete.  No finished file is deleted before its
+replacement exists.
+
+Ctrl-C: worker processes ignore it and the parent terminates them; each run stays
+resumable from its last checkpoint.
 """
 from __future__ import annotations
 
 import os
+import shutil
 from collections import deque
+from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import numpy as np
 
 from hydrotheory.learning import runs
+from hydrotheory.core.batch import children_ignore_interrupts, ignore_interrupts, stop_workers
 from hydrotheory.core.errors import HydrotheoryError
+from hydrotheory.core.io import atomic_write_bytes, bytes_record, file_record
 from hydrotheory.core.params import Params
 from hydrotheory.agents.policies import Policy
 from hydrotheory.learning.runs import RunPlan
 from hydrotheory.learning.training import LearnerState, feature_scale, train_episodes
 import multiprocessing as mp
-from concurrent.futures import ProcessPoolExecutor
 import fcntl
+import queue as queue_module
 from tqdm import tqdm
 
 __all__ = ["train_run", "train_runs"]
+
+#: Scratch folder, inside a run directory, where damaged files are rebuilt by replay.
+REBUILD_DIR = ".rebuild"
+
+
+def say(message: str) -> None:
+    """One line to the user that does not tear the progress bars."""
+    tqdm.write(message)
 
 
 # -- alternating phases and the run directory --------------------------------------------------
@@ -37,19 +59,28 @@ def _opponent(states: dict, role: str, scale) -> Policy:
     return states[other].policy(scale, name=f"frozen {other}")
 
 
+def _only_leftovers(d: Path) -> bool:
+    """A folder holding nothing but a lock and temporaries: a run killed before its manifest."""
+    return all(p.name == "run.lock" or p.name.endswith(".tmp") for p in d.iterdir())
+
+
 def _start_or_resume(params: Params, d: Path, plan: RunPlan, resume: bool):
-    """Validate everything and return (manifest, checkpoint) before any file is written."""
+    """Validate everything and return the manifest (None: a fresh run) before any file is written."""
     if runs.manifest_path(d).exists():
         if not resume:
             raise HydrotheoryError(f"{d}: a run already exists there; pass resume=True (--resume) to continue it")
         manifest = runs.read_manifest(d)
         runs.check_resumable(manifest, params, plan, d)
-        ckpt = runs.read_checkpoint(d, params, plan) if runs.checkpoint_path(d).exists() else None
-        return manifest, ckpt
-    # A run killed between creating its folder and writing its manifest leaves only the lock and temps.
-    if d.exists() and any(p.name != "run.lock" and not p.name.endswith(".tmp") for p in d.iterdir()):
+        try:
+            runs.read_checkpoint(d, params, plan)        # a foreign checkpoint is refused here
+        except runs.CheckpointDamaged:
+            pass                                         # a damaged or missing one is rebuilt
+        return manifest
+    if d.exists() and not d.is_dir():
+        raise HydrotheoryError(f"{d}: exists and is not a folder")
+    if d.exists() and not _only_leftovers(d):
         raise HydrotheoryError(f"{d}: folder exists, is not empty and has no manifest; refusing to write into it")
-    return None, None
+    return None
 
 
 def train_run(params: Params, out_dir, *, run: int = 0, seed: int = 0, phases: int = 6,
@@ -61,10 +92,10 @@ def train_run(params: Params, out_dir, *, run: int = 0, seed: int = 0, phases: i
     evader against the frozen phase-1 pursuer, and so on; both start at xi = 0.
     Episode k of phase p draws from ``SeedSequence(seed, spawn_key=(run, p, k))``.
     Checkpoints every ``checkpoint_every`` episodes and at every phase end;
-    ``resume=True`` continues from the last checkpoint and ends byte-identical
-    to an uninterrupted run (``phases`` may grow on resume).  ``progress`` is a
-    bool (tqdm bar) or a callable ``(run, phase, episode, running_mean)``.
-    Returns the run directory.
+    ``resume=True`` continues from the last checkpoint, repairing damaged files,
+    and ends byte-identical to an uninterrupted run (``phases`` may grow on
+    resume).  ``progress`` is a bool (tqdm bar) or a callable
+    ``(run, phase, episode, running_mean)``.  Returns the run directory.
     """
     plan = RunPlan(run=run, seed=seed, phases=phases, episodes_per_phase=episodes_per_phase,
                    checkpoint_every=checkpoint_every, trajectory_every=trajectory_every,
@@ -73,10 +104,10 @@ def train_run(params: Params, out_dir, *, run: int = 0, seed: int = 0, phases: i
     d = Path(out_dir)
     if not d.parent.is_dir():
         raise HydrotheoryError(f"output folder {str(d.parent)!r} does not exist")
-    manifest, ckpt = _start_or_resume(params, d, plan, resume)
+    manifest = _start_or_resume(params, d, plan, resume)
     d.mkdir(exist_ok=True)
     with _locked(d):
-        return _train_locked(params, d, plan, manifest, ckpt, progress)
+        return _train_locked(params, d, plan, manifest, progress)
 
 
 class _locked:
@@ -99,54 +130,121 @@ class _locked:
         self.fh.close()
 
 
-def _train_locked(params, d, plan, manifest, ckpt, progress) -> Path:
-    M, c = plan.episodes_per_phase, feature_scale(params)
+def _train_locked(params, d, plan, manifest, progress) -> Path:
+    runs.remove_stale(d)
     if manifest is None:
-        manifest = runs.new_manifest(params, plan)
+        manifest, ckpt = runs.new_manifest(params, plan), runs.Checkpoint.start()
     else:
+        ckpt = _repaired(params, d, plan, manifest)
         manifest["resumed"].append({"time": runs._now(), "git": runs._git_state(), "phases": plan.phases})
         manifest["plan"]["phases"] = plan.phases
         manifest["finished"] = None
-    if ckpt is None:
-        ckpt = runs.Checkpoint(0, {r: LearnerState.uniform().as_dict() for r in runs.ROLES},
-                               np.zeros(0, np.int64), np.zeros(0, bool))
-    runs.remove_after(d, ckpt.done, M)
     runs.write_manifest(d, manifest)
-    states = {r: LearnerState(**ckpt.states[r]) for r in runs.ROLES}
-    T_log, cap_log = [ckpt.T], [ckpt.captured]
-    done = ckpt.done
-    report = _progress(plan, progress, np.concatenate(T_log) / params.max_decisions, params.max_decisions)
+    report = _progress(plan, progress, ckpt.T / params.max_decisions, params.max_decisions)
     try:
-        while done < plan.phases * M:
-            phase, start = done // M + 1, done % M
-            role = runs.role_of_phase(phase)
-            stop = min(M, (start // plan.checkpoint_every + 1) * plan.checkpoint_every)
-            T, cap, trajs = train_episodes(params, role, states[role], _opponent(states, role, c), range(start, stop),
-                                           seed=plan.seed, key=(plan.run, phase), record=lambda k: plan.records(phase, k),
-                                           on_episode=lambda k, T, cap: report(phase, k, T))
-            T_log.append(T)
-            cap_log.append(cap)
-            done += stop - start
-            _save(params, d, plan, phase, start, done, states, T_log, cap_log, trajs, c)
+        _advance(params, d, plan, manifest, ckpt, report, plan.phases * plan.episodes_per_phase)
     finally:
         report(None, None, None)
+    if runs.checkpoint_path(d).exists():
+        manifest["files"]["checkpoint.npz"] = file_record(runs.checkpoint_path(d))
     manifest["finished"] = runs._now()
     runs.write_manifest(d, manifest)
     return d
 
 
-def _save(params, d, plan, phase, start, done, states, T_log, cap_log, trajs, c) -> None:
-    """Write the chunk's trajectories, the log, the phase-end policies; the checkpoint last."""
-    M = plan.episodes_per_phase
-    runs.write_trajectories(d, phase, trajs)
+def _advance(params, d, plan, manifest, ckpt, report, stop: int) -> None:
+    """Train from ``ckpt`` until ``stop`` episodes are done, saving at every checkpoint boundary."""
+    M, c = plan.episodes_per_phase, feature_scale(params)
+    states = {r: LearnerState(**ckpt.states[r]) for r in runs.ROLES}
+    T_log, cap_log = [ckpt.T], [ckpt.captured]
+    done = ckpt.done
+    while done < stop:
+        phase, start = done // M + 1, done % M
+        role = runs.role_of_phase(phase)
+        end = min(M, (start // plan.checkpoint_every + 1) * plan.checkpoint_every, stop - (phase - 1) * M)
+        T, cap, trajs = train_episodes(params, role, states[role], _opponent(states, role, c), range(start, end),
+                                       seed=plan.seed, key=(plan.run, phase), record=lambda k: plan.records(phase, k),
+                                       on_episode=lambda k, T, cap: report(phase, k, T))
+        T_log.append(T)
+        cap_log.append(cap)
+        done += end - start
+        _save(params, d, plan, manifest, (phase, done), states, T_log, cap_log, trajs, c)
+
+
+def _save(params, d, plan, manifest, at, states, T_log, cap_log, trajs, c) -> None:
+    """Write the chunk's trajectories, the log, the phase-end policies, the manifest; the checkpoint last.
+
+    The manifest's checksums are written before the checkpoint, so they always
+    cover every file the checkpoint on disk counts on.
+    """
+    phase, done = at
+    M, files = plan.episodes_per_phase, manifest.setdefault("files", {})
+    files.update(runs.write_trajectories(d, phase, trajs))
     T_all, cap_all = np.concatenate(T_log), np.concatenate(cap_log)
-    runs.write_episode_log(d, runs.episode_table(plan.run, M, T_all, cap_all, params.max_decisions))
+    files["episodes.parquet"] = runs.write_episode_log(
+        d, runs.episode_table(plan.run, M, T_all, cap_all, params.max_decisions))
+    as_dicts = {r: s.as_dict() for r, s in states.items()}
     if done % M == 0:
-        runs.write_phase_policies(d, phase, {r: s.as_dict() for r, s in states.items()}, c, plan)
-    runs.write_checkpoint(d, runs.Checkpoint(done, {r: s.as_dict() for r, s in states.items()}, T_all, cap_all),
-                          params, plan)
+        files.update(runs.write_phase_policies(d, phase, as_dicts, c, plan))
+    runs.write_manifest(d, manifest)
+    runs.write_checkpoint(d, runs.Checkpoint(done, as_dicts, T_all, cap_all), params, plan)
     T_log[:] = [T_all]
     cap_log[:] = [cap_all]
+
+
+# -- repairs on resume ---------------------------------------------------------------------------
+def _repaired(params, d: Path, plan: RunPlan, manifest: dict) -> runs.Checkpoint:
+    """The checkpoint to continue from, after rebuilding whatever :func:`runs.inspect_run` found damaged."""
+    state = runs.inspect_run(d, manifest, params, plan)
+    for note in state.notes:
+        say(note)
+    files = manifest.setdefault("files", {})
+    if state.damaged:
+        _rebuild_by_replay(params, d, plan, state, files)
+    ckpt = state.ckpt
+    if not state.log_ok:
+        files["episodes.parquet"] = runs.write_episode_log(
+            d, runs.episode_table(plan.run, plan.episodes_per_phase, ckpt.T, ckpt.captured, params.max_decisions))
+    for rel in [*runs.expected_files(plan, ckpt.done), "episodes.parquet"]:
+        if rel not in files and (d / rel).is_file():   # an older run without checksums: record them now
+            files[rel] = file_record(d / rel)
+    if not state.checkpoint_ok and ckpt.done > 0:
+        runs.write_manifest(d, manifest)
+        files["checkpoint.npz"] = runs.write_checkpoint(d, ckpt, params, plan)
+    return ckpt
+
+
+def _rebuild_by_replay(params, d: Path, plan: RunPlan, state, files: dict) -> None:
+    """Replay the phases holding damaged files in a scratch folder, then copy those files in."""
+    M, ckpt = plan.episodes_per_phase, state.ckpt
+    phases = sorted({runs.file_phase(rel) for rel in state.damaged})
+    first, last = phases[0], phases[-1]
+    for rel, problem in sorted(state.damaged.items()):
+        say(f"{d.name}: {rel} {problem}; rebuilding it by replaying phase {runs.file_phase(rel)}")
+    start = runs.Checkpoint.start()
+    if first > 1:   # the previous phase end is intact: the damage found starts at `first`
+        n = (first - 1) * M
+        start = runs.Checkpoint(n, runs.read_phase_states(d, first - 1), ckpt.T[:n], ckpt.captured[:n])
+    scratch = d / REBUILD_DIR
+    shutil.rmtree(scratch, ignore_errors=True)
+    scratch.mkdir()
+    try:
+        _advance(params, scratch, plan, runs.new_manifest(params, plan), start, lambda *a: None,
+                 min(last * M, ckpt.done))
+        for rel in sorted(state.damaged):
+            _copy_rebuilt(scratch / rel, d / rel, files, rel)
+    finally:
+        shutil.rmtree(scratch, ignore_errors=True)
+
+
+def _copy_rebuilt(src: Path, dst: Path, files: dict, rel: str) -> None:
+    data = src.read_bytes()
+    record = bytes_record(data)
+    old = files.get(rel)
+    if old is not None and old.get("sha256") != record["sha256"]:
+        raise HydrotheoryError(f"{dst}: replaying its phase gives other bytes than the run recorded (the code or "
+                               "libraries changed since it was trained); retrain into a new folder")
+    files[rel] = atomic_write_bytes(dst, data)
 
 
 def _progress(plan: RunPlan, progress, history: np.ndarray, max_decisions: int):
@@ -179,8 +277,10 @@ _QUEUE = None
 
 
 def _init_worker(queue):
-    """Pool initializer: the progress queue is inherited at process start (no manager process to outlive us)."""
+    """Pool initializer: the progress queue is inherited at process start (no manager process to
+    outlive us); Ctrl-C is left to the parent, which stops the workers."""
     global _QUEUE
+    ignore_interrupts()
     _QUEUE = queue
 
 
@@ -237,38 +337,46 @@ def train_runs(params: Params, out_dir, *, runs_: int = 3, seed: int = 0, phases
 
 
 def _parallel(jobs, workers: int, progress: bool, total: int) -> list[Path]:
-
     ctx = mp.get_context("spawn")
     queue = ctx.Queue()
+    bars = {}
+    pool = ProcessPoolExecutor(max_workers=workers, mp_context=ctx, initializer=_init_worker, initargs=(queue,))
     try:
-        bars = {}
         if progress:
             bars = {kw["run"]: tqdm(total=total, unit="ep", desc=f"run {kw['run']}", position=i, dynamic_ncols=True)
                     for i, (_, _, kw) in enumerate(jobs)}
-        with ProcessPoolExecutor(max_workers=workers, mp_context=ctx, initializer=_init_worker,
-                                 initargs=(queue,)) as pool:
+        with children_ignore_interrupts():    # submitting starts the worker processes
             futures = [pool.submit(_run_worker, job) for job in jobs]
-            pending, M = len(jobs), jobs[0][2]["episodes_per_phase"]
-            while pending:
-                try:
-                    run, phase, k, mean = queue.get(timeout=0.5)
-                except Exception:        # queue.Empty; also check for a failed worker
-                    for f in futures:
-                        if f.done() and f.exception() is not None:
-                            raise f.exception()
-                    continue
-                if phase is None:
-                    pending -= 1
-                elif run in bars:
-                    bars[run].n = (phase - 1) * M + k + 1
-                    bars[run].set_postfix_str(f"phase {phase} ({runs.role_of_phase(phase)}) ep {k} "
-                                              f"<T/Tmax>_100 = {mean:.3f}", refresh=False)
-                    bars[run].refresh()
-            for f in futures:
-                f.result()
+        _follow(queue, futures, bars, jobs[0][2]["episodes_per_phase"])
+        for f in futures:
+            f.result()
+        pool.shutdown()
+    except BaseException:
+        stop_workers(pool)            # Ctrl-C or a failed run: no worker outlives the command
+        queue.cancel_join_thread()
+        raise
+    finally:
         for bar in bars.values():
             bar.close()
-    finally:
         queue.close()
-        queue.join_thread()
     return [d for _, d, _ in jobs]
+
+
+def _follow(queue, futures, bars: dict, M: int) -> None:
+    """Feed the progress bars from the workers' messages until every run has finished."""
+    pending = len(futures)
+    while pending:
+        try:
+            run, phase, k, mean = queue.get(timeout=0.5)
+        except queue_module.Empty:    # also check for a failed worker
+            for f in futures:
+                if f.done() and f.exception() is not None:
+                    raise f.exception()
+            continue
+        if phase is None:
+            pending -= 1
+        elif run in bars:
+            bars[run].n = (phase - 1) * M + k + 1
+            bars[run].set_postfix_str(f"phase {phase} ({runs.role_of_phase(phase)}) ep {k} "
+                                      f"<T/Tmax>_100 = {mean:.3f}", refresh=False)
+            bars[run].refresh()

@@ -13,9 +13,17 @@ Layout of one run directory (every file written to a temporary name and renamed)
 
 The checkpoint is written last at every save, so a run killed at any moment
 (even ``kill -9``) restarts from a consistent state; anything written after the
-last checkpoint is recomputed identically and overwritten.  Checkpoints carry a
-SHA-256 checksum of their arrays, the parameter digest, seed, run and phase
-length; a corrupted or foreign one is refused before anything is touched.
+last checkpoint is recomputed identically and overwritten (never deleted first).
+Checkpoints carry a SHA-256 checksum of their arrays, the parameter digest,
+seed, run and phase length; a foreign one is refused before anything is touched.
+
+Integrity: the manifest's ``files`` table holds the size and SHA-256 of every
+file of the run, updated at every save just before the checkpoint, so it always
+covers every file the checkpoint counts on.  On resume :func:`inspect_run` checks
+them: a damaged or missing checkpoint is rebuilt from the last phase end (its
+policy files hold both learners' states, ``episodes.parquet`` the log), the
+episode log from the checkpoint, and policies or trajectories by replaying their
+phases (:mod:`hydrotheory.learning.phases`).
 
 Random generators: every learning episode draws from its own stream
 ``SeedSequence(seed, spawn_key=(run, phase, episode))`` and checkpoints fall
@@ -32,6 +40,7 @@ import hashlib
 import io
 import json
 import platform
+import re
 import subprocess
 import zipfile
 from dataclasses import dataclass, field
@@ -42,7 +51,8 @@ import numpy as np
 
 from hydrotheory.core.errors import HydrotheoryError
 from hydrotheory.sim.game import TRAJECTORY_COLUMNS
-from hydrotheory.core.io import atomic_savez, atomic_write_bytes, atomic_write_text
+from hydrotheory.core.io import atomic_savez, atomic_write_bytes, atomic_write_text, record_problem, remove_stale_temps
+from hydrotheory.physics.sensing import N_FEATURES
 import numba
 import pyarrow
 import hydrotheory
@@ -54,7 +64,8 @@ from hydrotheory.agents.policies import load_policy
 from hydrotheory.core.stats import mean_sem
 
 __all__ = ["RUN_FORMAT", "CHECKPOINT_FORMAT", "EPISODE_COLUMNS", "ROLES", "role_of_phase", "RunPlan",
-           "Checkpoint", "Trajectory", "RunData", "load_run", "load_runs", "run_dir", "phase_summary"]
+           "Checkpoint", "Trajectory", "RunData", "load_run", "load_runs", "run_dir", "phase_summary",
+           "RunState", "inspect_run", "CheckpointDamaged"]
 
 RUN_FORMAT = "hydrotheory-run-v1"
 CHECKPOINT_FORMAT = "hydrotheory-checkpoint-v1"
@@ -147,14 +158,18 @@ def _versions() -> dict:
 def new_manifest(params, plan: RunPlan) -> dict:
     return {"format": RUN_FORMAT, "plan": plan.__dict__.copy(), "params": params.to_dict(),
             "params_digest": params.digest(), "versions": _versions(), "git": _git_state(),
-            "started": _now(), "resumed": [], "finished": None}
+            "started": _now(), "resumed": [], "finished": None, "files": {}}
 
 
 def write_manifest(d, manifest: dict) -> None:
     atomic_write_text(manifest_path(d), json.dumps(manifest, indent=2, sort_keys=True) + "\n")
 
 
+_PLAN_KEYS = ("run", "seed", "phases", "episodes_per_phase", "trajectory_every", "trajectory_last")
+
+
 def read_manifest(d) -> dict:
+    """The run's manifest, refused with one line if unreadable or not a complete run manifest."""
     path = manifest_path(d)
     try:
         manifest = json.loads(path.read_text())
@@ -164,22 +179,42 @@ def read_manifest(d) -> dict:
         raise HydrotheoryError(f"{path}: unreadable manifest ({exc})") from None
     if not isinstance(manifest, dict) or manifest.get("format") != RUN_FORMAT:
         raise HydrotheoryError(f"{path}: not a hydrotheory run manifest (format != {RUN_FORMAT!r})")
+    plan = manifest.get("plan")
+    if not isinstance(plan, dict) or not all(isinstance(plan.get(k), int) for k in _PLAN_KEYS):
+        raise HydrotheoryError(f"{path}: malformed manifest, 'plan' must hold the integers {', '.join(_PLAN_KEYS)}")
+    if not isinstance(manifest.get("params"), dict) or not isinstance(manifest.get("files", {}), dict):
+        raise HydrotheoryError(f"{path}: malformed manifest ('params' and 'files' must be tables)")
     return manifest
+
+
+def _param_diff(old: dict, new: dict) -> list[str]:
+    """Fields whose stored and requested values differ (compared as JSON, so 4 and 4.0 differ)."""
+    names = {f"{s}.{k}" for tree in (old, new) for s, sub in tree.items() if isinstance(sub, dict) for k in sub}
+    return sorted(n for n in names if json.dumps(_lookup(old, n)) != json.dumps(_lookup(new, n)))
 
 
 def check_resumable(manifest: dict, params, plan: RunPlan, where) -> None:
     """Refuse to resume a run with other parameters or another plan than it was started with."""
     if manifest.get("params_digest") != params.digest() or manifest.get("params") != params.to_dict():
-        old = manifest.get("params", {})
-        new = params.to_dict()
-        diff = [f"{s}.{k}" for s in new for k in new[s] if old.get(s, {}).get(k) != new[s][k]]
+        diff = _param_diff(manifest.get("params", {}), params.to_dict())
+        shown = ", ".join(f"{n} = {_lookup(params.to_dict(), n)!r} (run: {_lookup(manifest['params'], n)!r})"
+                          for n in diff[:3])
         raise HydrotheoryError(f"{where}: cannot resume with other parameters than the run was started with "
-                               f"(differs: {', '.join(diff) or 'sections'})")
-    stored = manifest.get("plan", {})
+                               f"({shown or 'the stored digest differs'})")
+    stored = manifest["plan"]
     for name in ("run", "seed", "episodes_per_phase", "trajectory_every", "trajectory_last"):
         if stored.get(name) != getattr(plan, name):
             raise HydrotheoryError(f"{where}: cannot resume with {name} = {getattr(plan, name)}; "
                                    f"the run was started with {name} = {stored.get(name)}")
+    if plan.phases < stored["phases"]:
+        raise HydrotheoryError(f"{where}: cannot resume with phases = {plan.phases}; the run was started with "
+                               f"phases = {stored['phases']} (phases can only grow)")
+
+
+def _lookup(tree: dict, name: str):
+    section, _, key = name.partition(".")
+    sub = tree.get(section)
+    return sub.get(key) if isinstance(sub, dict) else None
 
 
 # -- checkpoint -------------------------------------------------------------------------------
@@ -192,6 +227,26 @@ class Checkpoint:
     T: np.ndarray                               # (done,) int64
     captured: np.ndarray                        # (done,) bool
 
+    @classmethod
+    def start(cls) -> "Checkpoint":
+        """Nothing done yet: both learners uniform (xi = 0, critic and advantage 0)."""
+        zero = {"xi": np.zeros((3, N_FEATURES)), "v": np.zeros(N_FEATURES), "w": np.zeros((3, N_FEATURES))}
+        return cls(0, {r: {k: a.copy() for k, a in zero.items()} for r in ROLES}, np.zeros(0, np.int64),
+                   np.zeros(0, bool))
+
+
+class CheckpointDamaged(HydrotheoryError):
+    """The checkpoint is missing, truncated or fails its checksum (it can be rebuilt)."""
+
+    def __init__(self, path, problem: str):
+        message = f"{path}: no checkpoint to resume from" if problem == "missing" else \
+            f"{path}: corrupted checkpoint ({problem})"
+        super().__init__(message, problem)
+
+    @property
+    def problem(self) -> str:
+        return self.args[1]
+
 
 def _checksum(arrays: dict) -> str:
     h = hashlib.sha256()
@@ -202,7 +257,7 @@ def _checksum(arrays: dict) -> str:
     return h.hexdigest()
 
 
-def write_checkpoint(d, ckpt: Checkpoint, params, plan: RunPlan) -> None:
+def write_checkpoint(d, ckpt: Checkpoint, params, plan: RunPlan) -> dict:
     arrays = {"params_digest": np.array(params.digest()), "seed": np.array(plan.seed, dtype=np.uint64),
               "run": np.array(plan.run, dtype=np.int64), "done": np.array(ckpt.done, dtype=np.int64),
               "episodes_per_phase": np.array(plan.episodes_per_phase, dtype=np.int64),
@@ -210,25 +265,35 @@ def write_checkpoint(d, ckpt: Checkpoint, params, plan: RunPlan) -> None:
     for role in ROLES:
         for key in _STATE_KEYS:
             arrays[f"{role}_{key}"] = np.asarray(ckpt.states[role][key], dtype=np.float64)
-    atomic_savez(checkpoint_path(d), format=np.array(CHECKPOINT_FORMAT), checksum=np.array(_checksum(arrays)),
-                 **arrays)
+    return atomic_savez(checkpoint_path(d), format=np.array(CHECKPOINT_FORMAT),
+                        checksum=np.array(_checksum(arrays)), **arrays)
+
+
+def _checkpoint_arrays(path: Path) -> dict:
+    try:
+        data = np.load(path, allow_pickle=False)
+    except FileNotFoundError:
+        raise CheckpointDamaged(path, "missing") from None
+    except (ValueError, OSError, EOFError, KeyError, zipfile.BadZipFile) as exc:
+        raise CheckpointDamaged(path, str(exc)) from None
+    if not isinstance(data, np.lib.npyio.NpzFile):
+        raise HydrotheoryError(f"{path}: not a hydrotheory checkpoint (a bare .npy array)")
+    try:
+        with data:
+            return {k: data[k] for k in data.files}
+    except (ValueError, OSError, EOFError, KeyError, zipfile.BadZipFile) as exc:
+        raise CheckpointDamaged(path, str(exc)) from None
 
 
 def read_checkpoint(d, params, plan: RunPlan) -> Checkpoint:
-    """Load and verify the checkpoint; refuse a corrupted or foreign one with a clear message."""
+    """Load and verify the checkpoint: :class:`CheckpointDamaged` if damaged, a plain refusal if foreign."""
     path = checkpoint_path(d)
-    try:
-        with np.load(path, allow_pickle=False) as data:
-            arrays = {k: data[k] for k in data.files}
-    except FileNotFoundError:
-        raise HydrotheoryError(f"{path}: no checkpoint to resume from") from None
-    except (ValueError, OSError, EOFError, KeyError, zipfile.BadZipFile) as exc:
-        raise HydrotheoryError(f"{path}: corrupted checkpoint, refused ({exc})") from None
+    arrays = _checkpoint_arrays(path)
     if "format" not in arrays or str(arrays.pop("format")) != CHECKPOINT_FORMAT:
         raise HydrotheoryError(f"{path}: not a hydrotheory checkpoint (missing or foreign 'format')")
     stored = str(arrays.pop("checksum", ""))
     if stored != _checksum(arrays):
-        raise HydrotheoryError(f"{path}: corrupted checkpoint, refused (checksum mismatch)")
+        raise CheckpointDamaged(path, "checksum mismatch")
     checks = {"params_digest": params.digest(), "seed": plan.seed, "run": plan.run,
               "episodes_per_phase": plan.episodes_per_phase}
     for key, want in checks.items():
@@ -237,7 +302,7 @@ def read_checkpoint(d, params, plan: RunPlan) -> Checkpoint:
             raise HydrotheoryError(f"{path}: checkpoint belongs to another run ({key} = {got!r}, expected {want!r})")
     done = int(arrays["done"])
     if arrays["T"].shape != (done,) or arrays["captured"].shape != (done,):
-        raise HydrotheoryError(f"{path}: corrupted checkpoint, refused (log length != {done})")
+        raise CheckpointDamaged(path, f"log length != {done}")
     states = {role: {key: np.array(arrays[f"{role}_{key}"]) for key in _STATE_KEYS} for role in ROLES}
     return Checkpoint(done, states, np.array(arrays["T"]), np.array(arrays["captured"]))
 
@@ -256,35 +321,59 @@ def episode_table(run: int, episodes_per_phase: int, T, captured, max_decisions:
                      "T_over_Tmax": T / float(max_decisions), "captured": np.asarray(captured, dtype=bool)})
 
 
-def write_episode_log(d, table) -> None:
-
+def episode_log_bytes(table) -> bytes:
     buf = io.BytesIO()
     pq.write_table(table, buf)
-    atomic_write_bytes(episodes_path(d), buf.getvalue())
+    return buf.getvalue()
 
 
-def write_phase_policies(d, phase: int, states: dict, scale: np.ndarray, plan: RunPlan) -> None:
-    """Both agents at the end of ``phase``: raw-feature xi and critic, plus the learner's own arrays."""
+def write_episode_log(d, table) -> dict:
+    return atomic_write_bytes(episodes_path(d), episode_log_bytes(table))
 
+
+def write_phase_policies(d, phase: int, states: dict, scale: np.ndarray, plan: RunPlan) -> dict:
+    """Both agents at the end of ``phase``: raw-feature xi and critic, plus the learner's own arrays.
+
+    Returns ``{relative path: file record}``.
+    """
+    out = {}
     for role in ROLES:
         st = states[role]
-        save_policy(policy_path(d, phase, role), st["xi"] * scale, critic=st["v"] * scale,
-                    advantage=st["w"] * scale, feature_scale=scale, xi_scaled=st["xi"], critic_scaled=st["v"],
-                    advantage_scaled=st["w"], role=np.array(role), phase=np.array(phase), run=np.array(plan.run),
-                    seed=np.array(plan.seed, dtype=np.uint64), learner=np.array(role_of_phase(phase)))
+        path = policy_path(d, phase, role)
+        out[_rel(d, path)] = save_policy(
+            path, st["xi"] * scale, critic=st["v"] * scale, advantage=st["w"] * scale, feature_scale=scale,
+            xi_scaled=st["xi"], critic_scaled=st["v"], advantage_scaled=st["w"], role=np.array(role),
+            phase=np.array(phase), run=np.array(plan.run), seed=np.array(plan.seed, dtype=np.uint64),
+            learner=np.array(role_of_phase(phase)))
+    return out
 
 
-def write_trajectories(d, phase: int, items: list) -> None:
+def read_phase_states(d, phase: int) -> dict:
+    """Both learners' states at the end of ``phase``, from its policy files (the scaled arrays)."""
+    states = {}
+    for role in ROLES:
+        with np.load(policy_path(d, phase, role), allow_pickle=False) as z:
+            states[role] = {"xi": np.array(z["xi_scaled"], dtype=np.float64),
+                            "v": np.array(z["critic_scaled"], dtype=np.float64),
+                            "w": np.array(z["advantage_scaled"], dtype=np.float64)}
+    return states
+
+
+def write_trajectories(d, phase: int, items: list) -> dict:
     """Sampled trajectories ``items = [(episode, T, captured, rows), ...]``, one file per episode.
 
     One file per episode (not per checkpoint chunk) keeps the directory the same
-    whatever the checkpoint spacing, before and after a resume.
+    whatever the checkpoint spacing, before and after a resume.  Returns
+    ``{relative path: file record}``.
     """
+    out = {}
     for item in items:
-        _write_trajectory_file(trajectory_path(d, phase, item[0]), phase, [item])
+        path = trajectory_path(d, phase, item[0])
+        out[_rel(d, path)] = _write_trajectory_file(path, phase, [item])
+    return out
 
 
-def _write_trajectory_file(path, phase: int, items: list) -> None:
+def _write_trajectory_file(path, phase: int, items: list) -> dict:
     lengths = np.array([len(it[3]) for it in items], dtype=np.int64)
     arrays = {"format": np.array(TRAJECTORY_FORMAT), "columns": np.array(TRAJECTORY_COLUMNS),
               "phase": np.array(phase, dtype=np.int64),
@@ -295,22 +384,153 @@ def _write_trajectory_file(path, phase: int, items: list) -> None:
               "rows": np.concatenate([it[3] for it in items]).astype(np.float32)}
     buf = io.BytesIO()
     np.savez_compressed(buf, **arrays)
-    atomic_write_bytes(path, buf.getvalue())
+    return atomic_write_bytes(path, buf.getvalue())
 
 
-def remove_after(d, done: int, episodes_per_phase: int) -> None:
-    """Delete files written after the checkpoint at ``done`` episodes (they are recomputed) and stale temps."""
-    d = Path(d)
-    for sub in ("trajectories", "policies"):
-        for path in (d / sub).glob("*.npz") if (d / sub).is_dir() else ():
-            stem = path.stem                      # phaseNN_SSSSS or phaseNN_role
-            phase = int(stem[5:7])
-            tail = stem[8:]
-            first = (phase - 1) * episodes_per_phase + (int(tail) if tail.isdigit() else episodes_per_phase - 1)
-            if first >= done:
-                path.unlink()
-    for tmp in list(d.glob(".*.tmp")) + list(d.glob("*/.*.tmp")):
-        tmp.unlink()
+# -- which file belongs to which episode ------------------------------------------------------
+_TRAJECTORY_NAME = re.compile(r"^trajectories/phase(\d{2})_(\d{5})\.npz$")
+_POLICY_NAME = re.compile(r"^policies/phase(\d{2})_(pursuer|evader)\.npz$")
+
+
+def _rel(d, path) -> str:
+    return Path(path).relative_to(d).as_posix()
+
+
+def file_phase(rel: str) -> int | None:
+    """The phase a run file belongs to (None for the log, the checkpoint and foreign files)."""
+    m = _TRAJECTORY_NAME.match(rel) or _POLICY_NAME.match(rel)
+    return int(m.group(1)) if m else None
+
+
+def needed_from(rel: str, episodes_per_phase: int) -> int | None:
+    """Finished episodes from which ``rel`` exists (a trajectory after its episode, a policy at its phase end)."""
+    m = _TRAJECTORY_NAME.match(rel)
+    if m:
+        return (int(m.group(1)) - 1) * episodes_per_phase + int(m.group(2)) + 1
+    m = _POLICY_NAME.match(rel)
+    return int(m.group(1)) * episodes_per_phase if m else None
+
+
+def expected_files(plan: RunPlan, done: int) -> list[str]:
+    """Every trajectory and policy file a run has once ``done`` episodes are finished."""
+    M, out = plan.episodes_per_phase, []
+    for phase in range(1, done // M + 2):
+        last = min(M, done - (phase - 1) * M)
+        out += [f"trajectories/phase{phase:02d}_{k:05d}.npz" for k in range(max(last, 0)) if plan.records(phase, k)]
+        if phase * M <= done:
+            out += [f"policies/phase{phase:02d}_{role}.npz" for role in ROLES]
+    return out
+
+
+def remove_stale(d) -> None:
+    """Temporary files left by a killed writer of this run (files of a live writer stay)."""
+    remove_stale_temps(d, recursive=True)
+
+
+# -- integrity on resume ------------------------------------------------------------------------
+@dataclass
+class RunState:
+    """Where a resumed run stands, found by :func:`inspect_run` before anything is written."""
+
+    ckpt: Checkpoint          # the state training continues from
+    checkpoint_ok: bool       # ckpt is the checkpoint on disk (else rebuilt, to be written)
+    log_ok: bool              # episodes.parquet agrees with ckpt's log (or runs ahead of it)
+    damaged: dict             # {relative path: problem}: policies and trajectories before ckpt.done
+    notes: list               # one line per finding, for the user
+
+
+def _loads(path: Path) -> bool:
+    """Whether a run file without a recorded checksum (an older run) at least reads back."""
+    try:
+        if path.parent.name == "policies":
+            load_policy(path)
+            return True
+        with np.load(path, allow_pickle=False) as z:
+            return str(z["format"]) == TRAJECTORY_FORMAT
+    except (HydrotheoryError, ValueError, OSError, EOFError, KeyError, TypeError, AttributeError,
+            zipfile.BadZipFile):
+        return False
+
+
+def file_problem(d, rel: str, table: dict) -> str | None:
+    """What is wrong with run file ``rel`` (None: intact), by its recorded checksum where there is one."""
+    path = Path(d) / rel
+    if rel in table:
+        return record_problem(path, table[rel])
+    if not path.is_file():
+        return "missing"
+    return None if _loads(path) else "unreadable"
+
+
+def _read_log(path: Path, M: int):
+    """(T, captured) of an episode log in phase order, or None if unreadable or out of order."""
+    try:
+        t = pq.read_table(path, columns=["phase", "episode", "T", "captured"]).to_pydict()
+    except (OSError, ValueError, KeyError, pa.ArrowException):
+        return None
+    n = len(t["T"])
+    if t["phase"] != [i // M + 1 for i in range(n)] or t["episode"] != [i % M for i in range(n)]:
+        return None
+    return np.asarray(t["T"], dtype=np.int64), np.asarray(t["captured"], dtype=bool)
+
+
+def _parquet_log(d, table: dict, M: int):
+    """The log of episodes.parquet if it matches its recorded checksum (or an older run records none)."""
+    path = episodes_path(d)
+    rec = table.get("episodes.parquet")
+    if not path.is_file() or (rec is not None and record_problem(path, rec) is not None):
+        return None
+    return _read_log(path, M)
+
+
+def _phase_end(d, table: dict, plan: RunPlan, phases: int, log) -> tuple[Checkpoint, str]:
+    """The latest phase end whose policies are intact and whose log is known, else the start."""
+    M = plan.episodes_per_phase
+    for p in range(min(phases, len(log[0]) // M) if log is not None else 0, 0, -1):
+        if any(file_problem(d, _rel(d, policy_path(d, p, r)), table) is not None for r in ROLES):
+            continue
+        try:
+            states = read_phase_states(d, p)
+        except (KeyError, ValueError, OSError, EOFError, zipfile.BadZipFile):
+            continue
+        return (Checkpoint(p * M, states, log[0][:p * M], log[1][:p * M]),
+                f"rebuilt from the end of phase {p} (policies/phase{p:02d}_*.npz, episodes.parquet)")
+    return Checkpoint.start(), "no intact phase end to rebuild it from; the run restarts from episode 0"
+
+
+def _log_ok(d, ckpt: Checkpoint, params, plan: RunPlan) -> bool:
+    """episodes.parquet equals the log of ``ckpt``, or extends it (a kill right after writing it)."""
+    path = episodes_path(d)
+    if not path.is_file():
+        return False
+    now = episode_table(plan.run, plan.episodes_per_phase, ckpt.T, ckpt.captured, params.max_decisions)
+    if path.read_bytes() == episode_log_bytes(now):
+        return True
+    log = _read_log(path, plan.episodes_per_phase)
+    return (log is not None and len(log[0]) > ckpt.done and np.array_equal(log[0][:ckpt.done], ckpt.T)
+            and np.array_equal(log[1][:ckpt.done], ckpt.captured))
+
+
+def inspect_run(d, manifest: dict, params, plan: RunPlan) -> RunState:
+    """Check a run's files against its manifest and checkpoint; decide what to rebuild (reads only)."""
+    d, table, notes = Path(d), manifest.get("files", {}), []
+    try:
+        ckpt, ckpt_ok = read_checkpoint(d, params, plan), True
+    except CheckpointDamaged as exc:
+        log = _parquet_log(d, table, plan.episodes_per_phase)
+        ckpt, how = _phase_end(d, table, plan, manifest["plan"]["phases"], log)
+        ckpt_ok = False
+        if checkpoint_path(d).exists():
+            notes.append(f"{d.name}: checkpoint.npz damaged ({exc.problem}); {how}")
+        elif any(needed_from(r, plan.episodes_per_phase) for r in table):
+            notes.append(f"{d.name}: checkpoint.npz missing; {how}")
+    damaged = {rel: problem for rel in expected_files(plan, ckpt.done)
+               if (problem := file_problem(d, rel, table)) is not None}
+    log_ok = ckpt.done == 0 or _log_ok(d, ckpt, params, plan)
+    if not log_ok:
+        notes.append(f"{d.name}: episodes.parquet {'damaged' if episodes_path(d).exists() else 'missing'}; "
+                     f"rebuilt from the checkpoint's log")
+    return RunState(ckpt, ckpt_ok, log_ok, damaged, notes)
 
 
 # -- reading a run back -----------------------------------------------------------------------
@@ -349,30 +569,40 @@ class RunData:
 
 
 def load_run(d) -> RunData:
-    """Read one run directory (complete or not) back into memory."""
-
-
+    """Read one run directory (complete or not) back into memory; foreign files in it are ignored."""
     d = Path(d)
     manifest = read_manifest(d)
     run = int(manifest["plan"]["run"])
     path = episodes_path(d)
-    episodes = pd.read_parquet(path) if path.exists() else pd.DataFrame(columns=list(EPISODE_COLUMNS))
+    try:
+        episodes = pd.read_parquet(path) if path.exists() else pd.DataFrame(columns=list(EPISODE_COLUMNS))
+    except (OSError, ValueError, pa.ArrowException) as exc:
+        raise HydrotheoryError(f"{path}: unreadable episode log ({exc}); "
+                               "train --resume rebuilds it from the checkpoint") from None
     if "learner" in episodes:
         episodes["learner"] = episodes["learner"].astype(str)
     data = RunData(d, manifest, episodes)
     for path in sorted((d / "policies").glob("phase*_*.npz")):
-        key = (int(path.stem[5:7]), path.stem[8:])
-        data.policy_files[key] = path
-        data.policies[key] = load_policy(path)
+        if _POLICY_NAME.match(_rel(d, path)):
+            key = (int(path.stem[5:7]), path.stem[8:])
+            data.policy_files[key] = path
+            data.policies[key] = load_policy(path)
     for path in sorted((d / "trajectories").glob("phase*_*.npz")):
+        if _TRAJECTORY_NAME.match(_rel(d, path)):
+            data.trajectories += _read_trajectories(path, run)
+    return data
+
+
+def _read_trajectories(path: Path, run: int) -> list:
+    try:
         with np.load(path, allow_pickle=False) as z:
             if str(z["format"]) != TRAJECTORY_FORMAT:
                 raise HydrotheoryError(f"{path}: not a hydrotheory trajectory file")
             phase, off, rows = int(z["phase"]), z["offsets"], z["rows"].astype(np.float64)
-            for i, ep in enumerate(z["episodes"]):
-                data.trajectories.append(Trajectory(run, phase, int(ep), role_of_phase(phase), int(z["T"][i]),
-                                                    bool(z["captured"][i]), rows[off[i]:off[i + 1]]))
-    return data
+            return [Trajectory(run, phase, int(ep), role_of_phase(phase), int(z["T"][i]), bool(z["captured"][i]),
+                               rows[off[i]:off[i + 1]]) for i, ep in enumerate(z["episodes"])]
+    except (ValueError, OSError, EOFError, KeyError, TypeError, AttributeError, zipfile.BadZipFile) as exc:
+        raise HydrotheoryError(f"{path}: unreadable trajectory file ({exc})") from None
 
 
 def load_runs(out_dir) -> list[RunData]:

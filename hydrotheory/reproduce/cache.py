@@ -1,32 +1,45 @@
-"""Finished work on disk, keyed by what determines it.
+"""Finished work on disk, keyed by what determines it, checked before it is reused.
 
 A piece of work (an audit, a scan, a set of training runs) is described by a
 JSON-able ``spec``: the parameters, sizes, seeds and a fingerprint of the code
 that computes it.  It lives in ``DATA/<name>-<key>/`` with ``key`` a hash of
 the spec; its ``work.json`` -- written atomically, last -- records the spec,
-the wall time and when it finished.
+the wall time, when it finished and the size and SHA-256 of every file.
 
-* ``work.json`` present and its spec equal to the requested one: reused.
-* ``work.json`` present with another spec (a collision or an edited file):
-  the folder is wiped and the work recomputed -- results are never mixed.
-* folder present without ``work.json`` (interrupted): resumed if the work is
-  resumable, else wiped and recomputed.
+* ``work.json`` present, its spec equal to the requested one and every file
+  intact: reused.
+* a file damaged or missing (or an entry from before checksums were recorded):
+  said in one line and recomputed -- resumable work resumes (training repairs
+  its runs), other work is computed afresh.
+* ``work.json`` with another spec (a collision or an edited file): recomputed.
+* folder without ``work.json`` (interrupted): resumed if the work is
+  resumable, else computed afresh.
+
+Work that is not resumable (or is recomputed from scratch) is computed in a
+temporary folder beside its final one and swapped in when complete, so the old
+folder stays whole until then; resumable work is computed in its own folder, so
+that an interruption can be resumed.  Temporary folders and files of killed
+processes are removed on the next call.
 """
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import importlib
 import json
+import os
+import re
 import shutil
 import time
 from dataclasses import dataclass
 from pathlib import Path
 
-from hydrotheory.core.io import atomic_write_text
+from hydrotheory.core.io import atomic_write_text, file_record, record_problem, remove_stale_temps, swap_dirs
 
-__all__ = ["Cached", "work_key", "normalise", "code_fingerprint", "cached"]
+__all__ = ["Cached", "work_key", "normalise", "code_fingerprint", "cached", "folder_records", "damage"]
 
 MARKER = "work.json"
+_TMP_DIR = re.compile(r"^\.(.+)\.tmp-(\d+)$")
 
 
 @dataclass(frozen=True)
@@ -59,32 +72,128 @@ def code_fingerprint(*modules: str) -> str:
     return h.hexdigest()[:16]
 
 
+# -- the files of a piece of work -----------------------------------------------------------------
+def _ours(rel: Path) -> bool:
+    """Files that make up the work: not the marker, not hidden (temporaries, scratch), not locks."""
+    return rel.name not in (MARKER, "run.lock") and not any(part.startswith(".") for part in rel.parts)
+
+
+def folder_records(path: Path) -> dict:
+    """``{relative path: {size, sha256}}`` of every file of the work in ``path``."""
+    return {p.relative_to(path).as_posix(): file_record(p) for p in sorted(path.rglob("*"))
+            if p.is_file() and _ours(p.relative_to(path))}
+
+
+def damage(path: Path, marker: dict) -> dict:
+    """``{relative path: problem}`` of the files that differ from the marker's records."""
+    files = marker.get("files")
+    if not isinstance(files, dict):
+        return {MARKER: "records no checksums (written by an older version)"}
+    return {rel: problem for rel, rec in sorted(files.items()) if (problem := record_problem(path / rel, rec))}
+
+
 def _read_marker(path: Path):
     try:
-        return json.loads((path / MARKER).read_text())
-    except (FileNotFoundError, json.JSONDecodeError):
+        marker = json.loads((path / MARKER).read_text())
+    except (OSError, json.JSONDecodeError, UnicodeDecodeError):
         return None
+    return marker if isinstance(marker, dict) else None
 
 
+def _clean_leftovers(data_dir: Path, path: Path) -> None:
+    """Temporary folders of killed computations of this work, and temporary files inside it."""
+    if data_dir.is_dir():
+        for p in data_dir.iterdir():
+            m = _TMP_DIR.match(p.name)
+            if m and m.group(1) == path.name and p.is_dir() and not _alive(int(m.group(2))):
+                shutil.rmtree(p, ignore_errors=True)
+    remove_stale_temps(path, recursive=True)
+
+
+def _alive(pid: int) -> bool:
+    if pid == os.getpid():
+        return True
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
+
+
+def _say_damage(log, name: str, path: Path, problems: dict) -> None:
+    rel, problem = next(iter(problems.items()))
+    more = f" (and {len(problems) - 1} more file(s))" if len(problems) > 1 else ""
+    log(f"[{name}] {path / rel}: {problem}{more}; recomputing")
+
+
+# -- reuse or compute -----------------------------------------------------------------------------
 def cached(data_dir, name: str, spec: dict, compute, *, force=False, resumable=False, log=print) -> Cached:
     """Reuse or run ``compute(folder, resume: bool)`` for the work ``(name, spec)``."""
     spec = normalise(spec)
-    path = Path(data_dir) / f"{name}-{work_key(spec)}"
+    data_dir = Path(data_dir)
+    path = data_dir / f"{name}-{work_key(spec)}"
+    _clean_leftovers(data_dir, path)
     marker = _read_marker(path) if path.exists() else None
+    damaged = {}
     if marker is not None and not force:
         if marker.get("spec") == spec:
-            log(f"[{name}] reusing {path} (computed in {marker.get('wall_s', 0):.1f} s)")
-            return Cached(path, True, float(marker.get("wall_s", 0.0)), spec)
-        log(f"[{name}] {path} holds other parameters; recomputing")
-    resume = resumable and path.exists() and marker is None and not force
-    if path.exists() and not resume:
-        shutil.rmtree(path)
+            damaged = damage(path, marker)
+            if not damaged:
+                log(f"[{name}] reusing {path} (computed in {marker.get('wall_s', 0):.1f} s)")
+                return Cached(path, True, float(marker.get("wall_s", 0.0)), spec)
+            _say_damage(log, name, path, damaged)
+        else:
+            log(f"[{name}] {path} holds other parameters; recomputing")
+    same_work = marker is None or marker.get("spec") == spec
+    work = (name, spec, compute, log)
+    if resumable and not force and same_work:
+        wall = _in_place(path, damaged, work)    # an interruption stays resumable
+    else:
+        wall = _compute_aside(path, work)
+    return Cached(path, False, wall, spec)
+
+
+def _in_place(path: Path, damaged: dict, work) -> float:
+    """Resumable work in its own folder: drop the damaged files (they are not finished work) and continue."""
+    name, spec, compute, log = work
+    resume = path.is_dir()
+    for rel in damaged:
+        with contextlib.suppress(FileNotFoundError, IsADirectoryError):
+            (path / rel).unlink()
+    with contextlib.suppress(FileNotFoundError):
+        (path / MARKER).unlink()     # work in progress until the marker is written again
     path.mkdir(parents=True, exist_ok=True)
     log(f"[{name}] {'resuming' if resume else 'computing'} into {path}")
     t0 = time.perf_counter()
     compute(path, resume)
     wall = time.perf_counter() - t0
-    record = {"name": name, "spec": spec, "wall_s": wall,
-              "finished": time.strftime("%Y-%m-%dT%H:%M:%S%z")}
+    _write_marker(path, name, spec, wall)
+    return wall
+
+
+def _compute_aside(path: Path, work) -> float:
+    """Compute into a temporary folder beside ``path``, then swap it in, marker included (the old
+    folder stays whole until then)."""
+    name, spec, compute, log = work
+    tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
+    shutil.rmtree(tmp, ignore_errors=True)
+    tmp.mkdir(parents=True)
+    log(f"[{name}] computing into {path}")
+    try:
+        t0 = time.perf_counter()
+        compute(tmp, False)
+        wall = time.perf_counter() - t0
+        _write_marker(tmp, name, spec, wall)
+        swap_dirs(tmp, path)
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+    return wall
+
+
+def _write_marker(path: Path, name: str, spec: dict, wall: float) -> None:
+    record = {"name": name, "spec": spec, "wall_s": wall, "finished": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
+              "files": folder_records(path)}
     atomic_write_text(path / MARKER, json.dumps(record, indent=2, sort_keys=True) + "\n")
-    return Cached(path, False, wall, spec)

@@ -22,20 +22,25 @@ from __future__ import annotations
 
 import json
 import os
+import re
+import shutil
 import time
 from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 
+from hydrotheory.agents.policies import MAX_PERSISTENCY
 from hydrotheory.core.errors import HydrotheoryError
 from hydrotheory.reproduce import render as reproduce_render, steps as reproduce_steps
 from hydrotheory.core.params import Params
 from tqdm import tqdm
 from hydrotheory import __version__
-from hydrotheory.core.io import atomic_write_text
+from hydrotheory.core.io import atomic_write_text, check_output_dir, swap_dirs
 from hydrotheory.reproduce.steps import available
 from hydrotheory.sweep.spec import load_spec
 
 __all__ = ["Plan", "PAPER", "QUICK", "Context", "reproduce"]
+
+_MAX_EPISODES = 10**7       # games of one kind in a plan (the logs must fit in memory)
 
 
 @dataclass(frozen=True)
@@ -69,8 +74,8 @@ class Plan:
         for name in ("scan_episodes", "runs", "phases", "episodes_per_phase", "switch_search", "first_passage",
                      "exploit_episodes", "exploit_eval"):
             value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, int) or value < 1:
-                raise HydrotheoryError(f"plan.{name} must be an integer >= 1, got {value!r}")
+            if isinstance(value, bool) or not isinstance(value, int) or not 1 <= value <= _MAX_EPISODES:
+                raise HydrotheoryError(f"plan.{name} must be an integer in [1, {_MAX_EPISODES}], got {value!r}")
         if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
             raise HydrotheoryError(f"plan.seed must be an integer >= 0, got {self.seed!r}")
         if isinstance(self.audit_equations, str) or not all(isinstance(e, str) for e in self.audit_equations):
@@ -78,8 +83,13 @@ class Plan:
                                    f"got {self.audit_equations!r}")
         if isinstance(self.studies, str) or not all(isinstance(s, str) and s for s in self.studies):
             raise HydrotheoryError(f"plan.studies must be a tuple of study names or TOML paths, got {self.studies!r}")
-        if not self.scan_np or any(isinstance(n, bool) or not isinstance(n, int) or n < 1 for n in self.scan_np):
-            raise HydrotheoryError(f"plan.scan_np must be integers >= 1, got {self.scan_np!r}")
+        if not self.scan_np or any(isinstance(n, bool) or not isinstance(n, int) or not 1 <= n <= MAX_PERSISTENCY
+                                   for n in self.scan_np):
+            raise HydrotheoryError(f"plan.scan_np must be integers in [1, {MAX_PERSISTENCY}], got {self.scan_np!r}")
+        if self.phases * self.episodes_per_phase > _MAX_EPISODES or self.seed > 2**63 - 1:
+            raise HydrotheoryError(f"plan: at most {_MAX_EPISODES} episodes per run (phases x episodes_per_phase) "
+                                   f"and seed < 2^63, got {self.phases} x {self.episodes_per_phase}, "
+                                   f"seed {self.seed}")
         return self
 
 
@@ -120,42 +130,119 @@ class Context:
                 "wall_s": round(wall_s, 3), **({"note": note} if note else {})}
 
 
-def _check_folder(path: Path, what: str) -> None:
-    if path.exists() and not path.is_dir():
-        raise HydrotheoryError(f"{what} {str(path)!r} exists and is not a folder")
-    parent = path.resolve().parent
-    if not parent.is_dir():
-        raise HydrotheoryError(f"{what} {str(path)!r}: parent folder {str(parent)!r} does not exist")
-    if path.exists() and not os.access(path, os.W_OK):
-        raise HydrotheoryError(f"{what} {str(path)!r} is not writable")
+def _check_folders(out_dir: Path, data_dir: Path) -> None:
+    """Both folders writable or creatable; ``--out`` replaceable as a whole (it is swapped at the end)."""
+    check_output_dir(out_dir, "--out")
+    check_output_dir(data_dir, "--data", parents=True)
+    out, data, cwd = out_dir.resolve(), data_dir.resolve(), Path.cwd().resolve()
+    if out == cwd or out in cwd.parents:
+        raise HydrotheoryError(f"--out {str(out_dir)!r} holds the current folder; the output folder is "
+                               "replaced as a whole, so give a folder of its own")
+    if data == out or out in data.parents:
+        raise HydrotheoryError(f"--data {str(data_dir)!r} is inside --out {str(out_dir)!r}; the output folder "
+                               "is replaced as a whole, so keep the data elsewhere")
 
 
 def reproduce(out_dir, params=None, plan: Plan = PAPER, data_dir="data", force=False, workers=1,
               progress=True, command="hydrotheory reproduce", log=None) -> Context:
-    """Compute what is missing, render everything into ``out_dir``; returns the context."""
+    """Compute what is missing, render everything into ``out_dir``; returns the context.
 
+    The figures are drawn into a temporary folder beside ``out_dir``, which then
+    replaces it in one step (files of the user's own in the old folder are kept):
+    an interrupted call leaves the old set of files or the new one, never a mix.
+    """
     params = Params() if params is None else params
     plan = plan.validate()
     if log is None:  # keep messages from tearing the progress bars
-
         log = tqdm.write
     out_dir, data_dir = Path(out_dir), Path(data_dir)
-    _check_folder(out_dir, "--out")
-    _check_folder(data_dir, "--data")
+    _check_folders(out_dir, data_dir)
     _check_studies(plan)
-    ctx = Context(params, plan, data_dir, out_dir, command, force, max(1, int(workers)), progress, log)
+    final = out_dir.resolve()
+    render_dir = _render_dir(final)
+    ctx = Context(params, plan, data_dir, render_dir, command, force, max(1, int(workers)), progress, log)
     t0 = time.perf_counter()
-    steps = reproduce_steps.STEPS + reproduce_render.RENDERERS
-    bar = _bar(len(steps), progress)
+    bar = _bar(len(reproduce_steps.STEPS) + len(reproduce_render.RENDERERS), progress)
+    try:
+        _run_steps(ctx, reproduce_steps.STEPS, bar)
+        render_dir.mkdir()
+        _run_steps(ctx, reproduce_render.RENDERERS, bar)
+        _write_manifest(ctx, time.perf_counter() - t0)
+        _keep_users_files(final, render_dir)
+        swap_dirs(render_dir, final)
+    except BaseException:
+        shutil.rmtree(render_dir, ignore_errors=True)
+        raise
+    finally:
+        bar.close()
+    ctx.out_dir = out_dir
+    log(f"reproduce: {len(ctx.files)} files in {out_dir} in {time.perf_counter() - t0:.1f} s"
+        + (f"; skipped: {', '.join(sorted(ctx.skipped))}" if ctx.skipped else ""))
+    return ctx
+
+
+def _run_steps(ctx: Context, steps, bar) -> None:
     for name, step in steps:
         bar.set_description(name)
         step(ctx)
         bar.update(1)
-    bar.close()
-    _write_manifest(ctx, time.perf_counter() - t0)
-    log(f"reproduce: {len(ctx.files)} files in {out_dir} in {time.perf_counter() - t0:.1f} s"
-        + (f"; skipped: {', '.join(sorted(ctx.skipped))}" if ctx.skipped else ""))
-    return ctx
+
+
+_RENDER_DIR = re.compile(r"^\.(.+)\.render-(\d+)$")
+
+
+def _render_dir(final: Path) -> Path:
+    """A fresh temporary folder beside ``final``; those of killed earlier calls are removed."""
+    if final.parent.is_dir():
+        for p in final.parent.iterdir():
+            m = _RENDER_DIR.match(p.name)
+            if m and m.group(1) == final.name and p.is_dir() and not _alive(int(m.group(2))):
+                shutil.rmtree(p, ignore_errors=True)
+    return final.with_name(f".{final.name}.render-{os.getpid()}")
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
+
+
+def _previous_outputs(final: Path) -> set:
+    """Names the previous call wrote (from its MANIFEST); unreadable: every name this pipeline writes."""
+    try:
+        doc = json.loads((final / "MANIFEST.json").read_text())
+        return set(doc["files"]) | {"MANIFEST.json"}
+    except FileNotFoundError:
+        return set()
+    except (OSError, ValueError, KeyError, TypeError):
+        stems = [g[0] for g in reproduce_render.GALLERY]
+        return {"MANIFEST.json", "README.md", "table1.md", "table1.tex", "equation_audit.md",
+                *(f"{s}.{ext}" for s in stems for ext in ("pdf", "png"))}
+
+
+def _keep_users_files(final: Path, render_dir: Path) -> None:
+    """Carry over what the user put in the old output folder (hard links where possible)."""
+    if not final.is_dir():
+        return
+    ours = _previous_outputs(final)
+    for entry in final.iterdir():
+        if entry.name in ours or entry.name.startswith(".") or (render_dir / entry.name).exists():
+            continue
+        if entry.is_dir() and not entry.is_symlink():
+            shutil.copytree(entry, render_dir / entry.name, copy_function=_link_or_copy, symlinks=True)
+        else:
+            _link_or_copy(entry, render_dir / entry.name)
+
+
+def _link_or_copy(src, dst) -> None:
+    try:
+        os.link(src, dst, follow_symlinks=False)
+    except OSError:
+        shutil.copy2(src, dst, follow_symlinks=False)
 
 
 def _check_studies(plan: Plan) -> None:

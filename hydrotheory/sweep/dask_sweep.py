@@ -26,21 +26,25 @@ from __future__ import annotations
 import contextlib
 import json
 import logging
+import multiprocessing
+import multiprocessing.forkserver
 import os
+import signal
 import time
 from pathlib import Path
 
 import pandas as pd
 
-from hydrotheory.core.errors import HydrotheoryError
-from hydrotheory.core.io import atomic_write_bytes, atomic_write_text
+from hydrotheory.core.batch import children_ignore_interrupts
+from hydrotheory.core.errors import HydrotheoryError, StorageError
+from hydrotheory.core.io import atomic_write_bytes, atomic_write_text, check_output_dir, remove_stale_temps
 from hydrotheory.sweep.spec import SweepSpec, Task, expand, load_spec
 from hydrotheory.sweep.tasks import run_task
 import io
 from tqdm import tqdm
 
 __all__ = ["run_sweep", "run_studies", "pending_tasks", "load_spec", "expand", "results_table", "execute_task",
-           "local_cluster", "flat_params"]
+           "local_cluster", "flat_params", "check_out"]
 
 RESULT_FORMAT = "hydrotheory-sweep-task-v1"
 
@@ -61,8 +65,10 @@ def _read_record(out_dir: Path, task: Task) -> dict | None:
     """The stored result of ``task``, or None if absent, unreadable or for another seed."""
     try:
         rec = json.loads(_record_path(out_dir, task).read_text())
-    except (FileNotFoundError, json.JSONDecodeError, UnicodeDecodeError):
+    except (OSError, json.JSONDecodeError, UnicodeDecodeError):
         return None
+    if not isinstance(rec, dict) or not isinstance(rec.get("result"), dict):
+        return None            # valid JSON but not a record: recomputed like a damaged one
     if rec.get("format") != RESULT_FORMAT or rec.get("key") != task.key or rec.get("seed") != task.seed:
         return None
     return rec
@@ -94,14 +100,46 @@ def _usable_cores() -> int:
     return max(1, len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1)
 
 
+def _start_forkserver_ignoring_interrupts() -> None:
+    """Ctrl-C reaches the whole process group.  The cluster's worker processes are forked by
+    multiprocessing's fork server, started here with SIGINT ignored, so they inherit SIG_IGN and
+    only this process reacts (it then stops them)."""
+    if multiprocessing.forkserver._forkserver._forkserver_pid is None:
+        with children_ignore_interrupts():
+            multiprocessing.forkserver.ensure_running()
+
+
+def _stop_now(cluster) -> None:
+    """After Ctrl-C: kill the worker processes (mid-task, nothing to save) and silence the close."""
+    logging.getLogger("distributed").setLevel(logging.CRITICAL)
+    for nanny in list(getattr(cluster, "workers", {}).values()):
+        pid = getattr(getattr(nanny, "process", None), "pid", None)
+        if pid:
+            with contextlib.suppress(OSError):
+                os.kill(pid, signal.SIGKILL)
+
+
 @contextlib.contextmanager
 def local_cluster(workers: int | None = None):
-    """A LocalCluster of single-threaded worker processes (default: one per usable core), closed on exit."""
+    """A LocalCluster of single-threaded worker processes (default: one per usable core), closed on exit.
+
+    The workers ignore Ctrl-C; on Ctrl-C here they are killed at once and the cluster closed.
+    """
     from distributed import LocalCluster
 
-    with LocalCluster(n_workers=workers or _usable_cores(), threads_per_worker=1, processes=True,
-                      dashboard_address=None, silence_logs=logging.ERROR) as cluster:
+    import dask
+
+    _start_forkserver_ignoring_interrupts()
+    with dask.config.set({"distributed.worker.multiprocessing-method": "forkserver"}):
+        cluster = LocalCluster(n_workers=workers or _usable_cores(), threads_per_worker=1, processes=True,
+                               dashboard_address=None, silence_logs=logging.ERROR)
+    try:
         yield cluster
+    except KeyboardInterrupt:
+        _stop_now(cluster)
+        raise
+    finally:
+        cluster.close(timeout=10)
 
 
 @contextlib.contextmanager
@@ -159,6 +197,8 @@ def _compute(todo: list[Task], dest, client, progress) -> tuple[dict, list]:
                 outcome = fut.result()
                 for folder in dest[(task.key, task.seed)]:
                     records[(task.key, task.seed)] = _write_record(folder, task, outcome)
+            except StorageError:      # the disk, not the task: stop (finished records stay)
+                raise
             except Exception as exc:  # noqa: BLE001 - reported below, the sweep goes on
                 failures.append((task.key, f"{type(exc).__name__}: {exc}"))
             if bar is not None:
@@ -169,9 +209,13 @@ def _compute(todo: list[Task], dest, client, progress) -> tuple[dict, list]:
     return records, failures
 
 
-def _check_out(out_dir: Path) -> None:
-    if out_dir.exists() and not out_dir.is_dir():
-        raise HydrotheoryError(f"--out {str(out_dir)!r} exists and is not a folder")
+def check_out(out_dir: Path) -> None:
+    """Refuse an output folder that cannot hold a sweep (not a folder, read-only, a file where one goes)."""
+    check_output_dir(out_dir, "--out", parents=True)
+    for sub in ("tasks", "spec.toml", "results.parquet"):
+        p = out_dir / sub
+        if p.exists() and p.is_dir() != (sub == "tasks"):
+            raise HydrotheoryError(f"--out {str(out_dir)!r}: {sub} there is a {'file' if sub == 'tasks' else 'folder'}")
 
 
 def _stored(out_dir: Path, tasks: list[Task]) -> dict:
@@ -181,6 +225,7 @@ def _stored(out_dir: Path, tasks: list[Task]) -> dict:
 
 def _prepare(spec: SweepSpec, out_dir: Path) -> None:
     out_dir.mkdir(parents=True, exist_ok=True)
+    remove_stale_temps(out_dir / "tasks")
     atomic_write_text(out_dir / "spec.toml", spec.source)
 
 
@@ -202,7 +247,7 @@ def run_sweep(spec, out_dir, scheduler: str | None = None, workers: int | None =
     spec = spec if isinstance(spec, SweepSpec) else load_spec(spec)
     _check_workers(workers)
     out_dir = Path(out_dir)
-    _check_out(out_dir)
+    check_out(out_dir)
     tasks = expand(spec)
     records = _stored(out_dir, tasks)
     todo = [t for t in tasks if (t.key, t.seed) not in records]
@@ -249,7 +294,7 @@ def run_studies(specs, out_root, scheduler: str | None = None, workers: int | No
         raise HydrotheoryError(f"run_studies: two specs share a name ({names})")
     plans = []
     for s in specs:
-        _check_out(out_root / s.name)
+        check_out(out_root / s.name)
         tasks = expand(s)
         plans.append((s, out_root / s.name, tasks, _stored(out_root / s.name, tasks)))
     todo, dest = {}, {}

@@ -41,6 +41,7 @@ from pathlib import Path
 import numpy as np
 
 from hydrotheory.core.errors import HydrotheoryError, ParameterError
+from hydrotheory.core.io import read_text
 from hydrotheory.core.params import Params
 from hydrotheory.core.seeding import keyed_seed
 from hydrotheory.sweep.tasks import TASKS, check_task_args
@@ -83,12 +84,10 @@ def load_spec(path) -> SweepSpec:
     path = Path(path)
     if not path.exists() and path.suffix == "" and (STUDIES_DIR / f"{path.name}.toml").exists():
         path = STUDIES_DIR / f"{path.name}.toml"
-    try:
-        text = path.read_text()
-    except FileNotFoundError:
+    if not path.exists():
         names = ", ".join(sorted(p.stem for p in STUDIES_DIR.glob("*.toml")))
-        raise HydrotheoryError(f"sweep spec {str(path)!r} does not exist (packaged studies: {names})") from None
-    return parse_spec(text, origin=str(path))
+        raise HydrotheoryError(f"sweep spec {str(path)!r} does not exist (packaged studies: {names})")
+    return parse_spec(read_text(path, "sweep spec"), origin=str(path))
 
 
 def parse_spec(text: str, origin: str = "<spec>") -> SweepSpec:
@@ -106,8 +105,9 @@ def parse_spec(text: str, origin: str = "<spec>") -> SweepSpec:
     replicates = _integer(data.get("replicates", 1), "replicates", 1, 10_000, origin)
     tasks = data.get("tasks", ["pure_pursuit_phase"])
     tasks = [tasks] if isinstance(tasks, str) else tasks
-    if not isinstance(tasks, list) or not tasks or len(set(tasks)) != len(tasks):
-        raise HydrotheoryError(f"{origin}: tasks must be a non-empty list of distinct task names")
+    if (not isinstance(tasks, list) or not tasks or not all(isinstance(t, str) for t in tasks)
+            or len(set(tasks)) != len(tasks)):
+        raise HydrotheoryError(f"{origin}: tasks must be a non-empty list of distinct task names, got {tasks!r}")
     for t in tasks:
         if t not in TASKS:
             raise HydrotheoryError(f"{origin}: unknown task {t!r}; allowed: {', '.join(sorted(TASKS))}")
