@@ -58,24 +58,27 @@ def _resume(d):
     train_run(SHORT, d, seed=5, phases=2, resume=True, **PLAN)
 
 
-def test_corrupted_checkpoint_is_refused_and_nothing_is_touched(two_runs, tmp_path):
+def test_corrupted_checkpoint_is_not_trusted_but_rebuilt_from_the_phase_end(two_runs, tmp_path, capsys):
+    """A flipped byte or a truncation: the checkpoint is rebuilt from the phase-1 policies and log."""
     import shutil
 
-    d = tmp_path / "run0"
-    shutil.copytree(two_runs / "run0", d)
-    ck = d / "checkpoint.npz"
-    raw = bytearray(ck.read_bytes())
-    raw[len(raw) // 2] ^= 0xFF                                   # flip one byte inside the stored arrays
-    ck.write_bytes(bytes(raw))
-    before = _snapshot(d)
-    with pytest.raises(HydrotheoryError, match="corrupted checkpoint"):
-        _resume(d)
-    assert _snapshot(d) == before
-    ck.write_bytes(bytes(raw[: len(raw) // 3]))                  # truncated
-    before = _snapshot(d)
-    with pytest.raises(HydrotheoryError, match="corrupted checkpoint"):
-        _resume(d)
-    assert _snapshot(d) == before
+    for spoil in ("flip", "truncate"):
+        d = tmp_path / spoil / "run0"
+        shutil.copytree(two_runs / "run0", d)
+        ck = d / "checkpoint.npz"
+        good = runs.read_checkpoint(d, SHORT, runs.RunPlan(run=0, seed=5, phases=1, **_PLAN_FIELDS))
+        raw = bytearray(ck.read_bytes())
+        if spoil == "flip":
+            raw[len(raw) // 2] ^= 0xFF                           # one byte inside the stored arrays
+        ck.write_bytes(bytes(raw if spoil == "flip" else raw[: len(raw) // 3]))
+        train_run(SHORT, d, seed=5, phases=1, resume=True, **PLAN)
+        assert "checkpoint.npz damaged" in capsys.readouterr().out
+        again = runs.read_checkpoint(d, SHORT, runs.RunPlan(run=0, seed=5, phases=1, **_PLAN_FIELDS))
+        assert again.done == good.done == 20 and np.array_equal(again.T, good.T)
+        assert all(np.array_equal(again.states[r][k], good.states[r][k]) for r in runs.ROLES for k in ("xi", "v", "w"))
+
+
+_PLAN_FIELDS = dict(episodes_per_phase=20, checkpoint_every=10, trajectory_every=10, trajectory_last=2)
 
 
 def test_checkpoint_with_valid_zip_but_edited_array_fails_the_checksum(two_runs, tmp_path):
@@ -87,10 +90,8 @@ def test_checkpoint_with_valid_zip_but_edited_array_fails_the_checksum(two_runs,
         arrays = {k: z[k] for k in z.files}
     arrays["pursuer_xi"] = arrays["pursuer_xi"] + 1e-9
     np.savez(d / "checkpoint.npz", **arrays)
-    before = _snapshot(d)
-    with pytest.raises(HydrotheoryError, match="checksum"):
-        _resume(d)
-    assert _snapshot(d) == before
+    with pytest.raises(runs.CheckpointDamaged, match="checksum"):
+        runs.read_checkpoint(d, SHORT, runs.RunPlan(run=0, seed=5, phases=1, **_PLAN_FIELDS))
 
 
 def test_foreign_checkpoint_is_refused(two_runs, tmp_path):

@@ -220,7 +220,7 @@ def _rebuild_by_replay(params, d: Path, plan: RunPlan, state, files: dict) -> No
     phases = sorted({runs.file_phase(rel) for rel in state.damaged})
     first, last = phases[0], phases[-1]
     for rel, problem in sorted(state.damaged.items()):
-        say(f"{d.name}: {rel} {problem}; rebuilding it by replaying phase {runs.file_phase(rel)}")
+        say(f"{d}: {rel} {problem}; rebuilding it by replaying phase {runs.file_phase(rel)}")
     start = runs.Checkpoint.start()
     if first > 1:   # the previous phase end is intact: the damage found starts at `first`
         n = (first - 1) * M

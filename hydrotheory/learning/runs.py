@@ -521,14 +521,14 @@ def inspect_run(d, manifest: dict, params, plan: RunPlan) -> RunState:
         ckpt, how = _phase_end(d, table, plan, manifest["plan"]["phases"], log)
         ckpt_ok = False
         if checkpoint_path(d).exists():
-            notes.append(f"{d.name}: checkpoint.npz damaged ({exc.problem}); {how}")
+            notes.append(f"{d}: checkpoint.npz damaged ({exc.problem}); {how}")
         elif any(needed_from(r, plan.episodes_per_phase) for r in table):
-            notes.append(f"{d.name}: checkpoint.npz missing; {how}")
+            notes.append(f"{d}: checkpoint.npz missing; {how}")
     damaged = {rel: problem for rel in expected_files(plan, ckpt.done)
                if (problem := file_problem(d, rel, table)) is not None}
     log_ok = ckpt.done == 0 or _log_ok(d, ckpt, params, plan)
     if not log_ok:
-        notes.append(f"{d.name}: episodes.parquet {'damaged' if episodes_path(d).exists() else 'missing'}; "
+        notes.append(f"{d}: episodes.parquet {'damaged' if episodes_path(d).exists() else 'missing'}; "
                      f"rebuilt from the checkpoint's log")
     return RunState(ckpt, ckpt_ok, log_ok, damaged, notes)
 
