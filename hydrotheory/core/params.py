@@ -48,6 +48,8 @@ MAX_TURNING_RATE = 1e4
 MIN_LENGTH, MAX_LENGTH = 1e-6, 1e6
 MAX_TMAX_OVER_T0 = 1e6
 MAX_DIFFUSION = 1e6
+MAX_TEAM = 64
+WALLS = ("none", "plane")
 
 
 def _check(name: str, value, lo=None, hi=None, lo_open=False, hi_open=False, integer=False):
@@ -108,6 +110,10 @@ class GameParams:
     adaptive : refine the substeps near contact, where the dipole fields vary
         on the time scale R^2/|D| (see ``dynamics.substeps_for``).
     D_r : rotational diffusion coefficient of both headings (Euler-Maruyama).
+    n_pursuers, n_evaders : team sizes (1 and 1: the paper's game); every swimmer is carried by
+        and senses the summed flows of all the others (:mod:`hydrotheory.sim.step`).
+    wall : ``"none"`` (the paper's unbounded plane) or ``"plane"``, a no-slip wall y = 0 with the
+        fluid in y > 0 (:mod:`hydrotheory.symbolic.wall`).
     """
 
     R0: float = 1.0
@@ -117,8 +123,15 @@ class GameParams:
     substeps: int = 4
     adaptive: bool = True
     D_r: float = 0.0
+    n_pursuers: int = 1
+    n_evaders: int = 1
+    wall: str = "none"
 
     def validate(self, section: str = "game") -> None:
+        _check(f"{section}.n_pursuers", self.n_pursuers, lo=1, hi=MAX_TEAM, integer=True)
+        _check(f"{section}.n_evaders", self.n_evaders, lo=1, hi=MAX_TEAM, integer=True)
+        if self.wall not in WALLS:
+            raise ParameterError(f"{section}.wall must be one of {', '.join(WALLS)}, got {self.wall!r}")
         _check(f"{section}.R0", self.R0, lo=MIN_LENGTH, hi=MAX_LENGTH)
         _check(f"{section}.Rc_over_R0", self.Rc_over_R0, lo=MIN_LENGTH, hi=1.0, hi_open=True)
         _check(f"{section}.Tmax_over_T0", self.Tmax_over_T0, lo=0.0, hi=MAX_TMAX_OVER_T0, lo_open=True)
@@ -343,4 +356,6 @@ def _parse_scalar(raw: str, name: str):
     try:
         return tomllib.loads(f"x = {raw}")["x"]
     except tomllib.TOMLDecodeError:
+        if raw.isidentifier():          # a bare word for a string field, e.g. game.wall=plane
+            return raw
         raise ParameterError(f"{name}: cannot parse value {raw!r} as a number or boolean") from None

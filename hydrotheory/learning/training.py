@@ -98,7 +98,7 @@ def learn_episode(st, table, consts, seats, needs, mu, max_decisions, learners, 
     act_xi = seats.weights[learners[0]]     # the shared actor, updated in place
     nearest_opponents(st, alive, table, target)
     for m in range(n_l):
-        sense(raw[m], st, alive, table, learners[m], mu, True)
+        sense(raw[m], st, alive, table, learners[m], mu, True, consts.boundary)
         _scaled(raw[m], c, F[learners[m]])
     for k in range(max_decisions):
         begin_decision(st, alive, table, consts, seats, needs, mu, k, F, target, pstate, probs, actions, rng, traj)
@@ -110,7 +110,7 @@ def learn_episode(st, table, consts, seats, needs, mu, max_decisions, learners, 
                 continue
             terminal = over or alive[i] == 0
             if not terminal:
-                sense(raw[m], st, alive, table, i, mu, False)
+                sense(raw[m], st, alive, table, i, mu, False, consts.boundary)
                 _scaled(raw[m], c, X_next[m])
             compatible_features(F[i], probs[i], actions[i], psi)
             delta = td_error(reward, v, F[i], X_next[m], hp[DISCOUNT], terminal)

@@ -40,7 +40,7 @@ import numpy as np
 
 from hydrotheory.physics.constraints import NO_LAW, imposed_heading
 from hydrotheory.core.jit import jit
-from hydrotheory.physics.flows import FLOW_MODELS, FREE, flow, flow_gradient_n, image_flow
+from hydrotheory.physics.flows import FLOW_MODELS, FREE, flow, flow_gradient_n, image_flow, image_gradient
 
 __all__ = ["V", "VARPI", "D", "TEAM", "FLOW", "SHAPE", "PURSUER", "EVADER", "swimmer_table", "turn_rate", "rates",
            "rotate", "rk4_substep", "substeps_for", "new_work", "COURANT", "C0", "S0", "OM", "GAMMA_LAW"]
@@ -97,13 +97,14 @@ def rates(x, y, c, s, alive, table, Om, boundary, out, col):
         uy = 0.0
         w = 0.0
         for j in range(n):
-            if j == i or alive[j] == 0:
+            if alive[j] == 0:
                 continue
-            fx, fy, fw = flow(int(table[j, FLOW]), x[i] - x[j], y[i] - y[j], c[j], s[j], table[j, D])
-            ux += fx
-            uy += fy
-            w += fw
-            if boundary != FREE:
+            if j != i:
+                fx, fy, fw = flow(int(table[j, FLOW]), x[i] - x[j], y[i] - y[j], c[j], s[j], table[j, D])
+                ux += fx
+                uy += fy
+                w += fw
+            if boundary != FREE:          # the images of every swimmer, its own included
                 fx, fy, fw = image_flow(boundary, x[i], y[i], x[j], y[j], c[j], s[j], int(table[j, FLOW]),
                                         table[j, D])
                 ux += fx
@@ -113,21 +114,28 @@ def rates(x, y, c, s, alive, table, Om, boundary, out, col):
         out[i, col + 1] = table[i, V] * s[i] + uy
         out[i, col + 2] = Om[i] + 0.5 * w
         if table[i, SHAPE] != 0.0:
-            out[i, col + 2] += table[i, SHAPE] * _strain_along(x, y, c, s, alive, table, i)
+            out[i, col + 2] += table[i, SHAPE] * _strain_along(x, y, c, s, alive, table, i, boundary)
 
 
 @jit
-def _strain_along(x, y, c, s, alive, table, i):
-    """n_perp . E n of the others' total flow at swimmer i, E the strain rate (Jeffery's term)."""
+def _strain_along(x, y, c, s, alive, table, i, boundary):
+    """n_perp . E n of the total flow at swimmer i (others and all images), E the strain rate."""
     gxx, gxy, gyx, gyy = 0.0, 0.0, 0.0, 0.0
     for j in range(x.shape[0]):
-        if j == i or alive[j] == 0:
+        if alive[j] == 0:
             continue
-        a, b, e, d = flow_gradient_n(int(table[j, FLOW]), x[i] - x[j], y[i] - y[j], c[j], s[j], table[j, D])
-        gxx += a
-        gxy += b
-        gyx += e
-        gyy += d
+        if j != i:
+            a, b, e, d = flow_gradient_n(int(table[j, FLOW]), x[i] - x[j], y[i] - y[j], c[j], s[j], table[j, D])
+            gxx += a
+            gxy += b
+            gyx += e
+            gyy += d
+        if boundary != FREE:
+            a, b, e, d = image_gradient(boundary, x[i], y[i], x[j], y[j], c[j], s[j], int(table[j, FLOW]), table[j, D])
+            gxx += a
+            gxy += b
+            gyx += e
+            gyy += d
     exy = 0.5 * (gxy + gyx)
     return (gyy - gxx) * c[i] * s[i] + exy * (c[i] * c[i] - s[i] * s[i])
 

@@ -17,21 +17,24 @@ Models today:
 
 Adding a model: give it the next kind, a branch in :func:`flow` and :func:`flow_gradient`,
 a sympy derivation in :mod:`hydrotheory.symbolic` and a lambdify-vs-kernel test; the game
-loop never changes.  The *boundary hook* :func:`image_flow` adds the field of the images
-that a wall or a confining arena makes of a source; ``FREE`` (the paper's unbounded plane)
-has none, and the step kernel does not call the hook for it.
+loop never changes.  The *boundary hooks* :func:`image_flow` and :func:`image_gradient` add the
+field of the images that a wall makes of a source -- including a swimmer's own images, which
+move and turn it; ``FREE`` (the paper's unbounded plane) has none, and the step kernel does
+not call the hooks for it.
 """
 from hydrotheory.core.jit import jit
 from hydrotheory.physics.dipole import dipole_flow_n, dipole_gradient, dipole_gradient_n
+from hydrotheory.physics.wall_images import wall_image_flow
 
-__all__ = ["DIPOLE", "FLOW_MODELS", "FREE", "BOUNDARIES", "flow", "flow_gradient", "flow_gradient_n", "image_flow"]
+__all__ = ["DIPOLE", "FLOW_MODELS", "FREE", "BOUNDARIES", "flow", "flow_gradient", "flow_gradient_n", "image_flow", "image_gradient", "PLANE"]
 
 DIPOLE = 0
 #: Kind of each flow model by name (the ``flow`` of a swimmer's parameters).
 FLOW_MODELS = {"dipole": DIPOLE}
-FREE = 0
-#: Kind of each boundary by name.
-BOUNDARIES = {"free": FREE}
+FREE, PLANE = 0, 1
+#: Kind of each boundary by name (``game.wall``): the paper's unbounded plane, or a no-slip wall
+#: y = 0 with the fluid above it (images of :mod:`hydrotheory.physics.wall_images`).
+BOUNDARIES = {"none": FREE, "plane": PLANE}
 
 
 @jit
@@ -55,4 +58,16 @@ def flow_gradient_n(kind, dx, dy, nx, ny, strength):
 @jit
 def image_flow(boundary, x, y, xs, ys, nx, ny, kind, strength):
     """Flow (u_x, u_y, omega) at (x, y) of the images of a source at (xs, ys); none in free space."""
+    if boundary == PLANE:
+        ux, uy, gxx, gxy, gyx, gyy = wall_image_flow(x, y, xs, ys, nx, ny, strength)
+        return ux, uy, gyx - gxy
     return 0.0, 0.0, 0.0
+
+
+@jit
+def image_gradient(boundary, x, y, xs, ys, nx, ny, kind, strength):
+    """Velocity gradient (g_xx, g_xy, g_yx, g_yy) at (x, y) of the images of a source at (xs, ys)."""
+    if boundary == PLANE:
+        _, _, gxx, gxy, gyx, gyy = wall_image_flow(x, y, xs, ys, nx, ny, strength)
+        return gxx, gxy, gyx, gyy
+    return 0.0, 0.0, 0.0, 0.0

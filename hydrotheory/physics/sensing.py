@@ -34,7 +34,7 @@ import numpy as np
 from hydrotheory.core.jit import jit
 from hydrotheory.physics.dipole import dipole_gradient
 from hydrotheory.physics.dynamics import D, FLOW
-from hydrotheory.physics.flows import flow_gradient
+from hydrotheory.physics.flows import FREE, flow_gradient, image_gradient
 
 __all__ = ["N_FEATURES", "project_gradient", "frame_cues", "total_cues", "sense", "observables", "update_features", "new_features",
            "FEATURE_NAMES"]
@@ -73,7 +73,7 @@ def frame_cues(x_obs, y_obs, theta_obs, x_src, y_src, theta_src, D_src):
 
 
 @jit
-def total_cues(st, alive, table, i):
+def total_cues(st, alive, table, i, boundary):
     """(omega, L, S) felt by swimmer i: the summed gradient of every other live swimmer's flow.
 
     Stokes flow is linear, so the gradient at swimmer i is the sum of the gradients of the
@@ -86,21 +86,29 @@ def total_cues(st, alive, table, i):
     gyx = 0.0
     gyy = 0.0
     for j in range(st.shape[0]):
-        if j == i or alive[j] == 0:
+        if alive[j] == 0:
             continue
-        a, b, c, d = flow_gradient(int(table[j, FLOW]), st[i, 0] - st[j, 0], st[i, 1] - st[j, 1], st[j, 2],
-                                   table[j, D])
-        gxx += a
-        gxy += b
-        gyx += c
-        gyy += d
+        if j != i:
+            a, b, c, d = flow_gradient(int(table[j, FLOW]), st[i, 0] - st[j, 0], st[i, 1] - st[j, 1], st[j, 2],
+                                       table[j, D])
+            gxx += a
+            gxy += b
+            gyx += c
+            gyy += d
+        if boundary != FREE:    # images of every swimmer, the observer's own included
+            a, b, c, d = image_gradient(boundary, st[i, 0], st[i, 1], st[j, 0], st[j, 1], math.cos(st[j, 2]),
+                                        math.sin(st[j, 2]), int(table[j, FLOW]), table[j, D])
+            gxx += a
+            gxy += b
+            gyx += c
+            gyy += d
     return project_gradient(gxx, gxy, gyx, gyy, st[i, 2])
 
 
 @jit
-def sense(F, st, alive, table, i, mu, first):
+def sense(F, st, alive, table, i, mu, first, boundary):
     """Swimmer i senses the flows of the others; its 13 features F of Table I are updated in place."""
-    w, L, S = total_cues(st, alive, table, i)
+    w, L, S = total_cues(st, alive, table, i, boundary)
     w, Rhat, gamma = observables(w, L, S)
     update_features(F, w, Rhat, gamma, mu, first)
 

@@ -89,7 +89,8 @@ def team_start(params: Params, n_pursuers: int, n_evaders: int, rng: np.random.G
     when alone), the circle turned by a random angle; evader j starts at distance R0 from
     pursuer ``j mod n_pursuers`` in a uniformly random direction; every heading is uniform.
     Draws, in order: the evaders' directions, every heading (pursuers first), then the
-    circle's angle if there are several pursuers.  For one pursuer and one evader this is the
+    circle's angle if there are several pursuers.  With a plane wall (``game.wall = "plane"``)
+    the configuration is raised until its lowest swimmer is R0 above the wall.  For one pursuer and one evader this is the
     paper's start, drawn exactly as ``2 pi rng.random(3) = (alpha, theta_p, theta_e)``.
     """
     n = n_pursuers + n_evaders
@@ -106,6 +107,8 @@ def team_start(params: Params, n_pursuers: int, n_evaders: int, rng: np.random.G
         host = st[j % n_pursuers]
         st[n_pursuers + j, 0] = host[0] + R0 * math.cos(u[j])
         st[n_pursuers + j, 1] = host[1] + R0 * math.sin(u[j])
+    if params.game.wall == "plane":            # the whole start raised: lowest swimmer R0 above the wall
+        st[:, 1] += R0 - st[:, 1].min()
     return st
 
 

@@ -38,7 +38,7 @@ from hydrotheory.agents.policies import CONTROLLER, N_ACTIONS, choose_action, ne
 from hydrotheory.core.jit import jit
 from hydrotheory.physics.dynamics import (C0, D, EVADER, GAMMA_LAW, OM, S0, TEAM, V, VARPI, rk4_substep, rotate,
                                           substeps_for, turn_rate)
-from hydrotheory.physics.flows import BOUNDARIES
+from hydrotheory.physics.flows import BOUNDARIES, PLANE
 from hydrotheory.physics.geometry import bearing_angle, wrap_angle
 from hydrotheory.physics.sensing import N_FEATURES, sense
 
@@ -63,7 +63,7 @@ Seats = namedtuple("Seats", "kinds ints n_ints weights laws Gammas n_Gammas")
 def step_constants(params) -> StepConstants:
     g = params.game
     return StepConstants(float(params.Rc), float(params.tau), float(g.D_r), float(g.substeps),
-                         1.0 if g.adaptive else 0.0, float(BOUNDARIES["free"]))
+                         1.0 if g.adaptive else 0.0, float(BOUNDARIES[g.wall]))
 
 
 def seats_of(policies) -> Seats:
@@ -173,6 +173,14 @@ def _impose(st, alive, laws, Gamma, target):
 
 
 @jit
+def _keep_above_wall(st, y_min):
+    """Hard wall: a swimmer's centre stays y_min = Rc/2 above the wall y = 0; it slides along it."""
+    for i in range(st.shape[0]):
+        if st[i, 1] < y_min:
+            st[i, 1] = y_min
+
+
+@jit
 def impose_all(st, alive, seats, k, target):
     """At a decision's start, controlled swimmers take the heading of their law with that decision's Gamma."""
     for i in range(st.shape[0]):
@@ -213,6 +221,8 @@ def advance(st, alive, actions, table, consts, seats, k, target, work, rng):
     caught = 0
     for _ in range(m):
         rk4_substep(st, alive, table, Om, seats.laws, Gamma, target, consts.boundary, h, work)
+        if consts.boundary == PLANE:
+            _keep_above_wall(st, 0.5 * consts.Rc)
         if noise > 0.0:
             for i in range(n):
                 if alive[i] == 0 or seats.laws[i] != NO_LAW:
@@ -244,11 +254,11 @@ def choose_all(st, alive, table, seats, k, F, target, pstate, probs, consts, act
 
 
 @jit
-def sense_all(F, st, alive, table, needs, mu, first):
+def sense_all(F, st, alive, table, needs, mu, first, boundary):
     """Features of every live swimmer that needs them (Table I, with memory mu)."""
     for i in range(st.shape[0]):
         if needs[i] and alive[i] != 0:
-            sense(F[i], st, alive, table, i, mu, first)
+            sense(F[i], st, alive, table, i, mu, first, boundary)
 
 
 @jit
@@ -256,7 +266,7 @@ def begin_decision(st, alive, table, consts, seats, needs, mu, k, F, target, pst
     """Decision k up to the integration: headings of controllers imposed, features sensed,
     actions chosen (in swimmer order), the row recorded if ``traj`` records."""
     impose_all(st, alive, seats, k, target)
-    sense_all(F, st, alive, table, needs, mu, k == 0)
+    sense_all(F, st, alive, table, needs, mu, k == 0, consts.boundary)
     choose_all(st, alive, table, seats, k, F, target, pstate, probs, consts, actions, rng)
     if traj.shape[0] > 0:
         record_row(traj, k, st, alive, table, consts.tau, actions, target)

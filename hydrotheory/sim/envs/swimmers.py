@@ -103,7 +103,8 @@ class Swimmers:
         ``sources`` overrides whose flows count and who senses: the observation that ends the
         game still shows the evaders caught during its last decision."""
         self._sources = self.alive.copy() if sources is None else sources
-        sense_all(self.F, self.st, self._sources, self.game.table, self.needs, self.mu, first)
+        sense_all(self.F, self.st, self._sources, self.game.table, self.needs, self.mu, first,
+                  self.game.consts.boundary)
 
     def bearing(self, agent: str) -> float:
         """Bearing of the nearest live opponent (Phi_e for the pursuer, Phi_p for the evader)."""
@@ -124,7 +125,7 @@ class Swimmers:
 
     def observation(self, agent: str) -> np.ndarray:
         i = self.index[agent]
-        cues = total_cues(self.st, self._sources, self.game.table, i)
+        cues = total_cues(self.st, self._sources, self.game.table, i, self.game.consts.boundary)
         obs = np.concatenate([np.asarray(cues, dtype=np.float64), self.F[i]])
         lo, hi = self.observation_bounds(agent)
         return np.clip(obs, lo, hi)
