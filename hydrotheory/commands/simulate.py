@@ -14,7 +14,7 @@ from hydrotheory.commands._common import (MAX_EPISODES, add_param_options, add_r
 from hydrotheory.core.errors import HydrotheoryError
 from hydrotheory.core.io import atomic_write_text
 from hydrotheory.core.stats import mean_sem
-from hydrotheory.sim.game import TRAJECTORY_COLUMNS, play_episode, play_episodes
+from hydrotheory.sim.game import play_episode, play_episodes, trajectory_columns
 
 #: Bounds of an explicit start: positions within 1e6 R0 of the origin, headings within 1e6 rad,
 #: so that the game stays far from overflow (and a start is a place, not a numerical accident).
@@ -29,7 +29,8 @@ def register(sub) -> None:
                     "actions:SEQ (comma-separated 0,+,-; last repeated), pure-pursuit:N_P, or a policy .npz file.")
     p.add_argument("--pursuer", required=True, metavar="KIND")
     p.add_argument("--evader", required=True, metavar="KIND")
-    p.add_argument("--init", metavar="XP,YP,THETA_P,XE,YE,THETA_E", help="explicit initial state")
+    p.add_argument("--init", metavar="XP,YP,THETA_P,XE,YE,THETA_E",
+                   help="explicit initial state: x, y, theta per swimmer, pursuers first (teams: 3 numbers each)")
     p.add_argument("--trajectory", metavar="FILE.csv", help="with --init: write the trajectory")
     p.add_argument("--episodes", type=int, metavar="N", help="number of games from random starts")
     p.add_argument("--seed", type=int, default=0)
@@ -40,19 +41,29 @@ def register(sub) -> None:
     p.set_defaults(func=run)
 
 
-def _parse_init(text: str, R0: float):
-    """The six numbers of --init, each finite and within the bounds above."""
+def _parse_init(text: str, params):
+    """The 3 N numbers of --init (x, y, theta per swimmer, pursuers first), finite and within bounds."""
+    g = params.game
+    n = g.n_pursuers + g.n_evaders
+    what = ("six numbers XP,YP,THETA_P,XE,YE,THETA_E" if n == 2 else
+            f"{3 * n} numbers (x, y, theta for each of {g.n_pursuers} pursuers, then {g.n_evaders} evaders)")
     try:
         values = [float(v) for v in text.split(",")]
     except ValueError:
-        raise HydrotheoryError(f"--init expects six numbers XP,YP,THETA_P,XE,YE,THETA_E, got {text!r}") from None
-    if len(values) != 6 or not all(math.isfinite(v) for v in values):
-        raise HydrotheoryError(f"--init expects six finite numbers XP,YP,THETA_P,XE,YE,THETA_E, got {text!r}")
-    far = MAX_POSITION_OVER_R0 * R0
-    if any(abs(values[i]) > far for i in (0, 1, 3, 4)):
+        raise HydrotheoryError(f"--init expects {what}, got {text!r}") from None
+    if len(values) != 3 * n or not all(math.isfinite(v) for v in values):
+        raise HydrotheoryError(f"--init expects {what}, finite, got {len(values)} values: {text!r}")
+    st = np.array(values).reshape(n, 3)
+    far = MAX_POSITION_OVER_R0 * g.R0
+    if np.abs(st[:, :2]).max() > far:
         raise HydrotheoryError(f"--init: positions must lie in [-{far:g}, {far:g}] (1e6 R0), got {text!r}")
-    if any(abs(values[i]) > MAX_HEADING for i in (2, 5)):
+    if np.abs(st[:, 2]).max() > MAX_HEADING:
         raise HydrotheoryError(f"--init: headings must lie in [-{MAX_HEADING:g}, {MAX_HEADING:g}] rad, got {text!r}")
+    if g.wall == "plane" and st[:, 1].min() <= 0.0:
+        raise HydrotheoryError(f"--init: with game.wall = plane every swimmer starts above the wall (y > 0), got {text!r}")
+    gaps = np.hypot(*(st[:g.n_pursuers, None, :2] - st[None, g.n_pursuers:, :2]).transpose(2, 0, 1))
+    if gaps.min() <= params.Rc:
+        raise HydrotheoryError(f"--init: a pursuer and an evader start within the capture radius Rc = {params.Rc:g}")
     return values
 
 
@@ -65,9 +76,7 @@ def _check(args, params):
     if args.init is not None:
         if args.out:
             raise HydrotheoryError("--out goes with --episodes; use --trajectory with --init")
-        init = _parse_init(args.init, params.game.R0)
-        if math.hypot(init[3] - init[0], init[4] - init[1]) <= params.Rc:
-            raise HydrotheoryError(f"--init: the agents start within the capture radius Rc = {params.Rc:g}")
+        init = _parse_init(args.init, params)
         if args.trajectory:
             check_output_file(args.trajectory, "--trajectory")
         return init
@@ -94,9 +103,10 @@ def _one_game(params, pursuer, evader, init, args) -> int:
     print(f"T = {res.T} decisions, T/Tmax = {res.T_over_Tmax:.6f}, "
           f"{'captured' if res.captured else 'not captured (evader wins)'}")
     if args.trajectory:
-        df = pd.DataFrame(res.trajectory, columns=list(TRAJECTORY_COLUMNS))
-        df["action_p"] = df["action_p"].astype(int)
-        df["action_e"] = df["action_e"].astype(int)
+        df = pd.DataFrame(res.trajectory, columns=list(trajectory_columns(params.game.n_pursuers,
+                                                                          params.game.n_evaders)))
+        for col in [c for c in df.columns if c.startswith("action_")]:
+            df[col] = df[col].astype(int)
         atomic_write_text(args.trajectory, df.to_csv(index=False, float_format="%.17g"))
     return 0
 

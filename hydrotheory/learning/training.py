@@ -48,7 +48,7 @@ from hydrotheory.core.seeding import stream
 from hydrotheory.learning.nac import DISCOUNT, compatible_features, hyper_array, nac_update, td_error
 from hydrotheory.physics.dynamics import PURSUER, TEAM, WORK_COLUMNS
 from hydrotheory.physics.sensing import N_FEATURES, sense
-from hydrotheory.sim.game import game_of, random_start
+from hydrotheory.sim.game import game_of, team_start
 from hydrotheory.sim.step import advance, begin_decision, count_captures, nearest_opponents, record_last, row_width
 
 __all__ = ["learn_episode", "LearnerState", "LearnerResult", "feature_scale", "episode_stream",
@@ -195,18 +195,21 @@ def train_episodes(params: Params, role: str, state: LearnerState, opponent: Pol
     (k, T, captured, rows).
     """
     is_p = _check_role(role)
+    n_p, n_e = params.game.n_pursuers, params.game.n_evaders
     seat = Policy(SOFTMAX, name="learner")
-    game = game_of(params, [seat, opponent] if is_p else [opponent, seat])
-    learners = np.array([0 if is_p else 1], dtype=np.int64)
+    seats = [seat] * n_p + [opponent] * n_e if is_p else [opponent] * n_p + [seat] * n_e
+    game = game_of(params, seats, n_p)
+    # teams: every swimmer of the learner's team shares the one actor and critic (own traces)
+    learners = np.arange(n_p) if is_p else np.arange(n_p, n_p + n_e)
     needs = game.needs.copy()
     needs[learners] = False                   # learners sense their raw features themselves
     c, hp, n_max = feature_scale(params), hyper_array(params.learner), params.max_decisions
-    full = np.zeros((n_max + 1, row_width(2)))
-    none = np.zeros((0, row_width(2)))
+    full = np.zeros((n_max + 1, row_width(n_p + n_e)))
+    none = np.zeros((0, row_width(n_p + n_e)))
     Ts, caps, trajs = [], [], []
     for k in episodes:
         rng = episode_stream(seed, tuple(key) + (k,))
-        st = random_start(params, rng).reshape(2, 3)
+        st = team_start(params, n_p, n_e, rng)
         keep = record is not None and record(k)
         T, cap = learn_episode(st, game.table, game.consts, game.seats, needs, game.mu, n_max, learners, c, hp,
                                state.xi, state.v, state.w, rng, full if keep else none)

@@ -36,11 +36,22 @@ from hydrotheory.physics.sensing import N_FEATURES
 from hydrotheory.sim.step import (Seats, advance, begin_decision, count_captures, nearest_opponents, record_last,
                                   row_width, seats_of, sensing_swimmers, step_constants)
 
-__all__ = ["TRAJECTORY_COLUMNS", "EpisodeResult", "episode_rng", "random_start", "team_start", "Game", "game_of", "play_game",
+__all__ = ["TRAJECTORY_COLUMNS", "trajectory_columns", "EpisodeResult", "episode_rng", "random_start", "team_start", "Game", "game_of", "play_game",
            "play_episode", "run_episode", "play_episodes"]
 
 TRAJECTORY_COLUMNS = ("t", "x_p", "y_p", "theta_p", "x_e", "y_e", "theta_e", "R", "Phi_e", "Phi_p",
                       "action_p", "action_e")
+
+
+def trajectory_columns(n_pursuers: int = 1, n_evaders: int = 1) -> tuple:
+    """Columns of a trajectory: :data:`TRAJECTORY_COLUMNS` for the pair; for teams
+    ``t, x_p0, y_p0, theta_p0, ..., x_e0, ..., R, bearing_p0, ..., bearing_e0, ..., action_p0, ...``
+    with R the smallest pursuer-evader distance and each bearing that of the nearest opponent."""
+    if n_pursuers == 1 and n_evaders == 1:
+        return TRAJECTORY_COLUMNS
+    names = [f"p{i}" for i in range(n_pursuers)] + [f"e{j}" for j in range(n_evaders)]
+    return (("t",) + tuple(f"{c}_{n}" for n in names for c in ("x", "y", "theta")) + ("R",)
+            + tuple(f"bearing_{n}" for n in names) + tuple(f"action_{n}" for n in names))
 
 
 @dataclass(frozen=True)
@@ -49,7 +60,8 @@ class EpisodeResult:
     captured: bool
     T_over_Tmax: float
     final_state: np.ndarray     # flat (x, y, theta) per swimmer: the paper's 6-vector for the pair
-    trajectory: np.ndarray | None  # (T + 1, columns) rows of TRAJECTORY_COLUMNS, or None
+    trajectory: np.ndarray | None  # (T + 1, columns) rows of trajectory_columns(...), or None
+    capture_k: np.ndarray | None = None   # per swimmer: decision count of its capture (-1: never)
 
 
 @dataclass(frozen=True)
@@ -153,12 +165,18 @@ def play_game(game: Game, start: np.ndarray, rng: np.random.Generator, *, trajec
 
 def play_episode(params: Params, pursuer: Policy, evader: Policy, *, seed: int = 0, episode: int = 0,
                  init=None, trajectory: bool = False) -> EpisodeResult:
-    """Play one game; ``init`` overrides the random start (the stream is still used for actions)."""
+    """Play one game; ``init`` overrides the random start (the stream is still used for actions).
+
+    With teams (``game.n_pursuers``, ``game.n_evaders``) every pursuer plays ``pursuer`` and every
+    evader ``evader``; T is the capture of the last evader (Tmax if one survives).
+    """
+    n_p, n_e = params.game.n_pursuers, params.game.n_evaders
     rng = episode_rng(seed, episode)
-    start = random_start(params, rng)
-    s = start if init is None else np.array(init, dtype=np.float64).reshape(6)
-    T, captured, st, _, traj = play_game(game_of(params, [pursuer, evader]), s, rng, trajectory=trajectory)
-    return EpisodeResult(T, captured, T / params.max_decisions, st.reshape(-1), traj)
+    start = team_start(params, n_p, n_e, rng)
+    s = start if init is None else np.array(init, dtype=np.float64).reshape(n_p + n_e, 3)
+    game = game_of(params, [pursuer] * n_p + [evader] * n_e, n_p)
+    T, captured, st, capture_k, traj = play_game(game, s, rng, trajectory=trajectory)
+    return EpisodeResult(T, captured, T / params.max_decisions, st.reshape(-1), traj, capture_k)
 
 
 def _play_one(spec, seed, k):

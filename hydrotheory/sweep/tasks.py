@@ -19,14 +19,14 @@ import numpy as np
 
 from hydrotheory.core.errors import HydrotheoryError
 from hydrotheory.core.params import Params
-from hydrotheory.sim.game import play_episodes
+from hydrotheory.sim.game import play_episode, play_episodes
 from hydrotheory.agents.policies import pure_pursuit_policy, random_policy
-from hydrotheory.agents.policies import random_policy
 from hydrotheory.learning.training import train_learner
 from hydrotheory.core.seeding import child_seed
 from hydrotheory.core.stats import mean_sem
 
-__all__ = ["TASKS", "check_task_args", "pure_pursuit_phase", "learned_pursuer_phase1", "performance"]
+__all__ = ["TASKS", "check_task_args", "pure_pursuit_phase", "random_pursuer_phase", "learned_pursuer_phase1",
+           "performance", "team_performance"]
 
 
 @dataclass(frozen=True)
@@ -43,11 +43,39 @@ def performance(T: np.ndarray, captured: np.ndarray, params: Params) -> dict:
             "capture_fraction": float(np.mean(captured)), "episodes": int(len(T))}
 
 
+def team_performance(params: Params, pursuer, evader, episodes: int, seed: int) -> dict:
+    """:func:`performance` of ``episodes`` games; with teams also the first capture and who it was.
+
+    Extra columns for teams: ``first_capture_over_Tmax`` (mean time of the first capture, Tmax if
+    none), ``first_caught_evader0`` (share of games whose first capture is evader 0, the one next
+    to pursuer 0 at the start) and ``all_caught_fraction`` (= capture_fraction)."""
+    g = params.game
+    if g.n_pursuers == 1 and g.n_evaders == 1:
+        T, cap = play_episodes(params, pursuer, evader, episodes, seed=seed)
+        return performance(T, cap, params)
+    T, cap, first, first0 = [], [], [], []
+    for k in range(episodes):
+        res = play_episode(params, pursuer, evader, seed=seed, episode=k)
+        caught = res.capture_k[g.n_pursuers:]
+        T.append(res.T)
+        cap.append(res.captured)
+        hit = caught[caught > 0]
+        first.append(hit.min() if hit.size else params.max_decisions)
+        first0.append(bool(hit.size) and caught[0] == hit.min())
+    out = performance(np.array(T), np.array(cap), params)
+    out["first_capture_over_Tmax"] = float(np.mean(first)) / params.max_decisions
+    out["first_caught_evader0"] = float(np.mean(first0))
+    return out
+
+
 def pure_pursuit_phase(params: Params, seed: int, *, episodes: int = 1000, N_p: int = 400) -> dict:
     """Randomized pure pursuit with persistency N_p (Sec. III.A.1) against the random evader."""
+    return team_performance(params, pure_pursuit_policy(N_p), random_policy(), episodes, seed)
 
-    T, cap = play_episodes(params, pure_pursuit_policy(N_p), random_policy(), episodes, seed=seed)
-    return performance(T, cap, params)
+
+def random_pursuer_phase(params: Params, seed: int, *, episodes: int = 1000) -> dict:
+    """Uniform-random pursuers against the random evader: the baseline of no strategy."""
+    return team_performance(params, random_policy(), random_policy(), episodes, seed)
 
 
 def learned_pursuer_phase1(params: Params, seed: int, *, episodes: int = 5000, eval_episodes: int = 1000,
@@ -63,8 +91,7 @@ def learned_pursuer_phase1(params: Params, seed: int, *, episodes: int = 5000, e
     """
 
     learned = train_learner(params, "pursuer", random_policy(), episodes, seed=seed, key=(0,))
-    T, cap = play_episodes(params, learned.policy, random_policy(), eval_episodes, seed=child_seed(seed, 1))
-    out = performance(T, cap, params)
+    out = team_performance(params, learned.policy, random_policy(), eval_episodes, child_seed(seed, 1))
     tail = np.asarray(learned.T[-min(last, episodes):], dtype=np.float64) / params.max_decisions
     out["train_last_T_over_Tmax"] = float(tail.mean())
     out["train_episodes"] = int(episodes)
@@ -72,6 +99,7 @@ def learned_pursuer_phase1(params: Params, seed: int, *, episodes: int = 5000, e
 
 
 TASKS = {
+    "random_pursuer_phase": (random_pursuer_phase, {"episodes": Arg(1000, 1, 10**7)}),
     "pure_pursuit_phase": (pure_pursuit_phase, {"episodes": Arg(1000, 1, 10**7), "N_p": Arg(400, 1, 10**7)}),
     "learned_pursuer_phase1": (learned_pursuer_phase1, {"episodes": Arg(5000, 1, 10**7),
                                                         "eval_episodes": Arg(1000, 1, 10**7),
