@@ -1,4 +1,4 @@
-"""The default randomized pure-pursuit scan of Fig. 4 (issue 4, item 8): wall time, minimum, N_p, sem.
+"""The default randomized pure-pursuit scan of Fig. 4: wall time, minimum, N_p, sem.
 
 Runs :func:`hydrotheory.analysis.baseline.pure_pursuit_scan` with the defaults of
 ``hydrotheory baseline`` (N_p = 1, 5, 20, 50, 100, 200, 400, 800, 1600, 5000;

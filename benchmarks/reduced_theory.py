@@ -1,4 +1,4 @@
-"""Numbers of issue 4, items 2-5: reduced model vs full dynamics, first passage, defense, cue pursuer.
+"""Numbers: reduced model vs full dynamics, first passage, defense, cue pursuer.
 
     .venv/bin/python benchmarks/reduced_theory.py [--games 40] [--episodes 500] [--seed 0] [--part all]
 

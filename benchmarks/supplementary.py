@@ -1,4 +1,4 @@
-"""The three supplementary studies at their make-figures size, timed (issue 7, item 2).
+"""The three supplementary studies at their make-figures size, timed.
 
 Runs ``noise_small``, ``speed_ratio_small`` and ``dipole_small`` together on one
 LocalCluster (:func:`hydrotheory.sweep.dask_sweep.run_studies`; a task shared by the specs

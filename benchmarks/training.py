@@ -1,4 +1,4 @@
-"""Targets of the learner (issue 5): phase-1 quality, evader counter-learning, speed, memory, disk.
+"""Targets of the learner: phase-1 quality, evader counter-learning, speed, memory, disk.
 
     nice .venv/bin/python benchmarks/training.py --out /tmp/paper_runs           # train + report
     nice .venv/bin/python benchmarks/training.py --out /tmp/paper_runs --report  # report an existing run

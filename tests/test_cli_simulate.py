@@ -1,4 +1,4 @@
-"""``hydrotheory simulate``: outputs, byte-identical reruns, refusal of bad input (issue 2, item 7)."""
+"""``hydrotheory simulate``: outputs, byte-identical reruns, refusal of bad input."""
 import subprocess
 import sys
 

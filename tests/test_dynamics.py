@@ -1,4 +1,4 @@
-"""The integrator against scipy's DOP853 and its measured convergence order (issue 2, item 8)."""
+"""The integrator against scipy's DOP853 and its measured convergence order."""
 import math
 
 import numpy as np

@@ -1,4 +1,4 @@
-"""Figure functions of issue 4: Fig. 4 (pure-pursuit scan) and the reduced-model comparison."""
+"""Figure functions: Fig. 4 (pure-pursuit scan) and the reduced-model comparison."""
 import numpy as np
 import pandas as pd
 import pytest

@@ -1,4 +1,4 @@
-"""Episodes: termination, randomness, determinism, compiled vs interpreted (issue 2, items 6 and 8)."""
+"""Episodes: termination, randomness, determinism, compiled vs interpreted."""
 import json
 import math
 import os

@@ -1,4 +1,4 @@
-"""Invariances of the sensed gradients and of the whole game (issue 2, item 8)."""
+"""Invariances of the sensed gradients and of the whole game."""
 import math
 
 import numpy as np

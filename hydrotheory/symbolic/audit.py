@@ -1,4 +1,4 @@
-r"""Audit of the paper's equations as printed (issue 3, item 5).
+r"""Audit of the paper's equations as printed.
 
 :func:`run_audit` judges every claim of :mod:`~hydrotheory.symbolic.printed_main` and
 :mod:`~hydrotheory.symbolic.printed_appendix` (main text Eqs. 1-7, Appendix A

@@ -1,4 +1,4 @@
-r"""Numerical functions generated from the derivations (issue 3, item 6).
+r"""Numerical functions generated from the derivations.
 
 Each function is :func:`sympy.lambdify` of a *derived* expression -- the first
 order of the Stokeslet pair with :math:`F = 2\pi\nu D/\epsilon`, its vorticity and
