@@ -20,8 +20,9 @@ import os
 import signal
 import sys
 
-from hydrotheory.core.batch import quiet_resource_tracker
 from hydrotheory.core.errors import HydrotheoryError, StorageError
+
+_TRACKER_NOTE = "ignore:resource_tracker:UserWarning"
 
 COMMANDS = ("simulate", "verify", "baseline", "train", "reproduce", "sweep", "exploit", "tournament", "gap", "movie")
 
@@ -36,9 +37,16 @@ def _register(sub, name: str) -> None:
     module.register(sub)
 
 
+class _Parser(argparse.ArgumentParser):
+    """Usage mistakes, too, are one line (with where to look), not argparse's usage block."""
+
+    def error(self, message):
+        self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+
 def build_parser(argv: list[str] | None = None) -> argparse.ArgumentParser:
     """The parser; with ``argv`` naming a command, only that command is registered."""
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog="hydrotheory",
         description="Pursuit and evasion of microswimmers at low Reynolds number (Borra et al. 2022).")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
@@ -64,13 +72,23 @@ def _interrupted(command: str, entry: bool) -> int:
     return 130
 
 
+def _quiet_resource_tracker() -> None:
+    """Workers stopped on Ctrl-C leave semaphores that multiprocessing's resource tracker (a helper
+    process taking its warning filters from ours) reports at exit: noise after a deliberate stop."""
+    if _TRACKER_NOTE not in sys.warnoptions:
+        sys.warnoptions.append(_TRACKER_NOTE)
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run the command line ``argv`` (default: the process's own, as the program's entry point)."""
     entry = argv is None
     argv = sys.argv[1:] if argv is None else list(argv)
-    parser = build_parser(argv)
-    args = parser.parse_args(argv)
-    quiet_resource_tracker()
+    command = argv[0] if argv and argv[0] in COMMANDS else "?"
+    try:
+        args = build_parser(argv).parse_args(argv)   # imports the command: Ctrl-C may come here too
+    except KeyboardInterrupt:
+        return _interrupted(command, entry)
+    _quiet_resource_tracker()
     try:
         return int(args.func(args) or 0)
     except StorageError as exc:

@@ -16,25 +16,13 @@ from __future__ import annotations
 import contextlib
 import os
 import signal
-import sys
 import threading
 from concurrent.futures import ProcessPoolExecutor
 
 import numpy as np
 from tqdm import tqdm
 
-__all__ = ["run_batch", "ignore_interrupts", "children_ignore_interrupts", "stop_workers", "worker_pool",
-           "quiet_resource_tracker"]
-
-_TRACKER_NOTE = "ignore:resource_tracker:UserWarning"
-
-
-def quiet_resource_tracker() -> None:
-    """Workers killed on Ctrl-C leave semaphores that multiprocessing's resource tracker (a helper
-    process, which takes its warning filters from ours) reports at exit: noise after a deliberate
-    stop.  Call before any worker starts."""
-    if _TRACKER_NOTE not in sys.warnoptions:
-        sys.warnoptions.append(_TRACKER_NOTE)
+__all__ = ["run_batch", "ignore_interrupts", "children_ignore_interrupts", "stop_workers", "worker_pool"]
 
 
 def ignore_interrupts(*_) -> None:
@@ -73,9 +61,16 @@ def stop_workers(pool: ProcessPoolExecutor) -> None:
 
 @contextlib.contextmanager
 def worker_pool(workers: int, **kwargs):
-    """A ProcessPoolExecutor whose workers ignore Ctrl-C and are terminated if the parent stops early."""
+    """A ProcessPoolExecutor whose workers ignore Ctrl-C and are terminated if the parent stops early.
+
+    The worker processes are started here, at once (a no-op job per worker makes the pool start them),
+    so that the moment this process ignores Ctrl-C is the start alone, not the queuing of the work.
+    """
     pool = ProcessPoolExecutor(max_workers=workers, initializer=ignore_interrupts, **kwargs)
     try:
+        with children_ignore_interrupts():
+            for _ in range(workers):
+                pool.submit(os.getpid)
         yield pool
     except BaseException:
         stop_workers(pool)
@@ -103,9 +98,7 @@ def run_batch(play_one, spec, n: int, *, seed: int = 0, first: int = 0, workers:
     workers = max(1, min(workers, len(jobs) or 1, os.cpu_count() or 1))
     with tqdm(total=n, unit="ep", desc=desc, leave=False, disable=not progress) as bar, \
             (worker_pool(workers) if workers > 1 else contextlib.nullcontext()) as pool:
-        with children_ignore_interrupts():   # map submits every job at once, which starts the workers
-            results = pool.map(_chunk, jobs) if pool else map(_chunk, jobs)
-        for ids, out in results:
+        for ids, out in (pool.map(_chunk, jobs) if pool else map(_chunk, jobs)):
             T[ids - first] = out[:, 0]
             cap[ids - first] = out[:, 1].astype(bool)
             bar.update(len(ids))

@@ -81,7 +81,7 @@ def render_fig4(ctx):
     if "scan" not in ctx.work:
         return ctx.skip("fig4_pure_pursuit", "no pure-pursuit scan")
     if not available("hydrotheory.figures.fig4_pure_pursuit"):
-        return ctx.skip("fig4_pure_pursuit", "hydrotheory.figures.fig4_pure_pursuit (issue 4) not installed")
+        return ctx.skip("fig4_pure_pursuit", "hydrotheory.figures.fig4_pure_pursuit not installed")
     t0 = time.perf_counter()
     fig = reproduce_runs.fig4(ctx)
     _save(ctx, fig, "fig4_pure_pursuit", ["scan", "training"], {"seed": ctx.plan.seed}, t0)
@@ -92,7 +92,7 @@ def render_fig2a(ctx):
     if "training" not in ctx.work:
         return ctx.skip("fig2a_coevolution", "no training runs")
     if not available("hydrotheory.figures.fig2_coevolution"):
-        return ctx.skip("fig2a_coevolution", "hydrotheory.figures.fig2_coevolution (issue 5) not installed")
+        return ctx.skip("fig2a_coevolution", "hydrotheory.figures.fig2_coevolution not installed")
     t0 = time.perf_counter()
     _save(ctx, reproduce_runs.fig2a(ctx), "fig2a_coevolution", ["training", "scan"], {"seed": ctx.plan.seed}, t0)
 
@@ -151,7 +151,7 @@ def render_supplementary(ctx):
     if "supplementary" not in ctx.work:
         return ctx.skip("supplementary", "no supplementary studies")
     if not available("hydrotheory.figures.supplementary"):
-        return ctx.skip("supplementary", "hydrotheory.figures.supplementary (issue 7) not installed")
+        return ctx.skip("supplementary", "hydrotheory.figures.supplementary not installed")
 
     for study in ctx.plan.studies:
         t0 = time.perf_counter()

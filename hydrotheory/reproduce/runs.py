@@ -1,4 +1,4 @@
-"""Adapters between :mod:`hydrotheory.reproduce.pipeline` and the runs (issue 5) and baselines (issue 4).
+"""Adapters between :mod:`hydrotheory.reproduce.pipeline` and the runs and baselines.
 
 * :func:`train` / :func:`check_runs`: the training runs of Fig. 2 (Sec. III.B)
   through :func:`hydrotheory.learning.phases.train_runs`, in parallel processes;

@@ -3,12 +3,12 @@
 =============  ==============================================  ============================
 step           computes                                        used by
 =============  ==============================================  ============================
-audit          :mod:`hydrotheory.symbolic.audit` (issue 3)     ``equation_audit.md``
+audit          :mod:`hydrotheory.symbolic.audit`               ``equation_audit.md``
 scan           :func:`hydrotheory.analysis.baseline.pure_pursuit_scan`  Fig. 4, dashed line of Fig. 2a
 training       :mod:`hydrotheory.learning.training` runs (Sec. III.B)   Figs. 2a, 2(b)-(m), 3
 switching      a tailgating -> mirroring episode               Fig. 3
 supplementary  :func:`hydrotheory.sweep.dask_sweep.run_studies` on the    supplementary figures
-               ``*_small`` studies (issue 7)
+               ``*_small`` studies
 reduced        reduced-model comparison and first-passage       reduced-model figures
                survival (:mod:`hydrotheory.figures.reduced_model`)
 exploit        best-response value gaps of run 0's policies     exploitability figure
@@ -40,7 +40,7 @@ from hydrotheory.core.io import atomic_savez
 from hydrotheory.learning.exploit import run_exploitability
 from hydrotheory.learning.runs import run_dir
 
-__all__ = ["STEPS", "available", "unflatten"]
+__all__ = ["STEPS", "available", "unflatten", "audit_spec"]
 
 _SIM = ("hydrotheory.sim.game", "hydrotheory.physics.dynamics", "hydrotheory.agents.policies", "hydrotheory.physics.sensing",
         "hydrotheory.physics.dipole", "hydrotheory.physics.geometry")
@@ -63,7 +63,7 @@ def _run(ctx, name, spec, compute, resumable=False):
     return ctx.work[name]
 
 
-# -- equation audit (issue 3) -------------------------------------------------------------------
+# -- equation audit -------------------------------------------------------------------
 def step_audit(ctx):
     if not available("hydrotheory.symbolic.audit"):
         return ctx.skip("audit", "hydrotheory.symbolic.audit is not installed")
@@ -74,13 +74,17 @@ def step_audit(ctx):
         atomic_write_text(path / "equation_audit.md", render_markdown(entries))
         atomic_write_text(path / "audit.json", json.dumps(as_records(entries), indent=2) + "\n")
 
+    _run(ctx, "audit", audit_spec(ctx.plan), compute)
+
+
+def audit_spec(plan) -> dict:
     spec = {"code": code_fingerprint("hydrotheory.symbolic")}
-    if ctx.plan.audit_equations:  # the full audit keeps the key it always had
-        spec["equations"] = list(ctx.plan.audit_equations)
-    _run(ctx, "audit", spec, compute)
+    if plan.audit_equations:  # the full audit keeps the key it always had
+        spec["equations"] = list(plan.audit_equations)
+    return spec
 
 
-# -- randomized pure-pursuit scan, Fig. 4 (issue 4) ---------------------------------------------
+# -- randomized pure-pursuit scan, Fig. 4 ---------------------------------------------
 def scan_spec(ctx) -> dict:
     return {"params": ctx.params.to_dict(), "n_p": list(ctx.plan.scan_np), "episodes": ctx.plan.scan_episodes,
             "seed": ctx.plan.seed, "code": code_fingerprint("hydrotheory.analysis.baseline", *_SIM)}
@@ -88,7 +92,7 @@ def scan_spec(ctx) -> dict:
 
 def step_scan(ctx):
     if not available("hydrotheory.analysis.baseline"):
-        return ctx.skip("scan", "hydrotheory.analysis.baseline (issue 4) is not installed")
+        return ctx.skip("scan", "hydrotheory.analysis.baseline is not installed")
 
     def compute(path, resume):
 
@@ -99,7 +103,7 @@ def step_scan(ctx):
     _run(ctx, "scan", scan_spec(ctx), compute)
 
 
-# -- training runs, Fig. 2 (issue 5) ------------------------------------------------------------
+# -- training runs, Fig. 2 ------------------------------------------------------------
 def training_spec(ctx) -> dict:
     p = ctx.plan
     return {"params": ctx.params.to_dict(), "runs": p.runs, "phases": p.phases,
@@ -112,7 +116,7 @@ def step_training(ctx):
 
     missing = [m for m in ("hydrotheory.learning.training", "hydrotheory.learning.runs") if not available(m)]
     if missing:
-        return ctx.skip("training", f"{', '.join(missing)} (issue 5) not installed")
+        return ctx.skip("training", f"{', '.join(missing)} not installed")
 
     def compute(path, resume):
         reproduce_runs.train(ctx, path, resume)
@@ -132,7 +136,7 @@ def step_switching(ctx):
     _run(ctx, "switching", spec, lambda path, resume: reproduce_runs.find_switching(ctx, path))
 
 
-# -- supplementary studies (issue 7), at the *_small size -------------------------------------
+# -- supplementary studies, at the *_small size -------------------------------------
 def supplementary_spec(ctx) -> dict:
 
     specs = [load_spec(s) for s in ctx.plan.studies]
@@ -145,7 +149,7 @@ def step_supplementary(ctx):
     if not ctx.plan.studies:
         return ctx.skip("supplementary", "plan.studies is empty")
     if not available("hydrotheory.sweep.dask_sweep"):
-        return ctx.skip("supplementary", "hydrotheory.sweep.dask_sweep (issue 7) is not installed")
+        return ctx.skip("supplementary", "hydrotheory.sweep.dask_sweep is not installed")
 
     def compute(path, resume):  # the sweep resumes task by task on its own
 
