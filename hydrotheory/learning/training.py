@@ -40,6 +40,7 @@ from dataclasses import dataclass
 import numpy as np
 from tqdm import tqdm
 
+from hydrotheory.agents.mixtures import as_mixture
 from hydrotheory.agents.policies import N_ACTIONS, SOFTMAX, Policy, softmax_policy
 from hydrotheory.core.errors import HydrotheoryError
 from hydrotheory.core.jit import jit
@@ -189,6 +190,9 @@ def train_episodes(params: Params, role: str, state: LearnerState, opponent: Pol
                    seed: int, key: tuple = (), record=None, on_episode=None):
     """Online learning over ``episodes`` (iterable of ints); ``state`` is updated in place.
 
+    ``opponent``: a Policy, or a :class:`hydrotheory.agents.mixtures.Mixture` whose member is drawn
+    per episode from that episode's member stream.
+
     Episode ``k`` draws from ``episode_stream(seed, key + (k,))``.  ``record(k)``
     says whether to keep its trajectory; ``on_episode(k, T, captured)`` is called
     after each.  Returns (T, captured, trajectories) with trajectories a list of
@@ -197,21 +201,25 @@ def train_episodes(params: Params, role: str, state: LearnerState, opponent: Pol
     is_p = _check_role(role)
     n_p, n_e = params.game.n_pursuers, params.game.n_evaders
     seat = Policy(SOFTMAX, name="learner")
-    seats = [seat] * n_p + [opponent] * n_e if is_p else [opponent] * n_p + [seat] * n_e
-    game = game_of(params, seats, n_p)
+    mixture = as_mixture(opponent)
+    games = [game_of(params, [seat] * n_p + [o] * n_e if is_p else [o] * n_p + [seat] * n_e, n_p)
+             for o in mixture.policies]
     # teams: every swimmer of the learner's team shares the one actor and critic (own traces)
     learners = np.arange(n_p) if is_p else np.arange(n_p, n_p + n_e)
-    needs = game.needs.copy()
-    needs[learners] = False                   # learners sense their raw features themselves
+    needs = [g.needs.copy() for g in games]
+    for nd in needs:
+        nd[learners] = False                  # learners sense their raw features themselves
     c, hp, n_max = feature_scale(params), hyper_array(params.learner), params.max_decisions
     full = np.zeros((n_max + 1, row_width(n_p + n_e)))
     none = np.zeros((0, row_width(n_p + n_e)))
     Ts, caps, trajs = [], [], []
     for k in episodes:
+        m = mixture.member(seed, tuple(key) + (k,))   # a single opponent: always 0, nothing drawn
+        game = games[m]
         rng = episode_stream(seed, tuple(key) + (k,))
         st = team_start(params, n_p, n_e, rng)
         keep = record is not None and record(k)
-        T, cap = learn_episode(st, game.table, game.consts, game.seats, needs, game.mu, n_max, learners, c, hp,
+        T, cap = learn_episode(st, game.table, game.consts, game.seats, needs[m], game.mu, n_max, learners, c, hp,
                                state.xi, state.v, state.w, rng, full if keep else none)
         Ts.append(T)
         caps.append(cap)
@@ -259,7 +267,7 @@ def train_learner(params: Params, role: str, opponent: Policy, episodes: int, *,
         st = LearnerState.uniform()
     bar = None
     if progress:
-        bar = tqdm(total=int(episodes), unit="ep", desc=f"{role} vs {opponent.name or 'opponent'}")
+        bar = tqdm(total=int(episodes), unit="ep", desc=f"{role} vs {getattr(opponent, 'name', '') or 'opponent'}")
     try:
         T, cap, _ = train_episodes(params, role, st, opponent, range(int(episodes)), seed=seed, key=key,
                                    on_episode=(lambda k, T, cap: bar.update(1)) if bar else None)
