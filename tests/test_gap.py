@@ -69,3 +69,23 @@ def test_psro_grows_both_populations_and_solves_each_meta_game():
     assert [h["training_episodes"] for h in st.history] == [0, 80, 160]
     for h in st.history:
         assert sum(h["pursuer_mixture"]) == pytest.approx(1) and sum(h["evader_mixture"]) == pytest.approx(1)
+
+
+def test_gap_command_validates_before_training(tmp_path):
+    import subprocess
+    import sys
+
+    out = tmp_path / "g.json"
+    for args, word in ((["--episodes", "0"], "--episodes"), (["--seed", "-1"], "--seed"),
+                       (["--json", str(tmp_path / "nowhere" / "g.json")], "--json")):
+        r = subprocess.run([sys.executable, "-m", "hydrotheory.cli", "gap", "random", "random", *args],
+                           capture_output=True, text=True)
+        assert r.returncode != 0 and word in r.stderr and "Traceback" not in r.stderr
+        assert len(r.stderr.strip().splitlines()) == 1
+    r = subprocess.run([sys.executable, "-m", "hydrotheory.cli", "gap", "pure-pursuit:50", "random", "--episodes",
+                        "20", "--eval-episodes", "20", "--json", str(out), "--set", "game.Tmax_over_T0=1"],
+                       capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    import json
+    data = json.loads(out.read_text())
+    assert data["gap"] == pytest.approx(data["upper"] - data["lower"]) and data["episodes"] == 20
