@@ -33,9 +33,10 @@ def test_compiled_rates_match_the_derivation(n):
         if (d + np.eye(n)).min() < 0.1:
             continue
         Om = rng.uniform(-5, 5, n)
-        out = np.zeros((n, 3))
+        out = np.zeros((3, n))
         rates(st[:, 0].copy(), st[:, 1].copy(), np.cos(st[:, 2]), np.sin(st[:, 2]), np.ones(n, dtype=np.int64),
               table, Om, FREE, out, 0)
+        out = out.T
         args = [a for i in range(n) for a in (st[i, 0], st[i, 1], st[i, 2], table[i, 0], table[i, 2], Om[i],
                                               table[i, 5])]
         ref = np.array(f(*args), dtype=float).reshape(n, 3)

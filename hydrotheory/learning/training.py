@@ -91,7 +91,7 @@ def learn_episode(st, table, consts, seats, needs, mu, max_decisions, learners, 
     actions = np.zeros(n, dtype=np.int64)
     target = np.zeros(n, dtype=np.int64)
     done = np.zeros(n_l, dtype=np.bool_)
-    work = np.zeros((n, WORK_COLUMNS))
+    work = np.zeros((WORK_COLUMNS, n))
     capture_k = np.full(n, -1, dtype=np.int64)
     reward = -1.0 if table[learners[0], TEAM] == PURSUER else 1.0
     for m in range(n_l):

@@ -66,8 +66,8 @@ def swimmer_table(params, n_pursuers: int = 1, n_evaders: int = 1) -> np.ndarray
 
 
 def new_work(n: int) -> np.ndarray:
-    """Scratch for :func:`rk4_substep` of n swimmers."""
-    return np.zeros((n, WORK_COLUMNS))
+    """Scratch for :func:`rk4_substep` of n swimmers: one contiguous row per quantity."""
+    return np.zeros((WORK_COLUMNS, n))
 
 
 @jit
@@ -82,16 +82,16 @@ def turn_rate(action, varpi):
 
 @jit
 def rates(x, y, c, s, alive, table, Om, boundary, out, col):
-    """Right-hand side of Eqs. (1)-(2) for every swimmer, into ``out[:, col:col+3]``.
+    """Right-hand side of Eqs. (1)-(2) for every swimmer, into rows ``out[col:col+3]`` (columns: swimmers).
 
     ``x, y``: positions; ``c, s``: cosines and sines of the headings; ``Om``: controls.
     """
     n = x.shape[0]
     for i in range(n):
         if alive[i] == 0:
-            out[i, col] = 0.0
-            out[i, col + 1] = 0.0
-            out[i, col + 2] = 0.0
+            out[col, i] = 0.0
+            out[col + 1, i] = 0.0
+            out[col + 2, i] = 0.0
             continue
         ux = 0.0
         uy = 0.0
@@ -110,11 +110,11 @@ def rates(x, y, c, s, alive, table, Om, boundary, out, col):
                 ux += fx
                 uy += fy
                 w += fw
-        out[i, col] = table[i, V] * c[i] + ux
-        out[i, col + 1] = table[i, V] * s[i] + uy
-        out[i, col + 2] = Om[i] + 0.5 * w
+        out[col, i] = table[i, V] * c[i] + ux
+        out[col + 1, i] = table[i, V] * s[i] + uy
+        out[col + 2, i] = Om[i] + 0.5 * w
         if table[i, SHAPE] != 0.0:
-            out[i, col + 2] += table[i, SHAPE] * _strain_along(x, y, c, s, alive, table, i, boundary)
+            out[col + 2, i] += table[i, SHAPE] * _strain_along(x, y, c, s, alive, table, i, boundary)
 
 
 @jit
@@ -162,16 +162,17 @@ def rotate(c, s, d):
 
 
 @jit
-def _stage(st, work, law, Gamma, target, frac, k, h):
+def _stage(st, work, law, Gamma, target, frac, k, h, controlled):
     """Stage state x0 + frac h k into the stage columns; imposed headings from their law."""
     n = st.shape[0]
     for i in range(n):
         d = frac * h
-        work[i, _XS] = st[i, 0] + d * work[i, k]
-        work[i, _YS] = st[i, 1] + d * work[i, k + 1]
-        work[i, _TS] = st[i, 2] + d * work[i, k + 2]
-        work[i, _CS], work[i, _SS] = rotate(work[i, C0], work[i, S0], d * work[i, k + 2])
-    _impose_stage(work, law, Gamma, target)
+        work[_XS, i] = st[i, 0] + d * work[k, i]
+        work[_YS, i] = st[i, 1] + d * work[k + 1, i]
+        work[_TS, i] = st[i, 2] + d * work[k + 2, i]
+        work[_CS, i], work[_SS, i] = rotate(work[C0, i], work[S0, i], d * work[k + 2, i])
+    if controlled:
+        _impose_stage(work, law, Gamma, target)
 
 
 @jit
@@ -180,45 +181,46 @@ def _impose_stage(work, law, Gamma, target):
     for i in range(work.shape[0]):
         if law[i] != NO_LAW:
             j = target[i]
-            tp = imposed_heading(work[i, _XS], work[i, _YS], work[j, _XS], work[j, _YS], work[j, _TS], law[i],
+            tp = imposed_heading(work[_XS, i], work[_YS, i], work[_XS, j], work[_YS, j], work[_TS, j], law[i],
                                  Gamma[i])
-            work[i, _CS], work[i, _SS] = math.cos(tp), math.sin(tp)
+            work[_CS, i], work[_SS, i] = math.cos(tp), math.sin(tp)
 
 
 @jit
-def rk4_substep(st, alive, table, Om, law, Gamma, target, boundary, h, work):
+def rk4_substep(st, alive, table, Om, law, Gamma, target, boundary, h, work, controlled):
     """One classical RK4 step of size h for all swimmers, in place on ``st`` (N, 3).
 
-    ``work[:, C0], work[:, S0]`` hold the headings' cosines and sines at the start and are
+    ``work[C0], work[S0]`` hold the headings' cosines and sines at the start and are
     advanced to the end of the step.  Swimmers with a heading law have their heading imposed at
     every stage (their theta rate is not used).
     """
     n = st.shape[0]
     for i in range(n):
-        work[i, _XS] = st[i, 0]
-        work[i, _YS] = st[i, 1]
-        work[i, _TS] = st[i, 2]
-        work[i, _CS] = work[i, C0]
-        work[i, _SS] = work[i, S0]
-    _impose_stage(work, law, Gamma, target)
-    xs, ys, cs, ss = work[:, _XS], work[:, _YS], work[:, _CS], work[:, _SS]
+        work[_XS, i] = st[i, 0]
+        work[_YS, i] = st[i, 1]
+        work[_TS, i] = st[i, 2]
+        work[_CS, i] = work[C0, i]
+        work[_SS, i] = work[S0, i]
+    if controlled:
+        _impose_stage(work, law, Gamma, target)
+    xs, ys, cs, ss = work[_XS], work[_YS], work[_CS], work[_SS]
     rates(xs, ys, cs, ss, alive, table, Om, boundary, work, _K1)
-    _stage(st, work, law, Gamma, target, 0.5, _K1, h)
+    _stage(st, work, law, Gamma, target, 0.5, _K1, h, controlled)
     rates(xs, ys, cs, ss, alive, table, Om, boundary, work, _K2)
-    _stage(st, work, law, Gamma, target, 0.5, _K2, h)
+    _stage(st, work, law, Gamma, target, 0.5, _K2, h, controlled)
     rates(xs, ys, cs, ss, alive, table, Om, boundary, work, _K3)
-    _stage(st, work, law, Gamma, target, 1.0, _K3, h)
+    _stage(st, work, law, Gamma, target, 1.0, _K3, h, controlled)
     rates(xs, ys, cs, ss, alive, table, Om, boundary, work, _K4)
     h6 = h / 6.0
     for i in range(n):
-        dx = h6 * (work[i, _K1] + 2.0 * work[i, _K2] + 2.0 * work[i, _K3] + work[i, _K4])
-        dy = h6 * (work[i, _K1 + 1] + 2.0 * work[i, _K2 + 1] + 2.0 * work[i, _K3 + 1] + work[i, _K4 + 1])
-        dt = h6 * (work[i, _K1 + 2] + 2.0 * work[i, _K2 + 2] + 2.0 * work[i, _K3 + 2] + work[i, _K4 + 2])
+        dx = h6 * (work[_K1, i] + 2.0 * work[_K2, i] + 2.0 * work[_K3, i] + work[_K4, i])
+        dy = h6 * (work[_K1 + 1, i] + 2.0 * work[_K2 + 1, i] + 2.0 * work[_K3 + 1, i] + work[_K4 + 1, i])
+        dt = h6 * (work[_K1 + 2, i] + 2.0 * work[_K2 + 2, i] + 2.0 * work[_K3 + 2, i] + work[_K4 + 2, i])
         st[i, 0] = st[i, 0] + dx
         st[i, 1] = st[i, 1] + dy
         if law[i] == NO_LAW:      # an imposed heading is set by the step kernel after the substep
             st[i, 2] = st[i, 2] + dt
-            work[i, C0], work[i, S0] = rotate(work[i, C0], work[i, S0], dt)
+            work[C0, i], work[S0, i] = rotate(work[C0, i], work[S0, i], dt)
 
 
 @jit

@@ -138,7 +138,7 @@ def run_episode(st, table, consts, seats, needs, mu, max_decisions, rng, traj, c
     pstate = np.zeros((n, 1))
     actions = np.zeros(n, dtype=np.int64)
     target = np.zeros(n, dtype=np.int64)
-    work = np.zeros((n, WORK_COLUMNS))
+    work = np.zeros((WORK_COLUMNS, n))
     nearest_opponents(st, alive, table, target)
     for k in range(max_decisions):
         begin_decision(st, alive, table, consts, seats, needs, mu, k, F, target, pstate, probs, actions, rng, traj)

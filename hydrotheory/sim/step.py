@@ -201,7 +201,7 @@ def advance(st, alive, actions, table, consts, seats, k, target, work, rng):
     ``rng`` (a numpy Generator) is used only if D_r > 0.
     """
     n = st.shape[0]
-    Om, Gamma = work[:, OM], work[:, GAMMA_LAW]
+    Om, Gamma = work[OM], work[GAMMA_LAW]
     controlled = False
     for i in range(n):
         Om[i] = turn_rate(actions[i], table[i, VARPI])
@@ -216,11 +216,11 @@ def advance(st, alive, actions, table, consts, seats, k, target, work, rng):
     noise = math.sqrt(2.0 * consts.D_r * h) if consts.D_r > 0.0 else 0.0
     rc2 = consts.Rc * consts.Rc
     for i in range(n):
-        work[i, C0] = math.cos(st[i, 2])
-        work[i, S0] = math.sin(st[i, 2])
+        work[C0, i] = math.cos(st[i, 2])
+        work[S0, i] = math.sin(st[i, 2])
     caught = 0
     for _ in range(m):
-        rk4_substep(st, alive, table, Om, seats.laws, Gamma, target, consts.boundary, h, work)
+        rk4_substep(st, alive, table, Om, seats.laws, Gamma, target, consts.boundary, h, work, controlled)
         if consts.boundary == PLANE:
             _keep_above_wall(st, 0.5 * consts.Rc)
         if noise > 0.0:
@@ -229,7 +229,7 @@ def advance(st, alive, actions, table, consts, seats, k, target, work, rng):
                     continue
                 kick = noise * rng.standard_normal()
                 st[i, 2] += kick
-                work[i, C0], work[i, S0] = rotate(work[i, C0], work[i, S0], kick)
+                work[C0, i], work[S0, i] = rotate(work[C0, i], work[S0, i], kick)
         if controlled:
             _impose(st, alive, seats.laws, Gamma, target)
         got, left = _capture(st, alive, table, rc2)

@@ -65,7 +65,7 @@ class Swimmers:
         self.alive = np.ones(n, dtype=np.int64)
         self.target = np.zeros(n, dtype=np.int64)
         self.capture_k = np.full(n, -1, dtype=np.int64)
-        self.work = np.zeros((n, WORK_COLUMNS))
+        self.work = np.zeros((WORK_COLUMNS, n))
         self.k = 0
         self.F = np.zeros((n, N_FEATURES))
         self._probs = np.zeros(N_ACTIONS)
