@@ -83,12 +83,16 @@ def main(argv: list[str] | None = None) -> int:
     """Run the command line ``argv`` (default: the process's own, as the program's entry point)."""
     entry = argv is None
     argv = sys.argv[1:] if argv is None else list(argv)
-    command = argv[0] if argv and argv[0] in COMMANDS else "?"
     try:
         args = build_parser(argv).parse_args(argv)   # imports the command: Ctrl-C may come here too
     except KeyboardInterrupt:
-        return _interrupted(command, entry)
+        return _interrupted(argv[0] if argv and argv[0] in COMMANDS else "?", entry)
     _quiet_resource_tracker()
+    return _run(args, entry)
+
+
+def _run(args, entry: bool) -> int:
+    """The command, every failure it can meet mapped to one line and an exit status."""
     try:
         return int(args.func(args) or 0)
     except StorageError as exc:
@@ -102,6 +106,8 @@ def main(argv: list[str] | None = None) -> int:
         return _fail(args.command, f"{where}{exc.strerror or exc}", 1)
     except UnicodeDecodeError as exc:
         return _fail(args.command, f"cannot decode a file as UTF-8 text ({exc.reason} at byte {exc.start})", 2)
+    except MemoryError as exc:  # a size no check bounded: say so rather than dump the allocation
+        return _fail(args.command, f"not enough memory for this request ({exc or 'MemoryError'})", 1)
 
 
 if __name__ == "__main__":

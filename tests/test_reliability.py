@@ -46,7 +46,8 @@ class Case:
     argv: tuple
     needle: str = ""          # a word the error line must hold
     setup: str = ""
-    needs: str = ""           # "readonly": needs a folder this user cannot write
+    needs: str = ""           # "readonly": a folder this user cannot write; "proc": Linux /proc (a file
+                              # whose reading fails with an I/O error)
 
     @property
     def name(self) -> str:
@@ -65,6 +66,8 @@ CASES = [
     # -- simulate ------------------------------------------------------------------------------
     Case("simulate", "config", ("--config", "{s}/folder", *SIM, "--out", "{c}/o.csv"), "is a folder"),
     Case("simulate", "config", ("--config", "{s}/binary.toml", *SIM, "--out", "{c}/o.csv"), "UTF-8"),
+    Case("simulate", "config", ("--config", "/proc/self/mem", *SIM, "--out", "{c}/o.csv"), "cannot be read",
+         needs="proc"),
     Case("simulate", "number", (*SIM, "--seed", "-1", "--out", "{c}/o.csv"), "--seed"),
     Case("simulate", "number", (*SIM, "--workers", "-3", "--out", "{c}/o.csv"), "--workers"),
     Case("simulate", "number", ("--pursuer", "random", "--evader", "random", "--episodes", HUGE, *QUICK,
@@ -292,9 +295,12 @@ def run_case(case: Case, s: Path, base: Path, tag: str, real: bool) -> Outcome:
     return Outcome(case, rc, stderr, unchanged, lines)
 
 
+def _possible(case: Case, readonly_ok: bool) -> bool:
+    return {"readonly": readonly_ok, "proc": Path("/proc/self/mem").exists(), "": True}[case.needs]
+
+
 def run_all(cases, base: Path, s: Path, readonly_ok: bool, real: bool, threads: int = 3) -> list:
-    todo = [(f"{'real' if real else 'here'}{i:03d}", c) for i, c in enumerate(cases)
-            if readonly_ok or c.needs != "readonly"]
+    todo = [(f"{'real' if real else 'here'}{i:03d}", c) for i, c in enumerate(cases) if _possible(c, readonly_ok)]
     if not real:
         return [run_case(c, s, base, tag, False) for tag, c in todo]
     with ThreadPoolExecutor(threads) as pool:
@@ -334,8 +340,8 @@ def shared():
 @pytest.mark.parametrize("case", CASES, ids=[c.name for c in CASES])
 def test_one_line_no_traceback_nothing_written(shared, case):
     base, s, readonly_ok = shared
-    if case.needs == "readonly" and not readonly_ok:
-        pytest.skip("no folder this user cannot write (root without mount)")
+    if not _possible(case, readonly_ok):
+        pytest.skip(f"needs {case.needs}, which this machine lacks")
     outcome = run_case(case, s, base, f"here{CASES.index(case):03d}", real=False)
     assert not outcome.problems(), f"{outcome.problems()}\n{outcome.stderr}"
 

@@ -14,7 +14,6 @@ import sys
 from pathlib import Path
 
 import numpy as np
-import pandas as pd
 import pytest
 
 from hydrotheory.cli import main
@@ -175,6 +174,36 @@ def test_a_run_killed_in_its_first_second_can_be_resumed_or_restarted(reference,
     argv = ["train", "--out", str(out), "--runs", "1", "--workers", "1", *CLI_PLAN] + (["--resume"] if resume else [])
     assert main(argv) == 0
     assert files(out / "run0") == files(reference / "run0")
+
+
+# -- sweeps --------------------------------------------------------------------------------------
+TINY_SWEEP = """
+name = "tiny"
+root_seed = 3
+replicates = 2
+tasks = ["pure_pursuit_phase"]
+[base]
+game = { Tmax_over_T0 = 1.0 }
+[args.pure_pursuit_phase]
+episodes = 3
+N_p = 5
+"""
+
+
+def test_a_sweep_recomputes_task_records_that_are_not_records(tmp_path):
+    pytest.importorskip("distributed")
+    from hydrotheory.sweep.dask_sweep import run_sweep
+    from hydrotheory.sweep.spec import parse_spec
+
+    spec = parse_spec(TINY_SWEEP)
+    first = run_sweep(spec, tmp_path / "out", workers=1, progress=False)
+    records = sorted((tmp_path / "out" / "tasks").glob("*.json"))
+    good = [r.read_bytes() for r in records]
+    records[0].write_text("[1, 2]\n")                          # valid JSON, not an object
+    records[1].write_text('{"format": "hydrotheory-sweep-task-v1", "key"')   # truncated
+    again = run_sweep(spec, tmp_path / "out", workers=1, progress=False)
+    assert again.equals(first)
+    assert [json.loads(r.read_text())["result"] for r in records] == [json.loads(g)["result"] for g in good]
 
 
 # -- cached steps ------------------------------------------------------------------------------------

@@ -38,8 +38,6 @@ import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 
-import numpy as np
-
 from hydrotheory.core.errors import HydrotheoryError, ParameterError
 from hydrotheory.core.io import read_text
 from hydrotheory.core.params import Params
