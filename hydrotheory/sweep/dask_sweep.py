@@ -18,7 +18,10 @@ and a task that ran twice (Dask retries the tasks of a worker that dies)
 simply rewrites the same file with the same bytes.  Tasks are deterministic
 in their seed, so the table does not depend on worker count, order or
 retries.  Result files are written by the client, so remote workers need no
-shared file system.  :func:`run_studies` runs several specs on one cluster
+shared file system.  Ctrl-C: the local cluster's workers are forked by a fork
+server started with SIGINT ignored, so only the client reacts; it kills them
+at once (a task in flight is simply recomputed on rerun) and the command ends
+with one line.  :func:`run_studies` runs several specs on one cluster
 and computes a task that several of them share (same key and seed) once.
 """
 from __future__ import annotations
@@ -26,7 +29,6 @@ from __future__ import annotations
 import contextlib
 import json
 import logging
-import multiprocessing
 import multiprocessing.forkserver
 import os
 import signal
@@ -104,9 +106,8 @@ def _start_forkserver_ignoring_interrupts() -> None:
     """Ctrl-C reaches the whole process group.  The cluster's worker processes are forked by
     multiprocessing's fork server, started here with SIGINT ignored, so they inherit SIG_IGN and
     only this process reacts (it then stops them)."""
-    if multiprocessing.forkserver._forkserver._forkserver_pid is None:
-        with children_ignore_interrupts():
-            multiprocessing.forkserver.ensure_running()
+    with children_ignore_interrupts():           # a no-op once the server runs
+        multiprocessing.forkserver.ensure_running()
 
 
 def _stop_now(cluster) -> None:
