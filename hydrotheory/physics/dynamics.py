@@ -178,7 +178,7 @@ def _stage(st, work, law, Gamma, target, frac, k, h, controlled):
 @jit
 def _impose_stage(work, law, Gamma, target):
     """Headings of the swimmers under a heading law, from the stage state of their targets."""
-    for i in range(work.shape[0]):
+    for i in range(work.shape[1]):
         if law[i] != NO_LAW:
             j = target[i]
             tp = imposed_heading(work[_XS, i], work[_YS, i], work[_XS, j], work[_YS, j], work[_TS, j], law[i],
