@@ -262,3 +262,15 @@ def test_straightness_of_an_arc():
     th = np.linspace(0, a, n + 1)
     tr = make_traj(np.zeros(n + 1), np.zeros(n + 1), np.zeros(n + 1), np.sin(th), 1 - np.cos(th), th)
     assert st.path_straightness(tr, n) == pytest.approx([np.sin(a / 2) / (a / 2)], rel=1e-3)
+
+
+def test_a_line_drawn_by_the_flow_alone_is_no_linear_escape(params):
+    """Carried along a line (as by the pursuer's dipole) while its heading wanders: not an escape."""
+    n = 300
+    x, z = 2.0 + 0.01 * np.arange(n), np.zeros(n)
+    wander = np.cumsum(np.random.default_rng(0).choice([-0.3, 0.0, 0.3], n))
+    carried = make_traj(z, z, z, x, z, wander)
+    assert st.path_straightness(carried, 50).min() == pytest.approx(1.0)
+    assert st.swim_straightness(carried, 50).min() < 0.9
+    assert st.LINEAR_ESCAPE not in st.episode_strategies(carried, params)
+    assert st.LINEAR_ESCAPE in st.episode_strategies(make_traj(z, z, z, x, z, z), params)

@@ -33,9 +33,11 @@ Evader (Sec. IV.B-C):
   evader stalls at R = (D_p + D_e)/(v_p - v_e) = 1.2 for good);
 * ``linear_escape``: the evader's *path* is straight: over every window of
   ``escape_window_T0`` its displacement is at least ``straightness`` times the length of
-  the path it swam (a chord-to-arc ratio 0.98 allows an arc of 0.69 rad per window), for
-  at least ``escape_T0``.  The geometry, not the action share, so small zig-zags and the
-  turns the flows impose near the pursuer still count (Figs. 2i-j);
+  its path (a chord-to-arc ratio 0.98 allows an arc of 0.69 rad per window), and so is its
+  own swimming (heading) path, to ``swim_straightness`` (near the pursuer the dipole flow
+  alone can carry an evader in a line while its heading wanders), for at least
+  ``escape_T0``.  The geometry, not the action share, so small zig-zags and the turns the
+  flows impose near the pursuer still count (Figs. 2i-j);
 * ``twirling``: the evader keeps turning the same way (that action on at least
   ``twirl_fraction`` of a run, single other decisions bridged), its own turns add up to
   a full loop and its heading completes one (net change >= 2 pi, flows included).
@@ -63,7 +65,7 @@ import pandas as pd
 
 __all__ = ["MIRRORING", "TAILGATING", "SWITCHING", "DEFENSE", "LINEAR_ESCAPE", "TWIRLING",
            "PURSUER_LABELS", "EVADER_LABELS", "Segment", "Switch", "Thresholds",
-           "bearing_sum", "pursuit_relation", "path_straightness", "label_segments", "episode_strategies",
+           "bearing_sum", "pursuit_relation", "path_straightness", "swim_straightness", "label_segments", "episode_strategies",
            "find_switch", "segments_frame"]
 
 MIRRORING, TAILGATING, SWITCHING = "mirroring", "tailgating", "switching"
@@ -102,6 +104,7 @@ class Thresholds:
     escape_T0: float = 1.0               # linear escape: shortest straight path
     escape_window_T0: float = 0.5        # linear escape: window of the straightness test
     straightness: float = 0.98           # linear escape: displacement / path length per window
+    swim_straightness: float = 0.95      # linear escape: the same for the swimming path (headings)
     twirl_fraction: float = 0.75         # twirling: share of the run turning the same way
 
 
@@ -205,9 +208,23 @@ def path_straightness(traj, window: int) -> np.ndarray:
     return chord / np.maximum(path[window:] - path[:-window], 1e-300)
 
 
+def swim_straightness(traj, window: int) -> np.ndarray:
+    """Per start row k: |mean of exp(i theta_e)| over rows k .. k + window - 1.
+
+    The chord-to-arc ratio of the path the evader swims by itself (constant speed along its
+    heading), without the advection by the pursuer's flow; aligned with :func:`path_straightness`.
+    """
+    arr = _array(traj)
+    if len(arr) <= window:
+        return np.zeros(0)
+    e = np.concatenate(([0.0], np.cumsum(np.exp(1j * arr[:-1, _COL["theta_e"]]))))
+    return np.abs(e[window:] - e[:-window]) / window
+
+
 def _escape_segments(arr, params, th: Thresholds) -> list[Segment]:
     window = _decisions(params, th.escape_window_T0)
-    straight = path_straightness(arr, window) >= th.straightness
+    straight = ((path_straightness(arr, window) >= th.straightness)
+                & (swim_straightness(arr, window) >= th.swim_straightness))
     n_min = max(1, _decisions(params, th.escape_T0) - window)      # a run of k starts spans k + window rows
     return [Segment(a, min(b + window, len(arr)), LINEAR_ESCAPE)
             for a, b in _runs(straight, n_min, _decisions(params, th.max_gap_T0))]
