@@ -163,25 +163,40 @@ REPRODUCE = ["--quick", "--episodes-per-phase", "3", "--scan-episodes", "3", "--
              "--workers", "1", "--set", "game.Tmax_over_T0=2"]
 
 
-def test_ctrl_c_during_a_render_leaves_the_old_set(tmp_path):
-    """The data and a first set of figures are made here (the same plan as the command line below);
-    the command then reuses the data and is interrupted while it draws."""
+def _old_output(out: Path) -> dict:
+    """A previous set of figures, as an older call left it (its MANIFEST lists its files)."""
+    out.mkdir()
+    (out / "fig1_model.png").write_bytes(b"old figure")
+    (out / "README.md").write_text("old readme\n")
+    (out / "MANIFEST.json").write_text(json.dumps({"files": {"fig1_model.png": {}, "README.md": {}}}))
+    return {p.name: (p.stat().st_mtime_ns, p.read_bytes()) for p in out.iterdir()}
+
+
+def _cached_data(data: Path) -> None:
+    """Every data step of the plan the command line below asks for, computed here, so that the
+    command reuses it and goes straight to drawing (the audit shortened: its files suffice)."""
     from hydrotheory.core.params import Params
     from hydrotheory.reproduce.cache import cached
-    from hydrotheory.reproduce.pipeline import QUICK, plan_with, reproduce
-    from hydrotheory.reproduce.steps import audit_spec
+    from hydrotheory.reproduce.pipeline import QUICK, Context, plan_with
+    from hydrotheory.reproduce.steps import STEPS, audit_spec
 
-    data, out = tmp_path / "data", tmp_path / "o"
     plan = plan_with(QUICK, episodes_per_phase=3, scan_episodes=3, studies=())
 
-    def small_audit(path, resume):                          # the full audit takes a minute; its files suffice
+    def small_audit(path, resume):
         (path / "equation_audit.md").write_text("| (4) | holds |\n")
         (path / "audit.json").write_text(json.dumps([{"equation": "(4)", "status": "holds"}]))
 
     cached(data, "audit", audit_spec(plan), small_audit, log=lambda m: None)
-    reproduce(out, Params().with_overrides(["game.Tmax_over_T0=2"]), plan, data_dir=data, progress=False,
-              log=lambda m: None)
-    old = {p.name: (p.stat().st_mtime_ns, p.read_bytes()) for p in out.iterdir()}
+    ctx = Context(Params().with_overrides(["game.Tmax_over_T0=2"]), plan, data, data / "unused", "test",
+                  progress=False, log=lambda m: None)
+    for _, step in STEPS:
+        step(ctx)
+
+
+def test_ctrl_c_during_a_render_leaves_the_old_set(tmp_path):
+    data, out = tmp_path / "data", tmp_path / "o"
+    _cached_data(data)
+    old = _old_output(out)
     proc = start(["reproduce", *REPRODUCE, "--out", str(out), "--data", str(data)])
     rendering = lambda: any(p.name.startswith(".o.render-") and any(p.iterdir())   # noqa: E731
                             for p in tmp_path.iterdir() if p.is_dir())
