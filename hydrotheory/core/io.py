@@ -30,7 +30,7 @@ from hydrotheory.core.errors import HydrotheoryError, StorageError
 
 __all__ = ["atomic_write_bytes", "atomic_write_text", "atomic_savez", "file_record", "bytes_record", "record_problem",
            "read_bytes", "read_text", "check_output_file", "check_output_dir", "remove_stale_temps",
-           "swap_dirs", "TMP_SUFFIX"]
+           "swap_dirs", "process_alive", "TMP_SUFFIX"]
 
 TMP_SUFFIX = ".tmp"
 _TMP_NAME = re.compile(r"^\..*\.(\d+)\.[A-Za-z0-9_]{8}\.tmp$")
@@ -189,7 +189,8 @@ def check_output_dir(path, what: str, *, parents: bool = False) -> None:
 
 
 # -- leftovers and folder swaps ----------------------------------------------------------------
-def _alive(pid: int) -> bool:
+def process_alive(pid: int) -> bool:
+    """Whether process ``pid`` still runs (a writer whose temporary files must be left alone)."""
     if pid == os.getpid():
         return True
     try:
@@ -209,7 +210,7 @@ def remove_stale_temps(folder, recursive: bool = False) -> int:
     n = 0
     for p in (folder.rglob(f".*{TMP_SUFFIX}") if recursive else folder.glob(f".*{TMP_SUFFIX}")):
         m = _TMP_NAME.match(p.name)
-        if p.is_file() and not (m and _alive(int(m.group(1)))):
+        if p.is_file() and not (m and process_alive(int(m.group(1)))):
             with contextlib.suppress(OSError):
                 p.unlink()
                 n += 1

@@ -34,7 +34,8 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
-from hydrotheory.core.io import atomic_write_text, file_record, record_problem, remove_stale_temps, swap_dirs
+from hydrotheory.core.io import (atomic_write_text, file_record, process_alive, record_problem, remove_stale_temps,
+                                 swap_dirs)
 
 __all__ = ["Cached", "work_key", "normalise", "code_fingerprint", "cached", "folder_records", "damage"]
 
@@ -105,21 +106,9 @@ def _clean_leftovers(data_dir: Path, path: Path) -> None:
     if data_dir.is_dir():
         for p in data_dir.iterdir():
             m = _TMP_DIR.match(p.name)
-            if m and m.group(1) == path.name and p.is_dir() and not _alive(int(m.group(2))):
+            if m and m.group(1) == path.name and p.is_dir() and not process_alive(int(m.group(2))):
                 shutil.rmtree(p, ignore_errors=True)
     remove_stale_temps(path, recursive=True)
-
-
-def _alive(pid: int) -> bool:
-    if pid == os.getpid():
-        return True
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    except PermissionError:
-        return True
-    return True
 
 
 def _say_damage(log, name: str, path: Path, problems: dict) -> None:

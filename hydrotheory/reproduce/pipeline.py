@@ -34,7 +34,7 @@ from hydrotheory.reproduce import render as reproduce_render, steps as reproduce
 from hydrotheory.core.params import Params
 from tqdm import tqdm
 from hydrotheory import __version__
-from hydrotheory.core.io import atomic_write_text, check_output_dir, swap_dirs
+from hydrotheory.core.io import atomic_write_text, check_output_dir, process_alive, swap_dirs
 from hydrotheory.reproduce.steps import available
 from hydrotheory.sweep.spec import load_spec
 
@@ -196,19 +196,9 @@ def _render_dir(final: Path) -> Path:
     if final.parent.is_dir():
         for p in final.parent.iterdir():
             m = _RENDER_DIR.match(p.name)
-            if m and m.group(1) == final.name and p.is_dir() and not _alive(int(m.group(2))):
+            if m and m.group(1) == final.name and p.is_dir() and not process_alive(int(m.group(2))):
                 shutil.rmtree(p, ignore_errors=True)
     return final.with_name(f".{final.name}.render-{os.getpid()}")
-
-
-def _alive(pid: int) -> bool:
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    except PermissionError:
-        return True
-    return True
 
 
 def _previous_outputs(final: Path) -> set:
