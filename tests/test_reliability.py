@@ -389,3 +389,35 @@ if __name__ == "__main__":
     sys.path.insert(0, str(ROOT))
     with workspace() as (base, s, readonly_ok):
         print(table(run_all(CASES, base, s, readonly_ok, real=True)))
+
+
+# -- what passes the checks must work -------------------------------------------------------------
+CORNERS = [  # the edges of the allowed ranges, with few decisions per game
+    ["pursuer.v=1000", "evader.v=1e-6", "game.R0=1e6", "game.Tmax_over_T0=1e6", "game.tau_over_T0=2e5"],
+    ["pursuer.v=0", "evader.v=1000", "game.R0=1e-6", "game.Rc_over_R0=1e-6", "pursuer.D=10", "evader.D=-10",
+     "game.Tmax_over_T0=0.05"],
+    ["pursuer.varpi=1e4", "evader.varpi=1e4", "game.D_r=1e6", "game.Tmax_over_T0=0.05"],
+    ["pursuer.v=1e-6", "evader.v=0", "game.Rc_over_R0=0.999", "game.R0=1e6", "game.Tmax_over_T0=1e6",
+     "game.tau_over_T0=2e5"],
+]
+
+
+@pytest.mark.parametrize("corner", CORNERS, ids=[c[0] for c in CORNERS])
+def test_parameters_at_the_edges_of_their_ranges_give_finite_games(corner):
+    from hydrotheory.agents.policies import pure_pursuit_policy, random_policy
+    from hydrotheory.core.params import Params
+    from hydrotheory.sim.game import play_episode
+
+    params = Params().with_overrides(corner)
+    res = play_episode(params, pure_pursuit_policy(2), random_policy(), seed=1, trajectory=True)
+    assert np.all(np.isfinite(res.trajectory[:, :10])) and np.all(np.isfinite(res.final_state))
+
+
+def test_a_policy_in_the_other_seat_on_purpose_plays(shared):
+    from hydrotheory.cli import main
+
+    base, s, _ = shared
+    out = base / "swap.csv"
+    argv = ["simulate", "--pursuer", E2.format(s=s), "--evader", "random", "--episodes", "2", "--workers", "1",
+            *QUICK, "--allow-role-swap", "--out", str(out)]
+    assert main(argv) == 0 and out.exists()
