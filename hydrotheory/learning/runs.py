@@ -3,7 +3,8 @@
 Layout of one run directory (every file written to a temporary name and renamed)::
 
     manifest.json                  parameters, seed, run, phase plan, package versions,
-                                   git commit + dirty flag, start / resume / end times
+                                   git commit + dirty flag, start / resume / end times,
+                                   size and SHA-256 of every other file ("files")
     episodes.parquet               one row per finished episode: run, phase, learner,
                                    episode (0-based within its phase), T, T_over_Tmax, captured
     policies/phaseNN_pursuer.npz   both agents' policies at the end of phase NN (1-based),
@@ -32,7 +33,8 @@ by (seed, run, done), which the checkpoint stores; no bit-generator state
 needs to be pickled.
 
 This module only reads and writes; the learning itself is in
-:mod:`hydrotheory.learning.training`, which imports it.
+:mod:`hydrotheory.learning.training`, the phases that use these files in
+:mod:`hydrotheory.learning.phases`.
 """
 from __future__ import annotations
 
