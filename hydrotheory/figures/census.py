@@ -90,7 +90,7 @@ def crossplay_heatmap(matrix, pursuer_mixture, evader_mixture, value: float | No
         for (i, j), a in np.ndenumerate(A):
             ax.text(j, i, f"{a:.2f}", ha="center", va="center", fontsize=5, color="w" if a < 0.6 else "k")
         ax.set_yticks(range(len(pursuers)), pursuers)
-        ax.set_xticks([])
+        ax.tick_params(labelbottom=False)          # the evaders are named under the mixture bars
         ax.set_ylabel("pursuer")
         ax.set_title("<T>/Tmax" + ("" if value is None else f"; meta-game value {value:.3f}"))
         side = fig.add_subplot(grid[0, 1], sharey=ax)
