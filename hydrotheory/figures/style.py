@@ -20,9 +20,12 @@ ONE_COLUMN = 3.4   # inches, APS single column
 TWO_COLUMN = 7.0   # inches, APS double column
 PURSUER = "tab:red"
 EVADER = "tab:blue"
+#: Resolution of every saved raster (PNG).  :func:`save` passes it explicitly: the rc value below only
+#: holds inside :func:`apply_style`, and a Figure saved outside it would fall back to its 100 dpi.
+DPI = 200
 RC_PARAMS = {
     "font.size": 8, "axes.labelsize": 8, "axes.titlesize": 8, "legend.fontsize": 7,
-    "xtick.labelsize": 7, "ytick.labelsize": 7, "lines.linewidth": 1.0, "savefig.dpi": 200,
+    "xtick.labelsize": 7, "ytick.labelsize": 7, "lines.linewidth": 1.0, "savefig.dpi": DPI,
     "figure.dpi": 100, "axes.spines.top": False, "axes.spines.right": False,
 }
 
@@ -41,14 +44,12 @@ def apply_style():
 
 
 def save(fig, stem) -> list[str]:
-    """Write ``stem.pdf`` and ``stem.png`` atomically; returns the paths."""
-
-
+    """Write ``stem.pdf`` and ``stem.png`` (at :data:`DPI`) atomically; returns the paths."""
     paths = []
     for ext in ("pdf", "png"):
         buf = io.BytesIO()
         meta = {"CreationDate": None} if ext == "pdf" else {"Software": None}
-        fig.savefig(buf, format=ext, bbox_inches="tight", metadata=meta)
+        fig.savefig(buf, format=ext, dpi=DPI, bbox_inches="tight", metadata=meta)
         path = Path(f"{stem}.{ext}")
         atomic_write_bytes(path, buf.getvalue())
         paths.append(str(path))
