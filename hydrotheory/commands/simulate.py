@@ -61,6 +61,9 @@ def _parse_init(text: str, params):
         raise HydrotheoryError(f"--init: headings must lie in [-{MAX_HEADING:g}, {MAX_HEADING:g}] rad, got {text!r}")
     if g.wall == "plane" and st[:, 1].min() <= 0.0:
         raise HydrotheoryError(f"--init: with game.wall = plane every swimmer starts above the wall (y > 0), got {text!r}")
+    if params.arena.enabled and np.hypot(st[:, 0], st[:, 1]).max() > params.arena.radius - 0.5 * params.Rc:
+        raise HydrotheoryError(f"--init: with arena.radius = {params.arena.radius:g} every swimmer starts at least "
+                               f"Rc/2 inside the arena (|x| <= {params.arena.radius - 0.5 * params.Rc:g}), got {text!r}")
     gaps = np.hypot(*(st[:g.n_pursuers, None, :2] - st[None, g.n_pursuers:, :2]).transpose(2, 0, 1))
     if gaps.min() <= params.Rc:
         raise HydrotheoryError(f"--init: a pursuer and an evader start within the capture radius Rc = {params.Rc:g}")

@@ -14,6 +14,10 @@ Every value is checked on construction; a bad one raises
 :class:`ParameterError` naming the field and its allowed range.  Parameters
 round-trip through TOML (``to_toml`` / ``from_toml``) and accept command-line
 overrides ``section.field=value`` (``with_overrides``).
+
+The ``[arena]`` section (a no-slip circular arena, :class:`ArenaParams`) is *optional*: it is
+written (``to_dict``, ``to_toml``, ``digest``) only when an arena is set, so every file, digest
+and cache key of a game without one is what it was before the arena existed.
 """
 from __future__ import annotations
 
@@ -36,6 +40,7 @@ __all__ = [
     "GameParams",
     "FeatureParams",
     "LearnerParams",
+    "ArenaParams",
     "Params",
 ]
 
@@ -229,7 +234,33 @@ class LearnerParams:
         _check(f"{section}.xi_bound", self.xi_bound, lo=0.0, hi=1e6)
 
 
-_SECTIONS = ("pursuer", "evader", "game", "features", "learner")
+@dataclass(frozen=True)
+class ArenaParams:
+    """A no-slip circular arena of radius ``radius`` (a length, in the units of ``game.R0``) centred
+    at the origin, the fluid inside (:mod:`hydrotheory.symbolic.arena`): the paper's preliminary
+    results in a circular arena (Sec. IV).  ``radius = 0`` (the default) is no arena, the
+    paper's unbounded plane.
+
+    The random start (pursuer at the centre, evader at R0; :func:`hydrotheory.sim.game.team_start`)
+    lies inside the arena, with the hard-wall margin Rc/2 of :mod:`hydrotheory.sim.step`, when
+    ``radius > R0 + Rc/2`` (``1.5 R0 + Rc/2`` with several pursuers, whose circle of radius R0/2
+    carries the evaders out to 1.5 R0); smaller arenas are refused, with ``--init`` too.
+    """
+
+    radius: float = 0.0
+
+    def validate(self, section: str = "arena") -> None:
+        if self.radius != 0:
+            _check(f"{section}.radius", self.radius, lo=MIN_LENGTH, hi=MAX_LENGTH)
+
+    @property
+    def enabled(self) -> bool:
+        return self.radius > 0
+
+
+_SECTIONS = ("pursuer", "evader", "game", "features", "learner", "arena")
+#: Sections left out of ``to_dict`` while they hold their defaults (module docstring).
+_OPTIONAL = ("arena",)
 
 
 @dataclass(frozen=True)
@@ -241,10 +272,30 @@ class Params:
     game: GameParams = field(default_factory=GameParams)
     features: FeatureParams = field(default_factory=FeatureParams)
     learner: LearnerParams = field(default_factory=LearnerParams)
+    arena: ArenaParams = field(default_factory=ArenaParams)
 
     def __post_init__(self):
         for name in _SECTIONS:
             getattr(self, name).validate(name)
+        self._validate_arena()
+
+    def _validate_arena(self) -> None:
+        """An arena holds the capture disc and the random start, and is the game's only boundary."""
+        a = self.arena.radius
+        if a == 0:
+            return
+        if self.game.wall != "none":
+            raise ParameterError(f"arena.radius = {a!r} with game.wall = {self.game.wall}: a game has one "
+                                 "boundary; set game.wall = none for the arena")
+        if a <= self.Rc:
+            raise ParameterError(f"arena.radius = {a!r} is out of range; allowed 0 (no arena) or more than "
+                                 f"the capture radius Rc = {self.Rc:g}")
+        reach = (1.5 if self.game.n_pursuers > 1 else 1.0) * self.game.R0 + 0.5 * self.Rc
+        if a <= reach:
+            raise ParameterError(f"arena.radius = {a!r} is out of range; allowed 0 (no arena) or more than "
+                                 f"{reach:g}, so that the random start (evaders up to "
+                                 f"{'1.5 ' if self.game.n_pursuers > 1 else ''}R0 from the centre) lies "
+                                 "Rc/2 inside the arena")
 
     # -- derived quantities -------------------------------------------------
     @property
@@ -271,7 +322,13 @@ class Params:
 
     # -- (de)serialisation --------------------------------------------------
     def to_dict(self) -> dict:
-        return dataclasses.asdict(self)
+        """Nested dicts of every section; optional sections only when they differ from their defaults."""
+        data = dataclasses.asdict(self)
+        for name in _OPTIONAL:
+            section = getattr(self, name)
+            if section == type(section)():
+                del data[name]
+        return data
 
     @classmethod
     def from_dict(cls, data: dict) -> "Params":
@@ -314,7 +371,7 @@ class Params:
 
     def with_overrides(self, assignments: list[str]) -> "Params":
         """Apply ``section.field=value`` strings (values parsed as TOML scalars)."""
-        data = self.to_dict()
+        data = dataclasses.asdict(self)
         for item in assignments:
             key, sep, raw = item.partition("=")
             section, dot, name = key.strip().partition(".")

@@ -21,20 +21,37 @@ loop never changes.  The *boundary hooks* :func:`image_flow` and :func:`image_gr
 field of the images that a wall makes of a source -- including a swimmer's own images, which
 move and turn it; ``FREE`` (the paper's unbounded plane) has none, and the step kernel does
 not call the hooks for it.
+
+The boundary reaches the compiled code as one float, the *boundary code*
+(:func:`boundary_code`): ``FREE`` (0), ``PLANE`` (1), or for the no-slip circular arena of
+radius R_a centred at the origin (:mod:`hydrotheory.physics.arena_images`) the negative number
+``-R_a``, so that the arena's radius travels with the code through every kernel that takes a
+boundary (dynamics, sensing, the learner) without another argument.
 """
 from hydrotheory.core.jit import jit
 from hydrotheory.physics.dipole import dipole_flow_n, dipole_gradient, dipole_gradient_n
+from hydrotheory.physics.arena_images import arena_image_flow
 from hydrotheory.physics.wall_images import wall_image_flow
 
-__all__ = ["DIPOLE", "FLOW_MODELS", "FREE", "BOUNDARIES", "flow", "flow_gradient", "flow_gradient_n", "image_flow", "image_gradient", "PLANE"]
+__all__ = ["DIPOLE", "FLOW_MODELS", "FREE", "BOUNDARIES", "flow", "flow_gradient", "flow_gradient_n", "image_flow", "image_gradient", "PLANE",
+           "ARENA", "boundary_code"]
 
 DIPOLE = 0
 #: Kind of each flow model by name (the ``flow`` of a swimmer's parameters).
 FLOW_MODELS = {"dipole": DIPOLE}
-FREE, PLANE = 0, 1
+FREE, PLANE, ARENA = 0, 1, 2
 #: Kind of each boundary by name (``game.wall``): the paper's unbounded plane, or a no-slip wall
 #: y = 0 with the fluid above it (images of :mod:`hydrotheory.physics.wall_images`).
 BOUNDARIES = {"none": FREE, "plane": PLANE}
+
+
+def boundary_code(kind: int, arena_radius: float = 0.0) -> float:
+    """The float the kernels receive: ``FREE`` or ``PLANE`` as they are, ``-R_a`` for the ``ARENA``."""
+    if kind == ARENA:
+        if not arena_radius > 0.0:
+            raise ValueError(f"an arena needs a positive radius, got {arena_radius!r}")
+        return -float(arena_radius)
+    return float(kind)
 
 
 @jit
@@ -61,6 +78,9 @@ def image_flow(boundary, x, y, xs, ys, nx, ny, kind, strength):
     if boundary == PLANE:
         ux, uy, gxx, gxy, gyx, gyy = wall_image_flow(x, y, xs, ys, nx, ny, strength)
         return ux, uy, gyx - gxy
+    if boundary < 0.0:
+        ux, uy, gxx, gxy, gyx, gyy = arena_image_flow(x, y, xs, ys, nx, ny, strength, -boundary)
+        return ux, uy, gyx - gxy
     return 0.0, 0.0, 0.0
 
 
@@ -69,5 +89,8 @@ def image_gradient(boundary, x, y, xs, ys, nx, ny, kind, strength):
     """Velocity gradient (g_xx, g_xy, g_yx, g_yy) at (x, y) of the images of a source at (xs, ys)."""
     if boundary == PLANE:
         _, _, gxx, gxy, gyx, gyy = wall_image_flow(x, y, xs, ys, nx, ny, strength)
+        return gxx, gxy, gyx, gyy
+    if boundary < 0.0:
+        _, _, gxx, gxy, gyx, gyy = arena_image_flow(x, y, xs, ys, nx, ny, strength, -boundary)
         return gxx, gxy, gyx, gyy
     return 0.0, 0.0, 0.0, 0.0

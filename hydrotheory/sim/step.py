@@ -38,7 +38,7 @@ from hydrotheory.agents.policies import CONTROLLER, N_ACTIONS, choose_action, ne
 from hydrotheory.core.jit import jit
 from hydrotheory.physics.dynamics import (C0, D, EVADER, GAMMA_LAW, OM, S0, TEAM, V, VARPI, rk4_substep, rotate,
                                           substeps_for, turn_rate)
-from hydrotheory.physics.flows import BOUNDARIES, PLANE
+from hydrotheory.physics.flows import ARENA, BOUNDARIES, PLANE, boundary_code
 from hydrotheory.physics.geometry import bearing_angle, wrap_angle
 from hydrotheory.physics.sensing import N_FEATURES, sense
 
@@ -51,7 +51,9 @@ __all__ = ["StepConstants", "step_constants", "Seats", "seats_of", "sensing_swim
 #: match the reduced ODE (same refinement) to < 1e-6 at every decision.
 REFINE = 3
 
-#: Constants of the step kernel (all floats, so that one compiled signature serves every game).
+#: Constants of the step kernel (all floats, so that one compiled signature serves every game);
+#: ``boundary`` is the code of :func:`hydrotheory.physics.flows.boundary_code`, which for the
+#: circular arena carries its radius (-R_a).
 StepConstants = namedtuple("StepConstants", "Rc tau D_r substeps adaptive boundary")
 
 #: Policies of all swimmers as arrays for compiled code: ``kinds`` (N,), ``ints`` (N, L) with
@@ -62,8 +64,9 @@ Seats = namedtuple("Seats", "kinds ints n_ints weights laws Gammas n_Gammas")
 
 def step_constants(params) -> StepConstants:
     g = params.game
+    boundary = boundary_code(ARENA, params.arena.radius) if params.arena.enabled else float(BOUNDARIES[g.wall])
     return StepConstants(float(params.Rc), float(params.tau), float(g.D_r), float(g.substeps),
-                         1.0 if g.adaptive else 0.0, float(BOUNDARIES[g.wall]))
+                         1.0 if g.adaptive else 0.0, boundary)
 
 
 def seats_of(policies) -> Seats:
@@ -181,6 +184,18 @@ def _keep_above_wall(st, y_min):
 
 
 @jit
+def _keep_inside_arena(st, r_max):
+    """Hard wall of the arena: a swimmer's centre stays within r_max = R_a - Rc/2 of the centre, i.e.
+    at least Rc/2 inside the no-slip circle; one that would leave is put back radially onto the
+    circle of radius r_max (its heading kept), so it slides along the rim."""
+    for i in range(st.shape[0]):
+        r = math.hypot(st[i, 0], st[i, 1])
+        if r > r_max:
+            st[i, 0] *= r_max / r
+            st[i, 1] *= r_max / r
+
+
+@jit
 def impose_all(st, alive, seats, k, target):
     """At a decision's start, controlled swimmers take the heading of their law with that decision's Gamma."""
     for i in range(st.shape[0]):
@@ -223,6 +238,8 @@ def advance(st, alive, actions, table, consts, seats, k, target, work, rng):
         rk4_substep(st, alive, table, Om, seats.laws, Gamma, target, consts.boundary, h, work, controlled)
         if consts.boundary == PLANE:
             _keep_above_wall(st, 0.5 * consts.Rc)
+        elif consts.boundary < 0.0:              # the arena's code is -R_a (physics.flows.boundary_code)
+            _keep_inside_arena(st, -consts.boundary - 0.5 * consts.Rc)
         if noise > 0.0:
             for i in range(n):
                 if alive[i] == 0 or seats.laws[i] != NO_LAW:

@@ -1,0 +1,134 @@
+"""The no-slip circular arena: the derived image system, the generated kernel, its large-radius
+limit (the plane wall), the hard wall at the rim, the parameters and their refusals."""
+import cmath
+import math
+from pathlib import Path
+
+import mpmath
+import numpy as np
+import pytest
+import sympy as sp
+
+import hydrotheory.physics.arena_images as generated
+from hydrotheory.agents.policies import random_policy, straight_policy
+from hydrotheory.cli import main
+from hydrotheory.core.params import Params
+from hydrotheory.physics.arena_images import arena_image_flow
+from hydrotheory.physics.wall_images import wall_image_flow
+from hydrotheory.sim.game import episode_rng, play_episode, random_start
+from hydrotheory.sim.step import step_constants
+from hydrotheory.symbolic import arena
+
+#: Unequal roles (tests/conftest.py): a role swap anywhere would change the results.
+ROLES = ["pursuer.D=0.05", "evader.D=-0.02", "pursuer.varpi=2.5", "evader.v=0.12"]
+
+
+def test_the_generated_kernel_is_what_the_derivation_writes():
+    assert Path(generated.__file__).read_text() == arena.kernel_source()
+
+
+def test_no_slip_and_stokes_hold_exactly():
+    assert arena.no_slip_residual() == 0
+    assert arena.stokes_residuals() == (0, 0)
+    assert all(arena.exact_checks().values())
+
+
+def test_no_slip_stokes_and_plane_wall_limit_hold_numerically():
+    mpmath.mp.dps = 30
+    res = arena.checks(samples=6)
+    assert res["no slip on the circle"] < 1e-12
+    assert res["incompressible"] < 1e-12
+    assert res["harmonic vorticity"] < 1e-10
+    assert res["plane wall as a -> inf"] < 1e-2
+
+
+def test_kernel_matches_the_lambdified_derivation():
+    exprs, args = arena.kernel_expressions()
+    f = sp.lambdify(args, exprs, [{"log": cmath.log}, "math"])
+    rng = np.random.default_rng(0)
+    worst = 0.0
+    for _ in range(1000):
+        a = rng.uniform(0.2, 5.0)
+        r0, r = a * rng.uniform(0, 0.999), a * np.sqrt(rng.uniform(0, 1))
+        al, be, th = rng.uniform(-np.pi, np.pi, 3)
+        x0, y0, x, y = r0 * math.cos(al), r0 * math.sin(al), r * math.cos(be), r * math.sin(be)
+        n, Dv = cmath.exp(1j * th), rng.uniform(-0.1, 0.1)
+        U, Ux, Uy = f(complex(x, y), complex(x, -y), complex(x0, y0), complex(x0, -y0), n, n.conjugate(), Dv, a)
+        ref = np.array([U.real, U.imag, Ux.real, Uy.real, Ux.imag, Uy.imag])
+        got = np.array(arena_image_flow(x, y, x0, y0, n.real, n.imag, Dv, a))
+        worst = max(worst, np.abs(got - ref).max() / max(np.abs(ref).max(), 1e-300))
+    assert worst < 1e-12, worst
+
+
+def test_large_arena_tends_to_the_plane_wall():
+    """Source at height h above the rim point (0, -a): the arena's images, velocity and gradient,
+    approach the plane wall's at the same h, the gap falling as h/a."""
+    rng = np.random.default_rng(1)
+    for _ in range(20):
+        h, th, dx, dy = rng.uniform(0.05, 1.0), rng.uniform(-np.pi, np.pi), rng.uniform(-1, 1), rng.uniform(-0.04, 1)
+        ref = np.array(wall_image_flow(dx, h + dy, 0.0, h, math.cos(th), math.sin(th), 0.03))
+        gaps = []
+        for a in (1e2, 1e3):
+            got = np.array(arena_image_flow(dx, -a + h + dy, 0.0, -a + h, math.cos(th), math.sin(th), 0.03, a))
+            gaps.append(np.abs(got - ref).max() / np.abs(ref).max())
+        assert gaps[1] < 2e-2 * h and gaps[0] / gaps[1] == pytest.approx(10, rel=0.05)
+
+
+def test_a_lone_pusher_near_the_rim_feels_the_plane_wall_law():
+    """Self-induced velocity at distance h from the rim of a large arena: u_n = -D cos(2 theta')/(2h)
+    toward the rim (theta' from the tangent), as the plane wall gives; at the centre, nothing."""
+    a, h, D = 200.0, 0.5, 0.03
+    for th in (0.0, 0.3, 1.2):
+        ux, uy, *_ = arena_image_flow(0.0, -a + h, 0.0, -a + h, math.cos(th), math.sin(th), D, a)
+        assert uy == pytest.approx(-D * math.cos(2 * th) / (2 * h), rel=0.02)
+    assert np.allclose(arena_image_flow(0.0, 0.0, 0.0, 0.0, 0.6, 0.8, D, 1.5)[:2], 0.0, atol=1e-15)
+
+
+def test_swimmers_never_leave_the_arena_and_start_inside():
+    p = Params().with_overrides(ROLES + ["arena.radius=1.5", "game.Tmax_over_T0=50", "pursuer.v=0.02"])
+    r_max = p.arena.radius - 0.5 * p.Rc
+    assert np.hypot(*random_start(p, episode_rng(2, 0)).reshape(2, 3)[:, :2].T).max() <= 1.0 + 1e-15
+    res = play_episode(p, random_policy(), straight_policy(), seed=2, init=[-0.5, 0, 1, 0.5, 0.2, 0.5], trajectory=True)
+    tr = res.trajectory
+    assert res.T > 1000                            # a long game: the evader runs into the rim and slides
+    r = np.hypot(tr[:, [1, 4]], tr[:, [2, 5]])
+    assert r.max() <= r_max + 1e-12
+    assert np.isclose(r.max(), r_max)              # the rim was reached: the hard wall did its work
+    assert step_constants(p).boundary == -1.5
+
+
+def test_without_an_arena_nothing_changes():
+    base, zero = Params().with_overrides(ROLES), Params().with_overrides(ROLES + ["arena.radius=0"])
+    assert "arena" not in base.to_dict() and base.to_toml() == zero.to_toml() and base.digest() == zero.digest()
+    assert step_constants(base) == step_constants(zero) and step_constants(base).boundary == 0.0
+    games = [play_episode(q, random_policy(), straight_policy(), seed=5, init=[0, 0, 0.3, 0.6, 0.2, 2.0],
+                          trajectory=True).trajectory for q in (base, zero)]
+    assert games[0].tobytes() == games[1].tobytes()
+    assert Params.from_dict(Params().with_overrides(["arena.radius=3"]).to_dict()).arena.radius == 3.0
+
+
+@pytest.mark.parametrize("extra, needle", [
+    (["--set", "arena.radius=0.04"], "arena.radius = 0.04 is out of range"),
+    (["--set", "arena.radius=1.0"], "arena.radius = 1.0 is out of range"),
+    (["--set", "arena.radius=3", "--set", "game.wall=plane"], "game.wall = plane"),
+    (["--set", "arena.radius=inf"], "arena.radius must be a finite number"),
+])
+def test_bad_arenas_are_one_line_and_write_nothing(tmp_path, capsys, extra, needle):
+    out = tmp_path / "g.csv"
+    assert main(["simulate", "--pursuer", "random", "--evader", "random", "--episodes", "2", "--workers", "1",
+                 "--out", str(out), *extra]) == 2
+    err = capsys.readouterr().err.strip()
+    assert needle in err and len(err.splitlines()) == 1
+    assert not any(tmp_path.iterdir())
+
+
+def test_a_start_outside_the_arena_is_refused(tmp_path, capsys):
+    traj = tmp_path / "t.csv"
+    assert main(["simulate", "--pursuer", "random", "--evader", "random", "--init", "0,0,0,1.49,0,0",
+                 "--trajectory", str(traj), "--set", "arena.radius=1.5"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "--init" in err and "arena.radius" in err and len(err.splitlines()) == 1
+    assert not any(tmp_path.iterdir())
+    assert main(["train", "--runs", "1", "--phases", "1", "--episodes-per-phase", "2", "--out", str(tmp_path / "r"),
+                 "--set", "arena.radius=1.01"]) == 2
+    assert "arena.radius" in capsys.readouterr().err and not any(tmp_path.iterdir())
