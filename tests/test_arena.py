@@ -18,6 +18,7 @@ from hydrotheory.physics.wall_images import wall_image_flow
 from hydrotheory.sim.game import episode_rng, play_episode, random_start
 from hydrotheory.sim.step import step_constants
 from hydrotheory.symbolic import arena
+from hydrotheory.symbolic.derivations import render_derivations, run_derivation_checks
 
 #: Unequal roles (tests/conftest.py): a role swap anywhere would change the results.
 ROLES = ["pursuer.D=0.05", "evader.D=-0.02", "pursuer.varpi=2.5", "evader.v=0.12"]
@@ -132,3 +133,11 @@ def test_a_start_outside_the_arena_is_refused(tmp_path, capsys):
     assert main(["train", "--runs", "1", "--phases", "1", "--episodes-per-phase", "2", "--out", str(tmp_path / "r"),
                  "--set", "arena.radius=1.01"]) == 2
     assert "arena.radius" in capsys.readouterr().err and not any(tmp_path.iterdir())
+
+
+def test_verify_lists_the_derivation_checks():
+    checks = run_derivation_checks(samples=1, only=("jeffery", "arena"))
+    names = {c.derivation for c in checks}
+    assert names == {"Jeffery rotation (symbolic.jeffery)", "circular arena (symbolic.arena)"}
+    assert all(c.status == "holds" for c in checks)
+    assert "plane wall as a -> inf" in render_derivations(checks)
