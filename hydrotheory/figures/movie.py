@@ -49,7 +49,7 @@ from pathlib import Path
 import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib import animation
-from matplotlib.colors import SymLogNorm
+from matplotlib.colors import SymLogNorm, to_rgb
 from matplotlib.patches import Circle
 from matplotlib.transforms import Affine2D
 from PIL import Image
@@ -272,7 +272,8 @@ class _Scene:
                 head, = ax.plot([], [], color=color, lw=1.4, zorder=5, gid=f"heading:{who}")
                 self.parts[who] = (trail, body, head)
             self.clock = ax.text(0.02, 0.98, "", transform=ax.transAxes, va="top", ha="left", fontsize=8,
-                                 family="monospace", zorder=6, gid="clock")
+                                 family="monospace", zorder=6, gid="clock",
+                                 bbox={"facecolor": "white", "edgecolor": "none", "alpha": 0.7, "pad": 1.5})
             name = {"lab": "lab frame", "evader": "evader's frame", "pursuer": "pursuer's frame"}[spec.frame]
             ax.text(0.98, 0.02, name + (f"\n{spec.title}" if spec.title else ""), transform=ax.transAxes,
                     va="bottom", ha="right", fontsize=7, color="0.3", zorder=6)
@@ -319,11 +320,21 @@ class _Scene:
         plt.close(self.fig)
 
 
-def _gif_bytes(frames, palette_frame, fps: int) -> bytes:
-    """Animated GIF with one shared palette, taken from ``palette_frame`` (the last frame: both trails
-    whole), so that every frame keeps the swimmers' colours and pillow stores only what changes."""
-    palette = Image.fromarray(palette_frame).quantize(colors=128, method=Image.Quantize.MEDIANCUT,
-                                                      dither=Image.Dither.NONE)
+def _palette_source(last_frame) -> Image.Image:
+    """The last frame (both trails whole) above a band of the swimmers' colours, so that the shared
+    palette keeps them however few pixels they cover."""
+    w = last_frame.shape[1]
+    band = np.zeros((16, w, 3), dtype=np.uint8)
+    for i, color in enumerate((style.PURSUER, style.EVADER)):
+        band[:, i * w // 2:(i + 1) * w // 2] = np.round(255 * np.array(to_rgb(color)))
+    return Image.fromarray(np.concatenate([last_frame, band]))
+
+
+def _gif_bytes(frames, last_frame, fps: int) -> bytes:
+    """Animated GIF with one shared palette (:func:`_palette_source`), so that every frame keeps the
+    swimmers' colours and pillow stores only what changes from one frame to the next."""
+    palette = _palette_source(last_frame).quantize(colors=128, method=Image.Quantize.MEDIANCUT,
+                                                   dither=Image.Dither.NONE)
     images = [Image.fromarray(rgb).quantize(palette=palette, dither=Image.Dither.NONE) for rgb in frames]
     buf = io.BytesIO()
     images[0].save(buf, format="GIF", save_all=True, append_images=images[1:], duration=round(1000 / fps),
