@@ -1,7 +1,7 @@
 # %% [markdown]
 # # Randomized pure pursuit: Fig. 4
 #
-# Sec. III.A.1: the pursuer heads for the evader or for its image, redrawing the
+# Sec. IV.A.1: the pursuer heads for the evader or for its image, redrawing the
 # target every $N_p$ decisions; the evader is uniform random.  The paper finds the
 # minimum $\langle T\rangle/T_{max} \approx 0.4$ near $N_p = 400$, against about 0.19
 # for the learned phase-1 pursuer (red dashed line).

@@ -1,4 +1,4 @@
-"""Randomized pure-pursuit scan (Sec. III.A.1, Fig. 4): CSV schema, statistics, determinism, refusals."""
+"""Randomized pure-pursuit scan (Sec. IV.A.1, Fig. 4): CSV schema, statistics, determinism, refusals."""
 import math
 
 import numpy as np

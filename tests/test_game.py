@@ -127,7 +127,7 @@ print(json.dumps(out))
 
 def test_head_on_pushers_stall_at_the_force_balance():
     """Hydrodynamic defense head-on: each pusher's flow pushes the other back at speed D/R, so the
-    closing speed v_p + v_e balances 2D/R at R* = 2D/(v_p + v_e) = 0.24 (Sec. III.B)."""
+    closing speed v_p + v_e balances 2D/R at R* = 2D/(v_p + v_e) = 0.24 (Sec. IV.B)."""
     p = SHORT
     res = play_episode(p, straight_policy(), straight_policy(), init=[0, 0, 0, 0.5, 0.0, math.pi],
                        trajectory=True)

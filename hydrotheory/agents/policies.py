@@ -18,7 +18,7 @@ Actions are 0 (straight), 1 (``+``, counterclockwise, Omega = +varpi) and
 
 Softmax-linear (Sec. III.A): pi(a|o) = exp(F(o).xi_a) / sum_b exp(F(o).xi_b).
 
-Randomized pure pursuit (Sec. III.A.1): the pursuer knows the evader's
+Randomized pure pursuit (Sec. IV.A.1): the pursuer knows the evader's
 bearing Phi_e only up to the 180-degree ambiguity; at decisions 0, N_p, 2N_p,
 ... it draws its target, the evader (Phi_e) or its image (Phi_e + pi), with
 probability 1/2 each; at every decision it turns toward the target's bearing,

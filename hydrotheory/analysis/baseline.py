@@ -1,4 +1,4 @@
-r"""Randomized pure pursuit scanned over its persistency N_p (Sec. III.A.1, Fig. 4).
+r"""Randomized pure pursuit scanned over its persistency N_p (Sec. IV.A.1, Fig. 4).
 
 The pursuer heads for the evader (:math:`\Phi_e = 0`) or for its image
 (:math:`\Phi_e = \pi`), redrawing the target with probability 1/2 every N_p

@@ -1,4 +1,4 @@
-"""``hydrotheory baseline``: the randomized pure-pursuit scan of Fig. 4 (Sec. III.A.1)."""
+"""``hydrotheory baseline``: the randomized pure-pursuit scan of Fig. 4 (Sec. IV.A.1)."""
 from __future__ import annotations
 
 import argparse

@@ -46,7 +46,7 @@ def dipole_flow_grid(D, theta=0.0, half_width=1.0, n=61, r_min=0.12):
 def sketch_game(params, seed=0, candidates=40, min_fraction=0.04, max_fraction=0.15):
     """A real game for panel (b): the first captured in ``min_fraction <= T/Tmax <= max_fraction``.
 
-    Pursuer: randomized pure pursuit with N_p = 400 (Sec. III.A.1); evader: uniform
+    Pursuer: randomized pure pursuit with N_p = 400 (Sec. IV.A.1); evader: uniform
     random.  Falls back to the shortest of the ``candidates`` episodes.
     """
 

@@ -5,7 +5,7 @@ the paper's footnote, "the average over the previous and following 50
 episodes"), plotted against the episode count over all phases.  Phase
 boundaries are marked by vertical lines and every phase is labelled by its
 learner (pursuer phases shaded red, evader phases blue); the randomized
-pure-pursuit minimum of Sec. III.A.1 is a dashed grey line when given.  Runs
+pure-pursuit minimum of Sec. IV.A.1 is a dashed grey line when given.  Runs
 are drawn in purple, green and black as in the paper, then further colours.
 """
 from __future__ import annotations

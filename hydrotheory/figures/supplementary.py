@@ -25,7 +25,7 @@ or read a finished sweep back with ``pandas.read_parquet(DIR / "results.parquet"
 
 Each panel plots, for the learned pursuer (``learned_pursuer_phase1``: one
 training phase of Sec. III.B, then the frozen policy on fresh games) and for
-the randomized pure pursuit (``pure_pursuit_phase``, Sec. III.A.1), the
+the randomized pure pursuit (``pure_pursuit_phase``, Sec. IV.A.1), the
 mean over seeds (replicates) of <T>/Tmax against the uniform-random evader,
 with error bars = standard error over the seeds.  Lower is a better pursuer.
 """

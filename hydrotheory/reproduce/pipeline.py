@@ -47,7 +47,7 @@ _MAX_EPISODES = 10**7       # games of one kind in a plan (the logs must fit in 
 class Plan:
     """Sizes and seeds of the reproduction (the paper's values by default).
 
-    scan_np / scan_episodes: persistencies and games per point of Fig. 4 (Sec. III.A.1);
+    scan_np / scan_episodes: persistencies and games per point of Fig. 4 (Sec. IV.A.1);
     runs / phases / episodes_per_phase: the training of Fig. 2a (Sec. III.B, M = 5000);
     switch_search: fresh games of a phase-1 pursuer searched for Fig. 3 when no
     stored trajectory switches; studies: sweep specs (packaged names or TOML paths)

@@ -69,7 +69,7 @@ def team_performance(params: Params, pursuer, evader, episodes: int, seed: int) 
 
 
 def pure_pursuit_phase(params: Params, seed: int, *, episodes: int = 1000, N_p: int = 400) -> dict:
-    """Randomized pure pursuit with persistency N_p (Sec. III.A.1) against the random evader."""
+    """Randomized pure pursuit with persistency N_p (Sec. IV.A.1) against the random evader."""
     return team_performance(params, pure_pursuit_policy(N_p), random_policy(), episodes, seed)
 
 

@@ -1,4 +1,4 @@
-r"""Hydrodynamic defense (Sec. III.B): where the two dipole flows stall the pursuer.
+r"""Hydrodynamic defense (Sec. IV.B): where the two dipole flows stall the pursuer.
 
 Relative dynamics of two swimmers in the bearings of Figs. 1 and 5,
 :math:`\Phi_e = \phi_e - \theta_p` (evader seen by the pursuer) and

@@ -1,4 +1,4 @@
-r"""Mirroring against a random evader as a first-hitting problem (Sec. III.A, Appendix C).
+r"""Mirroring against a random evader as a first-hitting problem (Sec. IV.A, Appendix C).
 
 Under the mirroring constraint the game reduces to (R, Phi_e) (Eqs. 6-7,
 :mod:`hydrotheory.theory.reduced`).  For v_p = v_e the bearing is driven by the
