@@ -102,7 +102,7 @@ def test_trained_policies_load_into_simulate(tmp_path, capsys):
     params = Params().with_overrides(["game.Tmax_over_T0=4"])
     T, _ = play_episodes(params, load_policy(pol_p), load_policy(pol_e), 20, seed=8)
     assert np.array_equal(pd.read_csv(csv)["T"].to_numpy(), T)
-    assert np.any(load_policy(pol_e).weights != 0) and np.any(load_policy(pol_p).weights != 0)
+    assert np.any(load_policy(pol_e).xi != 0) and np.any(load_policy(pol_p).xi != 0)
 
 
 def _alive(pid):

@@ -130,7 +130,7 @@ def test_policy_files_hold_no_pickle_and_load(two_runs):
         with zipfile.ZipFile(path) as z:
             for name in z.namelist():
                 np.load(z.open(name), allow_pickle=False)          # raises on object arrays
-        assert load_policy(path).weights.shape == (3, 13)
+        assert load_policy(path).xi.shape == (3, 13)
 
 
 def test_phase_summary_against_a_direct_computation():

@@ -112,7 +112,7 @@ def test_run_is_byte_identical_under_a_seed_and_differs_across_seeds(tmp_path):
 def test_phases_alternate_and_freeze_the_opponent(tmp_path):
     d = train_run(SHORT, tmp_path / "r", seed=1, phases=3, **PLAN)
     data = runs.load_run(d)
-    pol = {k: v.weights for k, v in data.policies.items()}
+    pol = {k: v.xi for k, v in data.policies.items()}
     assert np.all(pol[(1, "evader")] == 0)                       # the evader is still uniform after phase 1
     assert np.any(pol[(1, "pursuer")] != 0)
     assert np.array_equal(pol[(2, "pursuer")], pol[(1, "pursuer")])   # frozen while the evader learns

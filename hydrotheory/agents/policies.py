@@ -1,17 +1,20 @@
 """Policies as plain arrays plus a kind, so that compiled code can run them.
 
-A :class:`Policy` is ``(kind, ints, weights)``:
+A :class:`Policy` is a kind plus the parameters that kind plays:
 
-===============  ======================================  ==========================
-kind             ``ints``                                ``weights``
-===============  ======================================  ==========================
-RANDOM           unused                                  unused
-STRAIGHT         unused (always action 0)                unused
-SEQUENCE         the actions, last one repeated          unused
-SOFTMAX          unused                                  xi, shape (3, 13)
-PURE_PURSUIT     [N_p]                                   unused
-CONTROLLER       [law] (:mod:`.controllers`)            Gamma per decision, (1, n)
-===============  ======================================  ==========================
+===============  ==============================================================
+kind             fields used
+===============  ==============================================================
+RANDOM           none
+STRAIGHT         none (always action 0)
+SEQUENCE         ``actions``, the last one repeated
+SOFTMAX          ``xi``, the weights of Eq. (8), shape (3, 13)
+PURE_PURSUIT     ``N_p``, the persistency of the randomized target (Sec. IV.A.1)
+CONTROLLER       ``law`` (:mod:`.controllers`) and ``Gammas``, Gamma per decision, (1, n)
+===============  ==============================================================
+
+Compiled code receives the integer parameters of a kind packed as its *schedule*
+(:meth:`Policy.schedule`: the actions of SEQUENCE, ``[N_p]`` of PURE_PURSUIT).
 
 Actions are 0 (straight), 1 (``+``, counterclockwise, Omega = +varpi) and
 2 (``-``, Omega = -varpi) (Sec. III).
@@ -66,10 +69,19 @@ ROLES = ("pursuer", "evader")
 @dataclass(frozen=True)
 class Policy:
     kind: int
-    ints: np.ndarray = field(default_factory=lambda: np.zeros(1, dtype=np.int64))
-    weights: np.ndarray = field(default_factory=lambda: np.zeros((N_ACTIONS, N_FEATURES)))
+    xi: np.ndarray = field(default_factory=lambda: np.zeros((N_ACTIONS, N_FEATURES)))
+    actions: np.ndarray = field(default_factory=lambda: np.zeros(1, dtype=np.int64))
+    N_p: int = 0
+    law: int = -1
+    Gammas: np.ndarray = field(default_factory=lambda: np.zeros((1, 1)))
     name: str = ""
     role: str = ""      # the seat a policy file was trained for ("pursuer", "evader"; "" if none)
+
+    def schedule(self) -> np.ndarray:
+        """The integer parameters compiled code reads: SEQUENCE's actions, ``[N_p]`` of pure pursuit."""
+        if self.kind == PURE_PURSUIT:
+            return np.array([self.N_p], dtype=np.int64)
+        return np.asarray(self.actions, dtype=np.int64)
 
 
 def random_policy() -> Policy:
@@ -84,14 +96,14 @@ def sequence_policy(actions) -> Policy:
     arr = np.asarray(actions, dtype=np.int64)
     if arr.ndim != 1 or arr.size == 0 or arr.min() < 0 or arr.max() > 2:
         raise PolicyFileError("an action sequence needs at least one action, each 0, 1 (+) or 2 (-)")
-    return Policy(SEQUENCE, ints=arr, name="actions")
+    return Policy(SEQUENCE, actions=arr, name="actions")
 
 
 def softmax_policy(xi) -> Policy:
     xi = np.ascontiguousarray(xi, dtype=np.float64)
     if xi.shape != (N_ACTIONS, N_FEATURES) or not np.all(np.isfinite(xi)):
         raise PolicyFileError(f"softmax weights xi must be finite with shape (3, 13), got {xi.shape}")
-    return Policy(SOFTMAX, weights=xi, name="softmax-linear")
+    return Policy(SOFTMAX, xi=xi, name="softmax-linear")
 
 
 def controller_policy(law: int, Gammas, name: str = "controller") -> Policy:
@@ -99,14 +111,14 @@ def controller_policy(law: int, Gammas, name: str = "controller") -> Policy:
     arr = np.ascontiguousarray(Gammas, dtype=np.float64).reshape(1, -1)
     if arr.size == 0 or not np.all(np.isfinite(arr)):
         raise PolicyFileError("a controller needs a non-empty array of finite Gamma angles")
-    return Policy(CONTROLLER, ints=np.array([int(law)], dtype=np.int64), weights=arr, name=name)
+    return Policy(CONTROLLER, law=int(law), Gammas=arr, name=name)
 
 
 def pure_pursuit_policy(n_p: int) -> Policy:
     if isinstance(n_p, bool) or int(n_p) != n_p or not 1 <= n_p <= MAX_PERSISTENCY:
         raise PolicyFileError(f"pure-pursuit persistency N_p must be an integer in [1, {MAX_PERSISTENCY}], "
                               f"got {n_p!r}")
-    return Policy(PURE_PURSUIT, ints=np.array([int(n_p)], dtype=np.int64), name=f"pure-pursuit:{n_p}")
+    return Policy(PURE_PURSUIT, N_p=int(n_p), name=f"pure-pursuit:{n_p}")
 
 
 def parse_policy(spec: str, seat: str | None = None, allow_swap: bool = False) -> Policy:
@@ -145,7 +157,7 @@ def save_policy(path, xi, **extra) -> dict:
     A ``role`` entry among ``extra`` records the seat the policy was trained for.
     """
 
-    xi = softmax_policy(xi).weights
+    xi = softmax_policy(xi).xi
     arrays = {k: np.asarray(v) for k, v in extra.items()}
     return atomic_savez(path, format=np.array(POLICY_FORMAT), kind=np.array("softmax-linear"), xi=xi, **arrays)
 
@@ -189,12 +201,12 @@ def load_policy(path, seat: str | None = None, allow_swap: bool = False) -> Poli
         pol = softmax_policy(xi)
     except PolicyFileError as exc:
         raise PolicyFileError(f"{path}: {exc}") from None
-    if np.abs(pol.weights).max() > MAX_WEIGHT:
-        raise PolicyFileError(f"{path}: weights |xi| = {np.abs(pol.weights).max():g} exceed the allowed "
+    if np.abs(pol.xi).max() > MAX_WEIGHT:
+        raise PolicyFileError(f"{path}: weights |xi| = {np.abs(pol.xi).max():g} exceed the allowed "
                               f"{MAX_WEIGHT:g} (they would overflow the softmax)")
     if role not in ("", *ROLES):
         raise PolicyFileError(f"{path}: unknown recorded role {role!r}; allowed: {', '.join(ROLES)}")
-    return check_seat(Policy(SOFTMAX, weights=pol.weights, name=path.name, role=role), seat, allow_swap, path)
+    return check_seat(Policy(SOFTMAX, xi=pol.xi, name=path.name, role=role), seat, allow_swap, path)
 
 
 def check_seat(policy: Policy, seat: str | None, allow_swap: bool = False, where=None) -> Policy:
@@ -246,10 +258,10 @@ def pursue_target(bearing, half_step):
 
 
 @jit
-def choose_action(kind, ints, weights, k, F, bearing, half_step, pstate, probs, rng):
+def choose_action(kind, schedule, xi, k, F, bearing, half_step, pstate, probs, rng):
     """Action of a policy at decision k.
 
-    F: features; bearing: true bearing of the opponent (used only by pure
+    schedule: :meth:`Policy.schedule`; xi: softmax weights; F: features; bearing: true bearing of the opponent (used only by pure
     pursuit); half_step: varpi tau / 2; pstate[0]: pure-pursuit target offset
     (0 evader, pi image), redrawn here every N_p decisions; probs: scratch.
     """
@@ -258,12 +270,12 @@ def choose_action(kind, ints, weights, k, F, bearing, half_step, pstate, probs, 
     if kind == STRAIGHT:
         return 0
     if kind == SEQUENCE:
-        return ints[min(k, ints.shape[0] - 1)]
+        return schedule[min(k, schedule.shape[0] - 1)]
     if kind == SOFTMAX:
-        softmax_probs(weights, F, probs)
+        softmax_probs(xi, F, probs)
         return sample_from(probs, rng.random())
     if kind == PURE_PURSUIT:
-        if k % ints[0] == 0:
+        if k % schedule[0] == 0:
             pstate[0] = math.pi if rng.random() < 0.5 else 0.0
         return pursue_target(wrap_angle(bearing + pstate[0]), half_step)
     return NO_ACTION

@@ -167,9 +167,10 @@ def targeted_best_responses(params, population: Population, targets, episodes: i
 
 
 def policy_digest(policy: Policy) -> str:
-    """SHA-256 over what the compiled loop plays (kind, ints, weights), not the name."""
-    h = hashlib.sha256(f"{int(policy.kind)}|".encode())
-    for a in (np.asarray(policy.ints, dtype=np.int64), np.asarray(policy.weights, dtype=np.float64)):
+    """SHA-256 over what the compiled loop plays (kind, schedule, law, xi, Gammas), not the name."""
+    h = hashlib.sha256(f"{int(policy.kind)}|{int(policy.law)}|".encode())
+    for a in (policy.schedule(), np.asarray(policy.xi, dtype=np.float64),
+              np.asarray(policy.Gammas, dtype=np.float64)):
         h.update(f"{a.shape}|".encode())
         h.update(np.ascontiguousarray(a).tobytes())
     return h.hexdigest()[:32]

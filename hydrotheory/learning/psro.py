@@ -104,7 +104,7 @@ def psro_iterations(params: Params, plan: PsroPlan, on_iteration=None) -> PsroSt
         sigma_p, sigma_e = state.mixtures()
         br_p = train_learner(params, "pursuer", sigma_e, plan.episodes, seed=child_seed(plan.seed, 2 * i))
         br_e = train_learner(params, "evader", sigma_p, plan.episodes, seed=child_seed(plan.seed, 2 * i + 1))
-        state.pursuers.append(Policy(br_p.policy.kind, weights=br_p.policy.weights, name=f"psro-p{i + 1}"))
-        state.evaders.append(Policy(br_e.policy.kind, weights=br_e.policy.weights, name=f"psro-e{i + 1}"))
+        state.pursuers.append(Policy(br_p.policy.kind, xi=br_p.policy.xi, name=f"psro-p{i + 1}"))
+        state.evaders.append(Policy(br_e.policy.kind, xi=br_e.policy.xi, name=f"psro-e{i + 1}"))
         _extend(params, state, plan)
     return state

@@ -95,8 +95,8 @@ def learn_episode(st, table, consts, seats, needs, mu, max_decisions, learners, 
     capture_k = np.full(n, -1, dtype=np.int64)
     reward = -1.0 if table[learners[0], TEAM] == PURSUER else 1.0
     for m in range(n_l):
-        seats.weights[learners[m]] = xi
-    act_xi = seats.weights[learners[0]]     # the shared actor, updated in place
+        seats.xi[learners[m]] = xi
+    act_xi = seats.xi[learners[0]]     # the shared actor, updated in place
     nearest_opponents(st, alive, table, target)
     for m in range(n_l):
         sense(raw[m], st, alive, table, learners[m], mu, True, consts.boundary)
@@ -117,7 +117,7 @@ def learn_episode(st, table, consts, seats, needs, mu, max_decisions, learners, 
             delta = td_error(reward, v, F[i], X_next[m], hp[DISCOUNT], terminal)
             nac_update(act_xi, v, w, e[m], z[m], F[i], psi, delta, hp)
             for q in range(n_l):
-                seats.weights[learners[q]] = act_xi
+                seats.xi[learners[q]] = act_xi
             done[m] = terminal
             if not terminal:
                 F[i] = X_next[m]
@@ -150,7 +150,7 @@ class LearnerState:
     def from_raw(cls, xi, critic=None, advantage=None, *, scale) -> "LearnerState":
         """From weights on the raw features (what policy files hold); exact for power-of-two scales."""
         c = np.asarray(scale)
-        xi = softmax_policy(xi).weights / c
+        xi = softmax_policy(xi).xi / c
         v = np.zeros(N_FEATURES) if critic is None else np.array(critic, dtype=np.float64).reshape(N_FEATURES) / c
         w = (np.zeros((N_ACTIONS, N_FEATURES)) if advantage is None
              else np.array(advantage, dtype=np.float64).reshape(N_ACTIONS, N_FEATURES) / c)
@@ -164,7 +164,7 @@ class LearnerState:
 
     def policy(self, scale, name: str = "softmax-linear") -> Policy:
         """The softmax-linear policy being played, on the foundation's raw features."""
-        return Policy(SOFTMAX, weights=np.ascontiguousarray(self.xi * scale), name=name)
+        return Policy(SOFTMAX, xi=np.ascontiguousarray(self.xi * scale), name=name)
 
 
 def feature_scale(params: Params) -> np.ndarray:

@@ -56,10 +56,11 @@ REFINE = 3
 #: circular arena carries its radius (-R_a).
 StepConstants = namedtuple("StepConstants", "Rc tau D_r substeps adaptive boundary")
 
-#: Policies of all swimmers as arrays for compiled code: ``kinds`` (N,), ``ints`` (N, L) with
-#: ``n_ints`` (N,) used entries, softmax ``weights`` (N, 3, 13), and for controllers ``laws`` (N,)
-#: and ``Gammas`` (N, G) with ``n_Gammas`` (N,) used entries.
-Seats = namedtuple("Seats", "kinds ints n_ints weights laws Gammas n_Gammas")
+#: Policies of all swimmers as arrays for compiled code: ``kinds`` (N,), ``schedule`` (N, L) with
+#: ``n_schedule`` (N,) used entries (:meth:`~hydrotheory.agents.policies.Policy.schedule`), softmax
+#: weights ``xi`` (N, 3, 13), and for controllers ``laws`` (N,) and ``Gammas`` (N, G) with
+#: ``n_Gammas`` (N,) used entries.
+Seats = namedtuple("Seats", "kinds schedule n_schedule xi laws Gammas n_Gammas")
 
 
 def step_constants(params) -> StepConstants:
@@ -72,24 +73,25 @@ def step_constants(params) -> StepConstants:
 def seats_of(policies) -> Seats:
     """Pack a list of :class:`hydrotheory.agents.policies.Policy`, one per swimmer."""
     n = len(policies)
-    width = max([1] + [p.ints.shape[0] for p in policies])
-    gwidth = max([1] + [p.weights.shape[1] for p in policies if p.kind == CONTROLLER])
-    ints = np.zeros((n, width), dtype=np.int64)
-    weights = np.zeros((n, N_ACTIONS, N_FEATURES))
+    schedules = [p.schedule() for p in policies]
+    width = max([1] + [s.shape[0] for s in schedules])
+    gwidth = max([1] + [p.Gammas.shape[1] for p in policies if p.kind == CONTROLLER])
+    schedule = np.zeros((n, width), dtype=np.int64)
+    xi = np.zeros((n, N_ACTIONS, N_FEATURES))
     Gammas = np.zeros((n, gwidth))
     laws = np.full(n, NO_LAW, dtype=np.int64)
-    n_ints, n_Gammas = np.zeros(n, dtype=np.int64), np.ones(n, dtype=np.int64)
-    for i, p in enumerate(policies):
-        ints[i, :p.ints.shape[0]] = p.ints
-        n_ints[i] = p.ints.shape[0]
+    n_schedule, n_Gammas = np.zeros(n, dtype=np.int64), np.ones(n, dtype=np.int64)
+    for i, (p, s) in enumerate(zip(policies, schedules)):
+        schedule[i, :s.shape[0]] = s
+        n_schedule[i] = s.shape[0]
         if p.kind == CONTROLLER:
-            laws[i] = p.ints[0]
-            Gammas[i, :p.weights.shape[1]] = p.weights[0]
-            n_Gammas[i] = p.weights.shape[1]
+            laws[i] = p.law
+            Gammas[i, :p.Gammas.shape[1]] = p.Gammas[0]
+            n_Gammas[i] = p.Gammas.shape[1]
         else:
-            weights[i] = p.weights
+            xi[i] = p.xi
     kinds = np.array([p.kind for p in policies], dtype=np.int64)
-    return Seats(kinds, ints, n_ints, weights, laws, Gammas, n_Gammas)
+    return Seats(kinds, schedule, n_schedule, xi, laws, Gammas, n_Gammas)
 
 
 def sensing_swimmers(policies) -> np.ndarray:
@@ -265,8 +267,8 @@ def choose_all(st, alive, table, seats, k, F, target, pstate, probs, consts, act
             continue
         j = target[i]
         bear = bearing_angle(st[i, 0], st[i, 1], st[i, 2], st[j, 0], st[j, 1]) if j >= 0 else 0.0
-        ni = seats.n_ints[i]
-        actions[i] = choose_action(seats.kinds[i], seats.ints[i, :ni], seats.weights[i], k, F[i], bear,
+        ni = seats.n_schedule[i]
+        actions[i] = choose_action(seats.kinds[i], seats.schedule[i, :ni], seats.xi[i], k, F[i], bear,
                                    0.5 * table[i, VARPI] * consts.tau, pstate[i], probs[i], rng)
 
 

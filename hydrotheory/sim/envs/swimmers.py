@@ -133,7 +133,7 @@ class Swimmers:
     def policy_action(self, agent: str, policy: Policy) -> int:
         """Action of a frozen policy for ``agent`` at the current decision (draws from the stream)."""
         i = self.index[agent]
-        return int(choose_action(policy.kind, policy.ints, policy.weights, self.k, self.F[i], self.bearing(agent),
+        return int(choose_action(policy.kind, policy.schedule(), policy.xi, self.k, self.F[i], self.bearing(agent),
                                  0.5 * self.game.table[i, VARPI] * self.params.tau, self._pstate[i],
                                  self._probs, self.rng))
 
