@@ -4,12 +4,12 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: figures test venv bench notebooks clean
+.PHONY: figures test venv bench notebooks docs clean
 
 $(STAMP): pyproject.toml
 	$(PY) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
-	$(BIN)/python -m pip install --quiet -e ".[test,notebooks,distributed,envs]"
+	$(BIN)/python -m pip install --quiet -e ".[test,notebooks,distributed,envs,docs]"
 	touch $(STAMP)
 
 venv: $(STAMP)
@@ -22,6 +22,9 @@ test: $(STAMP)
 
 notebooks: $(STAMP)
 	$(BIN)/jupytext --quiet --to ipynb notebooks/*.py
+
+docs: $(STAMP)
+	$(BIN)/python -m sphinx -W --keep-going -q -b html -c docs . docs/_build/html -d docs/_build/doctrees
 
 bench: $(STAMP)
 	$(BIN)/python benchmarks/throughput.py

@@ -4,13 +4,13 @@ Entry point: :func:`supplementary_figure` ``(study, table) -> Figure``, where
 ``table`` is the results DataFrame of a sweep of one of the packaged specs
 (``hydrotheory/studies/``):
 
-==============  ===========================  =========================================
-study           spec files                   x axis
-==============  ===========================  =========================================
-``noise``       noise{,_small}.toml          rotational diffusion ``game.D_r`` (1/time; T0 = 10)
-``speed_ratio`` speed_ratio{,_small}.toml    ``pursuer.v / evader.v`` at fixed v/varpi
-``dipole``      dipole{,_small}.toml         ``pursuer.D = evader.D`` (D < 0: pullers)
-==============  ===========================  =========================================
+===============  =========================  ====================================================
+study            spec files                 x axis
+===============  =========================  ====================================================
+``noise``        noise{,_small}.toml        rotational diffusion ``game.D_r`` (1/time; T0 = 10)
+``speed_ratio``  speed_ratio{,_small}.toml  ``pursuer.v / evader.v`` at fixed v/varpi
+``dipole``       dipole{,_small}.toml       ``pursuer.D = evader.D`` (D < 0: pullers)
+===============  =========================  ====================================================
 
 Produce the data and the figures with::
 

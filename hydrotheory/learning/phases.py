@@ -303,7 +303,7 @@ def _run_worker(job):
 def train_runs(params: Params, out_dir, *, runs_: int = 3, seed: int = 0, phases: int = 6,
                episodes_per_phase: int = 5000, resume: bool = False, workers: int | None = None,
                progress: bool = True, **options) -> list[Path]:
-    """Train runs 0 .. runs_-1 into ``out_dir/run<r>`` in parallel processes (one tqdm bar each).
+    """Train runs 0 .. ``runs_ - 1`` into ``out_dir/run<r>`` in parallel processes (one tqdm bar each).
 
     ``workers`` defaults to one process per run, up to 4 per core: a run is
     sequential, so 3 runs on 2 cores finish in 1.5 run-times when the cores are

@@ -1,19 +1,19 @@
 """The data steps of :func:`hydrotheory.reproduce.pipeline.reproduce`, each cached under ``data/``.
 
-=============  ==============================================  ============================
-step           computes                                        used by
-=============  ==============================================  ============================
-audit          :mod:`hydrotheory.symbolic.audit`               ``equation_audit.md``
-scan           :func:`hydrotheory.analysis.baseline.pure_pursuit_scan`  Fig. 4, dashed line of Fig. 2a
-training       :mod:`hydrotheory.learning.training` runs (Sec. III.B)   Figs. 2a, 2(b)-(m), 3
-switching      a tailgating -> mirroring episode               Fig. 3
-supplementary  :func:`hydrotheory.sweep.dask_sweep.run_studies` on the    supplementary figures
+=============  ==========================================================  ==============================
+step           computes                                                    used by
+=============  ==========================================================  ==============================
+audit          :mod:`hydrotheory.symbolic.audit`                           ``equation_audit.md``
+scan           :func:`hydrotheory.analysis.baseline.pure_pursuit_scan`     Fig. 4, dashed line of Fig. 2a
+training       :mod:`hydrotheory.learning.training` runs (Sec. III.B)      Figs. 2a, 2(b)-(m), 3
+switching      a tailgating -> mirroring episode                           Fig. 3
+supplementary  :func:`hydrotheory.sweep.dask_sweep.run_studies` on the     supplementary figures
                ``*_small`` studies
-reduced        reduced-model comparison and first-passage       reduced-model figures
+reduced        reduced-model comparison and first-passage                  reduced-model figures
                survival (:mod:`hydrotheory.figures.reduced_model`)
-exploit        best-response value gaps of run 0's policies     exploitability figure
+exploit        best-response value gaps of run 0's policies                exploitability figure
                (:func:`hydrotheory.learning.exploit.run_exploitability`)
-=============  ==============================================  ============================
+=============  ==========================================================  ==============================
 
 Each spec holds the parameters, the sizes and seeds of the plan, and a
 fingerprint of the code it runs, so any change recomputes.  A step whose

@@ -90,7 +90,7 @@ def flat_params(params) -> dict:
 
 
 def results_table(tasks: list[Task], records: dict[str, dict]) -> pd.DataFrame:
-    """One row per task: key, task, replicate, seed, every parameter, the result scalars (timings stay in tasks/*.json)."""
+    """One row per task: key, task, replicate, seed, every parameter, the result scalars (timings stay in ``tasks/*.json``)."""
     rows = []
     for t in tasks:
         rows.append({"key": t.key, "task": t.task, "replicate": t.replicate, "seed": t.seed,

@@ -10,7 +10,7 @@ strength :math:`D_i`, control :math:`\Omega_i` and Jeffery shape factor :math:`B
     \dot\theta_i = \Omega_i + \tfrac12 \sum_{j \ne i} \omega_{D_j, \theta_j}(\mathbf x_i - \mathbf x_j)
                    + B_i\, \mathbf n_i^\perp\cdot\mathsf E\,\mathbf n_i,
 
-with the dipole field of Eq. (A5) and its vorticity (A7) from :mod:`.dipole` (Stokes flow is
+with the dipole field of Eq. (A5) and its vorticity (A7) from :mod:`hydrotheory.symbolic.dipole` (Stokes flow is
 linear, so the fields add).  For the pair under the constraint
 :math:`\theta_p = 2\phi_e - \Gamma - \theta_e` (Eq. C4) the relative motion closes on
 :math:`(R, \Phi_e)` -- the paper's Eqs. (6)-(7) plus the exact dipole terms -- with

@@ -75,7 +75,7 @@ def _wall_equations(u):
 def solve_image_coefficients():
     """{force direction: {singularity: strength}} making the velocity vanish on y = 0 (x_0 = 0).
 
-    The combination d_x G_.x + d_y G_.y vanishes identically (the Stokeslet is divergence-free in
+    The combination ``d_x G_.x + d_y G_.y`` vanishes identically (the Stokeslet is divergence-free in
     its second index), so its free coefficient is set to zero.
     """
     basis = image_basis(0, H)
