@@ -6,17 +6,21 @@ from pathlib import Path
 
 import mpmath
 import numpy as np
+import pandas as pd
 import pytest
 import sympy as sp
 
 import hydrotheory.physics.arena_images as generated
 from hydrotheory.agents.policies import random_policy, straight_policy
 from hydrotheory.cli import main
+from hydrotheory.core.errors import HydrotheoryError
 from hydrotheory.core.params import Params
+from hydrotheory.figures.arena import arena_figure, arena_summary
 from hydrotheory.physics.arena_images import arena_image_flow
 from hydrotheory.physics.wall_images import wall_image_flow
 from hydrotheory.sim.game import episode_rng, play_episode, random_start
 from hydrotheory.sim.step import step_constants
+from hydrotheory.sweep.spec import expand, load_spec, parse_spec
 from hydrotheory.symbolic import arena
 from hydrotheory.symbolic.derivations import render_derivations, run_derivation_checks
 
@@ -141,3 +145,32 @@ def test_verify_lists_the_derivation_checks():
     assert names == {"Jeffery rotation (symbolic.jeffery)", "circular arena (symbolic.arena)"}
     assert all(c.status == "holds" for c in checks)
     assert "plane wall as a -> inf" in render_derivations(checks)
+
+
+def test_arena_summary_and_figure():
+    rows = [{"task": task, "replicate": rep, "game.wall": wall, "T_over_Tmax": 0.1 * (1 + rep) + 0.01 * i,
+             **({"arena.radius": r} if r else {})}
+            for task in ("random_pursuer_phase", "pure_pursuit_phase", "learned_pursuer_phase1")
+            for i, (r, wall) in enumerate(((1.5, "none"), (3.0, "none"), (None, "none"), (None, "plane")))
+            for rep in range(3)]
+    summary = arena_summary(pd.DataFrame(rows))
+    assert set(summary["geometry"]) == {"1.5", "3", "unbounded", "plane wall"}
+    row = summary[(summary.task == "pure_pursuit_phase") & (summary.geometry == "3")].iloc[0]
+    assert row["mean"] == pytest.approx(0.21) and row["sem"] == pytest.approx(0.1 / math.sqrt(3)) and row["seeds"] == 3
+    p = Params().with_overrides(ROLES + ["arena.radius=2", "game.Tmax_over_T0=1"])
+    traj = play_episode(p, random_policy(), random_policy(), seed=1, trajectory=True).trajectory
+    fig = arena_figure(pd.DataFrame(rows), p, traj)
+    gids = {a.get_gid() for ax in fig.axes for a in ax.patches}
+    assert {"arena-rim", "hard-wall"} <= gids
+    assert [ax.get_gid() for ax in fig.axes] == ["panel:a", "panel:b", "panel:c"]
+
+
+def test_the_arena_studies_expand_and_linked_points_must_differ():
+    for name in ("arena", "arena_small"):
+        tasks = expand(load_spec(name))
+        assert len(tasks) == 3 * 6 * 3
+        geoms = {(t.params.arena.radius, t.params.game.wall) for t in tasks}
+        assert geoms == {(1.5, "none"), (2.0, "none"), (3.0, "none"), (5.0, "none"), (0.0, "none"), (0.0, "plane")}
+    text = 'name = "x"\n[[linked]]\n"arena.radius" = [2.0, 2.0]\n"game.wall" = ["none", "none"]\n'
+    with pytest.raises(HydrotheoryError, match="points of a \\[\\[linked\\]\\] table repeat"):
+        parse_spec(text)

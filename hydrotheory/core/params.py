@@ -330,6 +330,10 @@ class Params:
                 del data[name]
         return data
 
+    def to_full_dict(self) -> dict:
+        """Every section, the optional ones included: for code that sets values by SECTION.FIELD."""
+        return dataclasses.asdict(self)
+
     @classmethod
     def from_dict(cls, data: dict) -> "Params":
         """Build from nested dicts; unknown sections or keys are refused."""
@@ -371,7 +375,7 @@ class Params:
 
     def with_overrides(self, assignments: list[str]) -> "Params":
         """Apply ``section.field=value`` strings (values parsed as TOML scalars)."""
-        data = dataclasses.asdict(self)
+        data = self.to_full_dict()
         for item in assignments:
             key, sep, raw = item.partition("=")
             section, dot, name = key.strip().partition(".")

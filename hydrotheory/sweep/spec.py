@@ -129,17 +129,19 @@ def _integer(value, field, lo, hi, origin):
 
 def _param_name(name, origin):
     section, dot, field = name.partition(".")
-    defaults = Params().to_dict()
+    defaults = Params().to_full_dict()
     if not dot or section not in defaults or field not in defaults[section]:
         raise HydrotheoryError(f"{origin}: grid key {name!r} is not a parameter SECTION.FIELD "
                                f"(sections: {', '.join(defaults)})")
     return name
 
 
-def _values(name, values, origin):
+def _values(name, values, origin, distinct=True):
+    """The values of one key; a [[linked]] key may repeat values (``distinct=False``): its points are
+    the tuples across the keys of the table, checked distinct by :func:`_axes`."""
     if not isinstance(values, list) or not values:
         raise HydrotheoryError(f"{origin}: grid values of {name!r} must be a non-empty list")
-    if len(set(map(repr, values))) != len(values):
+    if distinct and len(set(map(repr, values))) != len(values):
         raise HydrotheoryError(f"{origin}: grid values of {name!r} repeat")
     return tuple(values)
 
@@ -151,10 +153,14 @@ def _axes(grid, linked, origin):
     for group in linked:
         if not isinstance(group, dict) or not group:
             raise HydrotheoryError(f"{origin}: each [[linked]] entry must be a non-empty table")
-        axis = tuple((_param_name(k, origin), _values(k, v, origin)) for k, v in group.items())
+        axis = tuple((_param_name(k, origin), _values(k, v, origin, distinct=False)) for k, v in group.items())
         if len({len(v) for _, v in axis}) != 1:
             raise HydrotheoryError(f"{origin}: the lists of one [[linked]] table must have equal lengths "
                                    f"({', '.join(f'{k}: {len(v)}' for k, v in axis)})")
+        points = [repr(p) for p in zip(*(v for _, v in axis))]
+        if len(set(points)) != len(points):
+            raise HydrotheoryError(f"{origin}: the points of a [[linked]] table repeat "
+                                   f"({', '.join(k for k, _ in axis)})")
         axes.append(axis)
     names = [name for axis in axes for name, _ in axis]
     dup = sorted({n for n in names if names.count(n) > 1})
@@ -193,7 +199,7 @@ def task_seed(root_seed: int, key: str) -> int:
 
 
 def _point_params(base: Params, point: dict, origin: str) -> Params:
-    data = base.to_dict()
+    data = base.to_full_dict()
     for name, value in point.items():
         section, _, field = name.partition(".")
         data[section][field] = value

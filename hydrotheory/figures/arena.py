@@ -1,0 +1,196 @@
+"""The no-slip circular arena: pursuit against the arena radius, the dipole's confined flow, a game.
+
+Entry point: :func:`arena_figure` ``(table, params, trajectory) -> Figure`` with the results table
+of the ``arena`` sweep (``hydrotheory/studies/arena.toml``; ``arena_small`` for ``make figures``),
+the parameters of the drawn game (``arena.radius`` set) and that game's trajectory
+(:func:`arena_game`).
+
+(a) <T>/Tmax of random, pure-pursuit (N_p = 400) and learned phase-1 pursuers against the random
+evader, against the arena radius (1.5-5 R0), with the unbounded plane (the paper's game) and the
+no-slip plane wall as points at the right; mean over seeds, bars: standard error over seeds.
+(b) The flow of a pusher inside the arena (Eq. A5 plus its images, :mod:`hydrotheory.symbolic.arena`):
+streamlines over the vorticity, and the strain axes (the cue of Eqs. 4-5) at an observer, as in
+Fig. 1(a); the rim is no-slip.  (c) One game in the arena (pure pursuit against the random
+evader), with the boundary circle and the hard-wall circle Rc/2 inside it.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pandas as pd
+from matplotlib.colors import SymLogNorm
+from matplotlib.patches import Circle
+
+from hydrotheory.agents.policies import pure_pursuit_policy, random_policy
+from hydrotheory.figures import style
+from hydrotheory.figures.tracks import draw_game
+from hydrotheory.physics.arena_images import arena_image_flow
+from hydrotheory.physics.dipole import dipole_flow_n, dipole_gradient_n
+from hydrotheory.sim.game import play_episode
+
+__all__ = ["arena_summary", "arena_flow_grid", "arena_game", "arena_figure"]
+
+_SERIES = (("random_pursuer_phase", "random", "0.55", "^"),
+           ("pure_pursuit_phase", "pure pursuit $N_p=400$", "k", "s"),
+           ("learned_pursuer_phase1", "learned (phase 1)", style.PURSUER, "o"))
+#: Where the geometries without an arena stand on the radius axis of panel (a), and their labels.
+_NO_ARENA = {"unbounded": "plane\n(no wall)", "plane wall": "plane\nwall"}
+
+
+def _geometry(table: pd.DataFrame) -> pd.Series:
+    """Each row's geometry: the arena radius as text, "unbounded", or "plane wall"."""
+    radius = table["arena.radius"] if "arena.radius" in table else pd.Series(0.0, index=table.index)
+    radius = radius.fillna(0.0).astype(float)
+    wall = table["game.wall"] if "game.wall" in table else pd.Series("none", index=table.index)
+    return pd.Series(np.where(radius > 0, radius.map(lambda r: f"{r:g}"),
+                              np.where(wall == "plane", "plane wall", "unbounded")), index=table.index)
+
+
+def arena_summary(table: pd.DataFrame, column: str = "T_over_Tmax") -> pd.DataFrame:
+    """Per task and geometry: mean of ``column`` over seeds, its standard error and the seed count.
+
+    ``radius`` is the arena radius (NaN without an arena), ``geometry`` its text or
+    "unbounded" / "plane wall"."""
+    needed = {"task", "replicate", column}
+    missing = sorted(needed - set(table.columns))
+    if missing or len(table) == 0:
+        raise ValueError(f"table needs rows with columns {sorted(needed)}; missing {missing}")
+    frame = pd.DataFrame({"task": table["task"], "geometry": _geometry(table), "y": table[column]})
+    out = (frame.groupby(["task", "geometry"], sort=True)["y"]
+           .agg(mean="mean", std=lambda s: s.std(ddof=1), seeds="count").reset_index())
+    out["sem"] = out["std"] / np.sqrt(out["seeds"])
+    out["radius"] = pd.to_numeric(out["geometry"], errors="coerce")
+    return out.drop(columns="std").sort_values(["task", "radius"], na_position="last").reset_index(drop=True)
+
+
+def arena_flow_grid(D, x0, y0, theta, radius, n=121):
+    """Velocity, vorticity and gradient of a dipole at (x0, y0) with heading theta in the arena.
+
+    Free-space field (Eqs. A5, A7) plus its images (:func:`hydrotheory.physics.arena_images.arena_image_flow`)
+    on an n x n grid over the disc; outside the arena and within 0.06 radius of the dipole, NaN.
+    Returns ``(X, Y, U, V, W, G)`` with ``G[..., :]`` = (g_xx, g_xy, g_yx, g_yy).
+    """
+    xs = np.linspace(-radius, radius, n)
+    X, Y = np.meshgrid(xs, xs)
+    U, V, W = (np.full_like(X, np.nan) for _ in range(3))
+    G = np.full(X.shape + (4,), np.nan)
+    nx, ny = math.cos(theta), math.sin(theta)
+    for idx in np.ndindex(X.shape):
+        x, y = X[idx], Y[idx]
+        if math.hypot(x, y) >= radius or math.hypot(x - x0, y - y0) < 0.06 * radius:
+            continue
+        ux, uy, w = dipole_flow_n(x - x0, y - y0, nx, ny, D)
+        g = np.array(dipole_gradient_n(x - x0, y - y0, nx, ny, D))
+        iu, iv, gxx, gxy, gyx, gyy = arena_image_flow(x, y, x0, y0, nx, ny, D, radius)
+        U[idx], V[idx], W[idx] = ux + iu, uy + iv, w + gyx - gxy
+        G[idx] = g + np.array([gxx, gxy, gyx, gyy])
+    return X, Y, U, V, W, G
+
+
+def arena_game(params, seed=0, candidates=20, min_fraction=0.05):
+    """A game for panel (c): pure pursuit (N_p = 400) against the random evader in the arena of
+    ``params``; the first of ``candidates`` episodes lasting at least ``min_fraction`` Tmax (so
+    that the rim shows), else the longest.  Returns (episode, EpisodeResult)."""
+    if not params.arena.enabled:
+        raise ValueError("arena_game needs parameters with arena.radius set")
+    best = None
+    for k in range(candidates):
+        res = play_episode(params, pure_pursuit_policy(400), random_policy(), seed=seed, episode=k, trajectory=True)
+        if res.T_over_Tmax >= min_fraction:
+            return k, res
+        if best is None or res.T > best[1].T:
+            best = (k, res)
+    return best
+
+
+def _panel_radius(ax, summary):
+    ticks = sorted(summary["radius"].dropna().unique())
+    right = (max(ticks) if ticks else 1.0) + 1.2
+    extra = {name: right + i for i, name in enumerate(_NO_ARENA)}
+    for task, legend, color, marker in _SERIES:
+        s = summary[summary["task"] == task]
+        if len(s) == 0:
+            continue
+        inside = s[s["radius"].notna()]
+        ax.errorbar(inside["radius"], inside["mean"], yerr=inside["sem"].fillna(0.0), fmt=f"-{marker}", ms=3.5,
+                    mfc="white", color=color, capsize=2, label=legend)
+        for name, x in extra.items():
+            row = s[s["geometry"] == name]
+            if len(row):
+                ax.errorbar([x], row["mean"], yerr=row["sem"].fillna(0.0), fmt=marker, ms=3.5, color=color, capsize=2)
+    ax.set_xticks(ticks + list(extra.values()))
+    ax.set_xticklabels([f"{t:g}" for t in ticks] + list(_NO_ARENA.values()), fontsize=6)
+    ax.set_xlabel(r"arena radius $R_a / R_0$")
+    ax.set_ylabel(r"$\langle T\rangle / T_{max}$")
+    ax.set_ylim(0.0, 1.05)
+    ax.legend(frameon=False, fontsize=6)
+
+
+def _strain_axis(g):
+    e = np.array([[g[0], 0.5 * (g[1] + g[2])], [0.5 * (g[1] + g[2]), g[3]]])
+    _, v = np.linalg.eigh(e)
+    return math.atan2(v[1, 1], v[0, 1])
+
+
+def _rim(ax, params, hard_wall=True):
+    a = params.arena.radius
+    ax.add_patch(Circle((0, 0), a, fill=False, color="k", lw=1.0, gid="arena-rim"))
+    if hard_wall:
+        ax.add_patch(Circle((0, 0), a - 0.5 * params.Rc, fill=False, color="0.5", lw=0.4, ls=":", gid="hard-wall"))
+
+
+def _panel_flow(ax, params):
+    a = params.arena.radius
+    D = params.pursuer.D if params.pursuer.D != 0 else 0.03
+    x0, y0, th = 0.35 * a, -0.2 * a, 0.6
+    X, Y, U, V, W, G = arena_flow_grid(D, x0, y0, th, a)
+    lim = np.nanmax(np.abs(W))
+    ax.pcolormesh(X, Y, W, cmap="PuOr", norm=SymLogNorm(lim / 300, vmin=-lim, vmax=lim), shading="auto",
+                  gid="vorticity", rasterized=True)
+    ax.streamplot(X[0], Y[:, 0], np.nan_to_num(U), np.nan_to_num(V), density=0.9, color="0.35", linewidth=0.5,
+                  arrowsize=0.5)
+    ax.annotate("", (x0 + 0.2 * a * math.cos(th), y0 + 0.2 * a * math.sin(th)), (x0, y0),
+                arrowprops={"arrowstyle": "->", "color": style.PURSUER, "lw": 1.0})
+    ax.plot([x0], [y0], "o", color=style.PURSUER, ms=3)
+    i, j = np.unravel_index(np.nanargmin(np.abs(X - (-0.4 * a)) + np.abs(Y - 0.3 * a)), X.shape)
+    xo, yo = X[i, j], Y[i, j]
+    ang = _strain_axis(G[i, j])
+    for phi, ls in ((ang, "-"), (ang + math.pi / 2, "--")):
+        ax.plot([xo - 0.1 * a * math.cos(phi), xo + 0.1 * a * math.cos(phi)],
+                [yo - 0.1 * a * math.sin(phi), yo + 0.1 * a * math.sin(phi)], color="k", lw=0.7, ls=ls,
+                gid="strain-axes")
+    ax.plot([xo], [yo], "o", color=style.EVADER, ms=3)
+    _rim(ax, params, hard_wall=False)
+    ax.set_xlim(-1.02 * a, 1.02 * a)
+    ax.set_ylim(-1.02 * a, 1.02 * a)
+    ax.set_aspect("equal")
+    ax.set_axis_off()
+
+
+def _panel_game(ax, params, trajectory):
+    draw_game(ax, trajectory)
+    _rim(ax, params)
+    a = params.arena.radius
+    ax.set_aspect("equal", adjustable="box")
+    ax.set_xlim(-1.05 * a, 1.05 * a)
+    ax.set_ylim(-1.05 * a, 1.05 * a)
+    ax.set_axis_off()
+
+
+def arena_figure(table: pd.DataFrame, params, trajectory):
+    """Three panels: (a) <T>/Tmax against the arena radius, (b) the confined dipole flow, (c) a game."""
+    if not params.arena.enabled:
+        raise ValueError("arena_figure needs parameters with arena.radius set (panels b and c)")
+    fig = style.figure("two", aspect=0.33)
+    with style.apply_style():
+        axes = fig.subplots(1, 3, gridspec_kw={"width_ratios": [1.4, 1, 1]})
+        _panel_radius(axes[0], arena_summary(table))
+        _panel_flow(axes[1], params)
+        _panel_game(axes[2], params, np.asarray(trajectory))
+        axes[2].text(0.02, 0.02, f"$R_a = {params.arena.radius:g}\\,R_0$", transform=axes[2].transAxes, fontsize=6)
+        for ax, letter in zip(axes, "abc"):
+            ax.set_title(f"({letter})", loc="left", fontsize=8)
+            ax.set_gid(f"panel:{letter}")
+        fig.tight_layout(pad=0.3)
+    return fig
