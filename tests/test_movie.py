@@ -10,6 +10,7 @@ import pytest
 from PIL import Image
 
 from hydrotheory.cli import main
+from hydrotheory.agents.policies import save_policy
 from hydrotheory.core.params import Params
 from hydrotheory.figures import movie, style
 from hydrotheory.learning import runs
@@ -144,11 +145,14 @@ def test_bad_input_is_one_line_and_writes_nothing(tmp_path, capsys):
 
 # -- a training run directory ------------------------------------------------------------------------------
 def fake_run(tmp_path, episodes=(0, 4)):
-    """A run directory holding only what the movie reads: the manifest and stored trajectories."""
+    """A run directory holding only what the movie reads: the manifest (short games), stored
+    trajectories, and phase 1's policies."""
     d = tmp_path / "run0"
     plan = runs.RunPlan(run=0, seed=1, phases=2, episodes_per_phase=5, trajectory_every=4, trajectory_last=1)
     (d / "trajectories").mkdir(parents=True)
-    manifest = runs.new_manifest(Params(), plan)
+    manifest = runs.new_manifest(Params().with_overrides(["game.Tmax_over_T0=0.3"]), plan)
+    for role in runs.ROLES:
+        save_policy(runs.policy_path(d, 1, role), np.zeros((3, 13)), role=np.array(role))
     (d / "manifest.json").write_text(json.dumps(manifest))
     traj = tiny_trajectory(9)
     for phase in (1, 2):
@@ -168,6 +172,16 @@ def test_stored_episode_of_a_run(tmp_path, capsys):
         assert main(["movie", str(d), *args, "--out", str(tmp_path / "x.gif")]) == 2
         assert words in capsys.readouterr().err
     assert not (tmp_path / "x.gif").exists()
+
+
+def test_replay_of_a_run_phase_is_a_fresh_game_of_its_policies(tmp_path, capsys):
+    d = fake_run(tmp_path)
+    out = tmp_path / "r.gif"
+    assert main(["movie", str(d), "--phase", "1", "--episode", "0", "--replay", "7", "--field", "none",
+                 "--out", str(out)]) == 0
+    assert gif_frames(out)[0] == 31          # 30 decisions of tau = 0.01 T0, start included
+    assert main(["movie", str(d), "--phase", "2", "--episode", "0", "--replay", "7", "--out", str(out)]) == 2
+    assert "no pursuer policy for phase 2" in capsys.readouterr().err
 
 
 # -- the paper's movies 1-3 ----------------------------------------------------------------------------------
