@@ -238,7 +238,7 @@ class LearnerParams:
 class ArenaParams:
     """A no-slip circular arena of radius ``radius`` (a length, in the units of ``game.R0``) centred
     at the origin, the fluid inside (:mod:`hydrotheory.symbolic.arena`): the paper's preliminary
-    results in a circular arena (Sec. IV).  ``radius = 0`` (the default) is no arena, the
+    results in a circular arena (Sec. V).  ``radius = 0`` (the default) is no arena, the
     paper's unbounded plane.
 
     The random start (pursuer at the centre, evader at R0; :func:`hydrotheory.sim.game.team_start`)
