@@ -11,7 +11,7 @@ import pytest
 import sympy as sp
 
 import hydrotheory.physics.arena_images as generated
-from hydrotheory.agents.policies import random_policy, straight_policy
+from hydrotheory.agents.policies import pure_pursuit_policy, random_policy, straight_policy
 from hydrotheory.cli import main
 from hydrotheory.core.errors import HydrotheoryError
 from hydrotheory.core.params import Params
@@ -90,16 +90,21 @@ def test_a_lone_pusher_near_the_rim_feels_the_plane_wall_law():
 
 
 def test_swimmers_never_leave_the_arena_and_start_inside():
-    p = Params().with_overrides(ROLES + ["arena.radius=1.5", "game.Tmax_over_T0=50", "pursuer.v=0.02"])
+    """A long game whose swimmers end up pressed against the rim, sliding along it together: the
+    centres stay Rc/2 inside, and no substep outruns the images (they would blow up at the rim)."""
+    p = Params().with_overrides(["arena.radius=2", "game.Tmax_over_T0=13"])
     r_max = p.arena.radius - 0.5 * p.Rc
-    assert np.hypot(*random_start(p, episode_rng(2, 0)).reshape(2, 3)[:, :2].T).max() <= 1.0 + 1e-15
-    res = play_episode(p, random_policy(), straight_policy(), seed=2, init=[-0.5, 0, 1, 0.5, 0.2, 0.5], trajectory=True)
+    assert np.hypot(*random_start(p, episode_rng(2022, 2)).reshape(2, 3)[:, :2].T).max() <= 1.0 + 1e-15
+    res = play_episode(p, pure_pursuit_policy(400), random_policy(), seed=2022, episode=2, trajectory=True)
     tr = res.trajectory
-    assert res.T > 1000                            # a long game: the evader runs into the rim and slides
+    assert res.T == p.max_decisions                # not captured: a long game
     r = np.hypot(tr[:, [1, 4]], tr[:, [2, 5]])
     assert r.max() <= r_max + 1e-12
-    assert np.isclose(r.max(), r_max)              # the rim was reached: the hard wall did its work
-    assert step_constants(p).boundary == -1.5
+    assert (r > r_max - 1e-9).all(axis=1).sum() > 50    # both at the rim for many decisions
+    speed = np.hypot(np.diff(tr[:, [1, 4]], axis=0), np.diff(tr[:, [2, 5]], axis=0)) / p.tau
+    bound = max(p.pursuer.v, p.evader.v) + 2 * (abs(p.pursuer.D) + abs(p.evader.D)) / p.Rc
+    assert speed.max() < bound and np.abs(np.diff(tr[:, [3, 6]], axis=0)).max() < 1.0
+    assert step_constants(p).boundary == -2.0
 
 
 def test_without_an_arena_nothing_changes():

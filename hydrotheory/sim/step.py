@@ -36,8 +36,8 @@ import numpy as np
 from hydrotheory.physics.constraints import NO_LAW, imposed_heading
 from hydrotheory.agents.policies import CONTROLLER, N_ACTIONS, choose_action, needs_features
 from hydrotheory.core.jit import jit
-from hydrotheory.physics.dynamics import (C0, D, EVADER, GAMMA_LAW, OM, S0, TEAM, V, VARPI, rk4_substep, rotate,
-                                          substeps_for, turn_rate)
+from hydrotheory.physics.dynamics import (C0, COURANT, D, EVADER, GAMMA_LAW, OM, S0, TEAM, V, VARPI, rk4_substep,
+                                          rotate, substeps_for, turn_rate)
 from hydrotheory.physics.flows import ARENA, BOUNDARIES, PLANE, boundary_code
 from hydrotheory.physics.geometry import bearing_angle, wrap_angle
 from hydrotheory.physics.sensing import N_FEATURES, sense
@@ -198,6 +198,34 @@ def _keep_inside_arena(st, r_max):
 
 
 @jit
+def _rim_substeps(st, alive, table, radius, tau, Rc):
+    """Substeps that keep a swimmer near the arena's rim from outrunning its own image.
+
+    A swimmer at distance h from the rim and its image are s = 2h apart (s >= Rc: the hard wall),
+    and the image's flow turns and moves it on the time scales of a pair at that separation
+    (s^2/|D| and s/(v + |D|/s)), while an RK stage that crossed the rim would meet the image's
+    singularity.  The pair rule of :func:`hydrotheory.physics.dynamics.substeps_for` is applied with
+    the smallest image separation reachable within tau, bounded below by Rc, and the summed |D| of
+    the live swimmers (any of whose images may lie that close)."""
+    d = 0.0
+    for i in range(st.shape[0]):
+        if alive[i] != 0:
+            d += abs(table[i, D])
+    need = 1
+    for i in range(st.shape[0]):
+        if alive[i] == 0:
+            continue
+        v = table[i, V]
+        s = max(2.0 * (radius - math.hypot(st[i, 0], st[i, 1])), Rc)
+        s = max(s - 2.0 * tau * (v + d / s), Rc)
+        h = COURANT * s / (v + d / s + 1e-300)
+        if d > 0.0:
+            h = min(h, COURANT * s * s / d)
+        need = max(need, min(int(math.ceil(tau / h)), 100_000))
+    return need
+
+
+@jit
 def impose_all(st, alive, seats, k, target):
     """At a decision's start, controlled swimmers take the heading of their law with that decision's Gamma."""
     for i in range(st.shape[0]):
@@ -227,6 +255,8 @@ def advance(st, alive, actions, table, consts, seats, k, target, work, rng):
     vsum, dsum = _speed_bounds(alive, table)
     m = substeps_for(min_distance(st, alive, table, False), vsum, dsum, consts.tau, consts.Rc, consts.substeps,
                      consts.adaptive != 0.0)
+    if consts.boundary < 0.0 and consts.adaptive != 0.0:    # the arena (code -R_a): mind the rim
+        m = max(m, _rim_substeps(st, alive, table, -consts.boundary, consts.tau, consts.Rc))
     if controlled:
         m *= REFINE
     h = consts.tau / m
