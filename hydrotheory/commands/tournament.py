@@ -8,15 +8,12 @@ from pathlib import Path
 import pandas as pd
 
 from hydrotheory.analysis.census import census_text
-from hydrotheory.analysis.tournament import (BASELINES, ROLES, Population, baseline_members, metagame_of,
-                                             metagame_table, phase_member, run_tournament, targeted_best_responses)
+from hydrotheory.analysis.tournament import BASELINES, ROLES, metagame_of, metagame_table, run_tournament
 from hydrotheory.commands._common import add_param_options, default_workers, params_from_args
 from hydrotheory.core.errors import HydrotheoryError
-from hydrotheory.core.params import Params
-from hydrotheory.learning.exploit import best_response
-from hydrotheory.learning.runs import load_run, role_of_phase
+from hydrotheory.learning.population import population_of_runs, run_directories
 
-__all__ = ["register", "run", "run_directories", "run_population", "train_response"]
+__all__ = ["register", "run"]
 
 
 def register(sub) -> None:
@@ -42,53 +39,6 @@ def register(sub) -> None:
                    help="training games of each best response (default 3000)")
     add_param_options(p)
     p.set_defaults(func=run)
-
-
-def run_directories(paths) -> list[Path]:
-    """Each path as a run directory, or the run*/ directories it holds."""
-    dirs = []
-    for raw in paths:
-        d = Path(raw)
-        found = [d] if (d / "manifest.json").exists() else sorted(
-            p for p in d.glob("run*") if (p / "manifest.json").exists())
-        if not found:
-            raise HydrotheoryError(f"{d}: not a training run directory (no manifest.json) and no run*/ inside")
-        dirs += found
-    return dirs
-
-
-def _names(dirs: list[Path]) -> list[str]:
-    """Directory names, with the parent folder prepended where two runs share a name."""
-    base = [d.name for d in dirs]
-    return [f"{d.parent.name}/{d.name}" if base.count(d.name) > 1 else d.name for d in dirs]
-
-
-def run_population(dirs, params: Params | None) -> tuple[list, Params]:
-    """The phase learners of every run and the parameters they were trained with.
-
-    ``params`` given: every run must have been trained with them; else all runs must agree.
-    """
-    members, found = [], None
-    for d, name in zip(dirs, _names(dirs)):
-        data = load_run(d)
-        run_params = Params.from_dict(data.manifest["params"])
-        want = params or found or run_params
-        if run_params.digest() != want.digest():
-            raise HydrotheoryError(f"{d}: trained with other parameters than "
-                                   f"{'--config/--set' if params else dirs[0]} (digest {run_params.digest()} "
-                                   f"!= {want.digest()})")
-        found = want
-        phases = sorted({ph for ph, _ in data.policies})
-        if not phases:
-            raise HydrotheoryError(f"{d}: no policies (policies/phaseNN_ROLE.npz); has the run finished a phase?")
-        members += [phase_member(name, ph, role_of_phase(ph), data.policies[(ph, role_of_phase(ph))])
-                    for ph in phases if (ph, role_of_phase(ph)) in data.policies]
-    return members, found
-
-
-def train_response(params, policy, role, episodes, seed):
-    """A best response to ``policy`` (of ``role``) by the learner of the training phases."""
-    return best_response(params, policy, role, episodes, seed=seed).policy
 
 
 def _targets(items) -> list[tuple[str, str]]:
@@ -121,13 +71,8 @@ def run(args: argparse.Namespace) -> int:
     _check(args)
     targets = _targets(args.targets)
     custom = params_from_args(args) if (args.config or args.overrides) else None
-    members, params = run_population(run_directories(args.runs), custom)
-    population = Population().add(*members, *baseline_members(params, args.baselines))
-    for role, name in targets:
-        population.member(role, name)                 # refuse an unknown target before any training
-    if targets:
-        population = targeted_best_responses(params, population, targets, args.br_episodes, args.seed,
-                                             train_response, progress=True)
+    population, params = population_of_runs(run_directories(args.runs), custom, args.baselines, targets,
+                                            args.br_episodes, args.seed, progress=True)
     frame = run_tournament(population, params, args.episodes, args.seed, args.out,
                            workers=args.workers or default_workers(), progress=True)
     solution, matrix = metagame_of(frame)

@@ -54,7 +54,10 @@ class Plan:
     of the supplementary figures, ``()`` for none; first_passage: games per survival
     curve of the reduced-model figure; exploit_episodes / exploit_eval: best-response
     training and evaluation games per policy of run 0 (exploitability figure);
-    audit_equations: the equations audited (``()``: all of them); seed: root seed of every step.
+    audit_equations: the equations audited (``()``: all of them); tournament_episodes: games per
+    pair of the cross-play tournament of every phase learner and baseline (census, meta-game);
+    tournament_targets: ``(role, member)`` pairs that get a targeted best response of
+    tournament_br_episodes training games each; seed: root seed of every step.
     """
 
     seed: int = 0
@@ -69,10 +72,13 @@ class Plan:
     exploit_episodes: int = 500
     exploit_eval: int = 300
     audit_equations: tuple = ()
+    tournament_episodes: int = 12
+    tournament_targets: tuple = (("pursuer", "tailgating"), ("pursuer", "mirroring"), ("evader", "actions:+"))
+    tournament_br_episodes: int = 400
 
     def validate(self) -> "Plan":
         for name in ("scan_episodes", "runs", "phases", "episodes_per_phase", "switch_search", "first_passage",
-                     "exploit_episodes", "exploit_eval"):
+                     "exploit_episodes", "exploit_eval", "tournament_episodes", "tournament_br_episodes"):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, int) or not 1 <= value <= _MAX_EPISODES:
                 raise HydrotheoryError(f"plan.{name} must be an integer in [1, {_MAX_EPISODES}], got {value!r}")
@@ -81,6 +87,11 @@ class Plan:
         if isinstance(self.audit_equations, str) or not all(isinstance(e, str) for e in self.audit_equations):
             raise HydrotheoryError(f"plan.audit_equations must be a tuple of labels like '(A5)', "
                                    f"got {self.audit_equations!r}")
+        if isinstance(self.tournament_targets, str) or not all(
+                isinstance(t, (tuple, list)) and len(t) == 2 and t[0] in ("pursuer", "evader") and isinstance(t[1], str)
+                for t in self.tournament_targets):
+            raise HydrotheoryError(f"plan.tournament_targets must be (role, member) pairs with role pursuer or "
+                                   f"evader, got {self.tournament_targets!r}")
         if isinstance(self.studies, str) or not all(isinstance(s, str) and s for s in self.studies):
             raise HydrotheoryError(f"plan.studies must be a tuple of study names or TOML paths, got {self.studies!r}")
         if not self.scan_np or any(isinstance(n, bool) or not isinstance(n, int) or not 1 <= n <= MAX_PERSISTENCY
@@ -96,7 +107,8 @@ class Plan:
 PAPER = Plan()
 #: A few minutes on two cores; every figure still drawn, from less data.
 QUICK = Plan(scan_np=(1, 20, 100, 400, 1600, 5000), scan_episodes=200, episodes_per_phase=300,
-             switch_search=100, first_passage=100, exploit_episodes=200, exploit_eval=100)
+             switch_search=100, first_passage=100, exploit_episodes=200, exploit_eval=100,
+             tournament_episodes=4, tournament_br_episodes=100)
 
 
 @dataclass

@@ -32,6 +32,10 @@ from hydrotheory.sweep.spec import load_spec
 from hydrotheory.figures.exploitability import exploitability_figure
 from hydrotheory.learning.runs import phase_summary
 from hydrotheory.analysis.baseline import best_persistency
+from hydrotheory.analysis.census import census_text
+from hydrotheory.analysis.tournament import crossplay_matrix
+from hydrotheory.figures.census import census_bars, crossplay_heatmap
+from hydrotheory.figures.movie import paper_movies
 
 __all__ = ["RENDERERS"]
 
@@ -182,6 +186,50 @@ def render_exploit(ctx):
           {"seed": ctx.plan.seed}, t0, note)
 
 
+def _tournament_tables(ctx):
+    """(crossplay frame, metagame dict, census frame) of the cached tournament."""
+    path = ctx.work["tournament"].path
+    return (pd.read_csv(path / "crossplay.csv"), json.loads((path / "metagame.json").read_text()),
+            pd.read_csv(path / "census.csv"))
+
+
+def render_tournament(ctx):
+    """The census bars and the cross-play heat map with the meta-Nash mixtures (beyond the paper)."""
+    if "tournament" not in ctx.work:
+        return ctx.skip("census", "no tournament")
+    t0 = time.perf_counter()
+    frame, meta, census = _tournament_tables(ctx)
+    p = ctx.plan
+    note = (f"{p.tournament_episodes} games per pair; best responses of {p.tournament_br_episodes} games to "
+            + ", ".join(f"{name} ({role})" for role, name in p.tournament_targets))
+    seeds = {"seed": p.seed}
+    if len(census):
+        _save(ctx, census_bars(census), "census", ["tournament", "training"], seeds, t0,
+              note + "; each learner's games against its training opponent")
+    t0 = time.perf_counter()
+    _save(ctx, crossplay_heatmap(crossplay_matrix(frame), meta["pursuer_mixture"], meta["evader_mixture"],
+                                 meta["value"]), "crossplay", ["tournament", "training"], seeds, t0, note)
+
+
+def render_movies(ctx):
+    """Supplementary movies 1-3 from the gallery's episodes (GIF where ffmpeg is missing)."""
+    if "training" not in ctx.work:
+        return ctx.skip("movies", "no training runs")
+    t0 = time.perf_counter()
+    picks, _ = reproduce_runs.gallery_picks(ctx)
+    movies_dir = ctx.out_dir / "movies"
+    movies_dir.mkdir(exist_ok=True)
+    done = paper_movies(movies_dir, picks, ctx.params)
+    for stem, info in done.items():
+        if info is None:
+            ctx.skip(stem, "no gallery episode shows its strategy")
+            continue
+        ctx.record([info["path"], info["still"]], ["training"], {"seed": ctx.plan.seed},
+                   time.perf_counter() - t0, f"{info['shows']}: {info['episode']}, {info['frames']} frames, "
+                                             f"{info['bytes'] / 1e6:.2f} MB {info['format']}")
+        ctx.__dict__.setdefault("_movies", {})[stem] = info
+
+
 # -- paper_figures/README.md: results next to the paper's numbers ----------------------------
 #: (stem, title, what the paper shows) in the order of the paper.
 GALLERY = (
@@ -197,6 +245,9 @@ GALLERY = (
     ("reduced_model", "Reduced model (Eqs. 6-7)", "mirroring/tailgating ODEs against the full simulator"),
     ("first_passage", "First passage of mirroring", "survival against the random evader"),
     ("exploitability", "Exploitability", "value gap of each phase's policies against a fresh best response"),
+    ("census", "Strategy census (beyond the paper)", "share of each learner's games by strategy, won part solid"),
+    ("crossplay", "Cross-play and meta-game (beyond the paper)", "every pursuer against every evader, "
+                                                                  "with the Nash mixtures of the meta-game"),
     ("supplementary_noise_small", "Supplementary - rotational noise", "pursuers against rotational diffusion"),
     ("supplementary_speed_ratio_small", "Supplementary - speed ratio", "pursuers against v_p / v_e"),
     ("supplementary_dipole_small", "Supplementary - dipole strength", "pursuers against D (pushers, pullers)"),
@@ -255,6 +306,50 @@ def _phase_table(ctx) -> list[str]:
     return lines
 
 
+def _mixture_cells(mixture: dict) -> str:
+    return ", ".join(f"{name} {w:.2f}" for name, w in sorted(mixture.items(), key=lambda kv: -kv[1]) if w > 0.005)
+
+
+def _tournament_section(ctx) -> list[str]:
+    """Meta-game value with both Nash mixtures, and the census table."""
+    if "tournament" not in ctx.work:
+        return []
+    frame, meta, census = _tournament_tables(ctx)
+    lines = ["", "## Who beats whom: cross-play tournament and meta-game", "",
+             f"{frame['pursuer'].nunique()} pursuers x {frame['evader'].nunique()} evaders, "
+             f"{ctx.plan.tournament_episodes} games per pair (a stated small size; the full-size tournament is "
+             "`hydrotheory tournament --runs data/training-*/ --episodes 200 --best-response ...`).", "",
+             f"- meta-game value <T>/Tmax = **{meta['value']:.3f}** (pursuer minimises)",
+             f"- pursuer Nash mixture: {_mixture_cells(meta['pursuer_mixture'])}",
+             f"- evader Nash mixture: {_mixture_cells(meta['evader_mixture'])}", ""]
+    if len(census):
+        cats = list(dict.fromkeys(census["category"]))
+        lines += ["Census: share of each learner's games (against its training opponent) by strategy; "
+                  "the share it won in brackets.", "",
+                  "| learner | role | opponent | " + " | ".join(cats) + " |", "|---|---|---|" + "---|" * len(cats)]
+        for member, rows in census.groupby("member", sort=False):
+            by = rows.set_index("category")
+            cells = [f"{by.loc[c, 'share']:.2f} ({by.loc[c, 'won_share']:.2f})" if c in by.index else "-"
+                     for c in cats]
+            lines.append(f"| {member} | {rows['role'].iloc[0]} | {rows['opponent'].iloc[0]} | "
+                         + " | ".join(cells) + " |")
+        ctx.log(census_text(census))
+    return lines
+
+
+def _movies_section(ctx) -> list[str]:
+    movies = ctx.__dict__.get("_movies", {})
+    if not movies:
+        return []
+    lines = ["## Supplementary movies", ""]
+    for stem, info in movies.items():
+        rel = f"movies/{Path(info['path']).name}"
+        lines += [f"### {stem.replace('_', ' ')}", "", f"[![{stem}](movies/{Path(info['still']).name})]({rel})", "",
+                  f"{info['shows']}; {info['episode']}; {info['frames']} frames, {info['bytes'] / 1e6:.2f} MB "
+                  f"{info['format']}.", ""]
+    return lines
+
+
 def readme_text(ctx) -> str:
     """The README of the output folder, from the cached data and the manifest entries so far."""
     p = ctx.plan
@@ -265,7 +360,7 @@ def readme_text(ctx) -> str:
              f"games; training {p.runs} runs x {p.phases} phases x {p.episodes_per_phase} episodes. "
              "Every file's command, seeds, data and wall time: [MANIFEST.json](MANIFEST.json).", "",
              "## The paper's numbers and ours", "", "| quantity | paper | here |", "|---|---|---|",
-             *_numbers(ctx), *_phase_table(ctx), "", "## Figures", ""]
+             *_numbers(ctx), *_phase_table(ctx), *_tournament_section(ctx), "", "## Figures", ""]
     stems = [g[0] for g in GALLERY]
     extra = sorted({Path(f).stem for f in ctx.files if f.endswith(".png")} - set(stems))
     for stem, title, what in GALLERY + tuple((s, s.replace("_", " "), "") for s in extra):
@@ -281,6 +376,7 @@ def readme_text(ctx) -> str:
         if entry.get("note"):
             lines.append(f"Here: {entry['note']}.")
         lines += ["", f"[PDF]({stem}.pdf)", ""]
+    lines += _movies_section(ctx)
     lines += ["## Tables", "", "Table I (features): [table1.md](table1.md), [table1.tex](table1.tex).", ""]
     if ctx.skipped:
         lines += ["## Skipped", ""] + [f"- {k}: {v}" for k, v in sorted(ctx.skipped.items())] + [""]
@@ -303,4 +399,5 @@ def render_readme(ctx):
 RENDERERS = [("fig1+fig5", render_model), ("table1", render_table1), ("audit.md", render_audit),
              ("fig4", render_fig4), ("fig2a", render_fig2a), ("fig2 gallery", render_gallery),
              ("fig3", render_fig3), ("reduced model", render_reduced), ("supplementary", render_supplementary),
-             ("exploitability", render_exploit), ("README", render_readme)]
+             ("exploitability", render_exploit), ("census", render_tournament), ("movies", render_movies),
+             ("README", render_readme)]

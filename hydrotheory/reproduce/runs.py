@@ -138,8 +138,10 @@ def gallery_from_runs(runs, params):
 
 
 def gallery_picks(ctx):
-    """:func:`gallery_from_runs` on the cached runs."""
-    return gallery_from_runs(load(ctx), ctx.params)
+    """:func:`gallery_from_runs` on the cached runs (labelled once per reproduce call)."""
+    if "_gallery" not in ctx.__dict__:
+        ctx.__dict__["_gallery"] = gallery_from_runs(load(ctx), ctx.params)
+    return ctx.__dict__["_gallery"]
 
 
 # -- Fig. 3: an episode switching tailgating -> mirroring ---------------------------------------

@@ -13,6 +13,9 @@ reduced        reduced-model comparison and first-passage                  reduc
                survival (:mod:`hydrotheory.figures.reduced_model`)
 exploit        best-response value gaps of run 0's policies                exploitability figure
                (:func:`hydrotheory.learning.exploit.run_exploitability`)
+tournament     cross-play of every phase learner, baseline and             census, cross-play heat map,
+               targeted best response, its meta-game and census            README's meta-game
+               (:func:`hydrotheory.analysis.tournament.run_tournament`)
 =============  ==========================================================  ==============================
 
 Each spec holds the parameters, the sizes and seeds of the plan, and a
@@ -39,6 +42,8 @@ from hydrotheory.figures.reduced_model import first_passage_data, reduced_compar
 from hydrotheory.core.io import atomic_savez
 from hydrotheory.learning.exploit import run_exploitability
 from hydrotheory.learning.runs import run_dir
+from hydrotheory.analysis.tournament import BASELINES, run_tournament
+from hydrotheory.learning.population import population_of_runs, run_directories
 
 __all__ = ["STEPS", "available", "unflatten", "audit_spec"]
 
@@ -231,6 +236,28 @@ def step_exploit(ctx):
     _run(ctx, "exploit", spec, compute)
 
 
+# -- cross-play tournament, meta-game and census ------------------------------------------------
+def step_tournament(ctx):
+    if "training" not in ctx.work:
+        return ctx.skip("tournament", "needs the training runs")
+    p = ctx.plan
+    spec = {"training": ctx.work["training"].spec, "episodes": p.tournament_episodes,
+            "targets": [list(t) for t in p.tournament_targets], "br_episodes": p.tournament_br_episodes,
+            "baselines": list(BASELINES), "seed": p.seed,
+            "code": code_fingerprint("hydrotheory.analysis.tournament", "hydrotheory.analysis.strategies",
+                                     "hydrotheory.analysis.census", "hydrotheory.learning.population",
+                                     "hydrotheory.learning.exploit", "hydrotheory.learning.training", *_SIM)}
+
+    def compute(path, resume):  # finished pairs under path/pairs are reused on a resume
+        population, params = population_of_runs(run_directories([ctx.work["training"].path]), ctx.params,
+                                                BASELINES, p.tournament_targets, p.tournament_br_episodes,
+                                                p.seed, progress=ctx.progress)
+        run_tournament(population, params, p.tournament_episodes, p.seed, path, workers=ctx.workers,
+                       progress=ctx.progress)
+
+    _run(ctx, "tournament", spec, compute, resumable=True)
+
+
 STEPS = [("audit", step_audit), ("scan", step_scan), ("training", step_training),
          ("switching", step_switching), ("supplementary", step_supplementary), ("reduced", step_reduced),
-         ("exploit", step_exploit)]
+         ("exploit", step_exploit), ("tournament", step_tournament)]
