@@ -179,3 +179,14 @@ def test_the_arena_studies_expand_and_linked_points_must_differ():
     text = 'name = "x"\n[[linked]]\n"arena.radius" = [2.0, 2.0]\n"game.wall" = ["none", "none"]\n'
     with pytest.raises(HydrotheoryError, match="points of a \\[\\[linked\\]\\] table repeat"):
         parse_spec(text)
+
+
+def test_swimmers_pressed_against_the_plane_wall_stay_finite():
+    """The same substep rule at the plane wall (image separation 2y): a pursuer sliding along it
+    moves at a bounded speed (an RK stage across y = 0 used to make swimmers jump)."""
+    p = Params().with_overrides(["game.wall=plane", "game.Tmax_over_T0=20"])
+    tr = play_episode(p, pure_pursuit_policy(400), random_policy(), seed=2022, episode=8, trajectory=True).trajectory
+    assert tr[:, [2, 5]].min() >= 0.5 * p.Rc - 1e-15 and (tr[:, 2] < 0.5 * p.Rc + 1e-9).sum() > 50
+    speed = np.hypot(np.diff(tr[:, [1, 4]], axis=0), np.diff(tr[:, [2, 5]], axis=0)) / p.tau
+    assert speed.max() < p.pursuer.v + 2 * (p.pursuer.D + p.evader.D) / p.Rc
+    assert np.abs(np.diff(tr[:, [3, 6]], axis=0)).max() < 1.0

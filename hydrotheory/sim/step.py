@@ -38,7 +38,7 @@ from hydrotheory.agents.policies import CONTROLLER, N_ACTIONS, choose_action, ne
 from hydrotheory.core.jit import jit
 from hydrotheory.physics.dynamics import (C0, COURANT, D, EVADER, GAMMA_LAW, OM, S0, TEAM, V, VARPI, rk4_substep,
                                           rotate, substeps_for, turn_rate)
-from hydrotheory.physics.flows import ARENA, BOUNDARIES, PLANE, boundary_code
+from hydrotheory.physics.flows import ARENA, BOUNDARIES, FREE, PLANE, boundary_code
 from hydrotheory.physics.geometry import bearing_angle, wrap_angle
 from hydrotheory.physics.sensing import N_FEATURES, sense
 
@@ -198,12 +198,13 @@ def _keep_inside_arena(st, r_max):
 
 
 @jit
-def _rim_substeps(st, alive, table, radius, tau, Rc):
-    """Substeps that keep a swimmer near the arena's rim from outrunning its own image.
+def _image_substeps(st, alive, table, boundary, tau, Rc):
+    """Substeps that keep a swimmer near a wall (``boundary``: PLANE, or the arena's code -R_a) from
+    outrunning its own image.
 
-    A swimmer at distance h from the rim and its image are s = 2h apart (s >= Rc: the hard wall),
+    A swimmer at distance h from the wall and its image are s = 2h apart (s >= Rc: the hard wall),
     and the image's flow turns and moves it on the time scales of a pair at that separation
-    (s^2/|D| and s/(v + |D|/s)), while an RK stage that crossed the rim would meet the image's
+    (s^2/|D| and s/(v + |D|/s)), while an RK stage that crossed the wall would meet the image's
     singularity.  The pair rule of :func:`hydrotheory.physics.dynamics.substeps_for` is applied with
     the smallest image separation reachable within tau, bounded below by Rc, and the summed |D| of
     the live swimmers (any of whose images may lie that close)."""
@@ -216,7 +217,8 @@ def _rim_substeps(st, alive, table, radius, tau, Rc):
         if alive[i] == 0:
             continue
         v = table[i, V]
-        s = max(2.0 * (radius - math.hypot(st[i, 0], st[i, 1])), Rc)
+        gap = st[i, 1] if boundary == PLANE else -boundary - math.hypot(st[i, 0], st[i, 1])
+        s = max(2.0 * gap, Rc)
         s = max(s - 2.0 * tau * (v + d / s), Rc)
         h = COURANT * s / (v + d / s + 1e-300)
         if d > 0.0:
@@ -255,8 +257,8 @@ def advance(st, alive, actions, table, consts, seats, k, target, work, rng):
     vsum, dsum = _speed_bounds(alive, table)
     m = substeps_for(min_distance(st, alive, table, False), vsum, dsum, consts.tau, consts.Rc, consts.substeps,
                      consts.adaptive != 0.0)
-    if consts.boundary < 0.0 and consts.adaptive != 0.0:    # the arena (code -R_a): mind the rim
-        m = max(m, _rim_substeps(st, alive, table, -consts.boundary, consts.tau, consts.Rc))
+    if consts.boundary != FREE and consts.adaptive != 0.0:    # a wall or the arena: mind the images
+        m = max(m, _image_substeps(st, alive, table, consts.boundary, consts.tau, consts.Rc))
     if controlled:
         m *= REFINE
     h = consts.tau / m
