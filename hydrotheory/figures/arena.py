@@ -11,7 +11,9 @@ no-slip plane wall as points at the right; mean over seeds, bars: standard error
 (b) The flow of a pusher inside the arena (Eq. A5 plus its images, :mod:`hydrotheory.symbolic.arena`):
 streamlines over the vorticity, and the strain axes (the cue of Eqs. 4-5) at an observer, as in
 Fig. 1(a); the rim is no-slip.  (c) One game in the arena (pure pursuit against the random
-evader), with the boundary circle and the hard-wall circle Rc/2 inside it.
+evader, :func:`arena_game`), with the boundary circle and the hard-wall circle Rc/2 inside it.
+Pushers are drawn to the rim by their own images (at distance h, with speed D/2h for a large
+arena, as at the plane wall) and often end pressed against it.
 """
 from __future__ import annotations
 
@@ -192,5 +194,5 @@ def arena_figure(table: pd.DataFrame, params, trajectory):
         for ax, letter in zip(axes, "abc"):
             ax.set_title(f"({letter})", loc="left", fontsize=8)
             ax.set_gid(f"panel:{letter}")
-        fig.tight_layout(pad=0.3)
+        fig.tight_layout(pad=0.8)
     return fig
