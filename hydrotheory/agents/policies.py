@@ -36,7 +36,7 @@ from pathlib import Path
 
 import numpy as np
 
-from hydrotheory.core.jit import jit
+from hydrotheory.core.jit import leaf_jit
 from hydrotheory.core.errors import PolicyFileError
 from hydrotheory.physics.geometry import wrap_angle
 from hydrotheory.physics.sensing import N_FEATURES
@@ -222,7 +222,7 @@ def needs_features(kind: int) -> bool:
     return kind == SOFTMAX
 
 
-@jit
+@leaf_jit
 def softmax_probs(xi, F, out):
     """pi(a|o) of the softmax-linear policy (Sec. III.A), into ``out`` (length 3)."""
     best = -1e300
@@ -240,7 +240,7 @@ def softmax_probs(xi, F, out):
         out[a] /= tot
 
 
-@jit
+@leaf_jit
 def sample_from(probs, u):
     if u < probs[0]:
         return 0
@@ -249,7 +249,7 @@ def sample_from(probs, u):
     return 2
 
 
-@jit
+@leaf_jit
 def pursue_target(bearing, half_step):
     """Action turning toward a target at ``bearing``; straight within half a turn step."""
     if abs(bearing) <= half_step:
@@ -257,7 +257,7 @@ def pursue_target(bearing, half_step):
     return 1 if bearing > 0.0 else 2
 
 
-@jit
+@leaf_jit
 def choose_action(kind, schedule, xi, k, F, bearing, half_step, pstate, probs, rng):
     """Action of a policy at decision k.
 

@@ -55,4 +55,11 @@ def _package_cache_dir() -> None:
 
 
 _package_cache_dir()
-jit = numba.njit(cache=True, fastmath=False, nogil=True)
+#: ``error_model="numpy"``: a float division by zero gives inf or nan as in numpy instead of raising.
+#: With Python's error model every call between compiled functions carries the exception
+#: machinery, which costs more than the dipole formula itself (``benchmarks/throughput.py``).
+jit = numba.njit(cache=True, fastmath=False, nogil=True, error_model="numpy")
+#: The small kernels called once per swimmer pair, substep or decision: numba does not let LLVM
+#: inline a call into a cached kernel of another module, and such a call costs several times the
+#: dipole formula itself; ``inline="always"`` inlines the callee's Numba IR into every caller.
+leaf_jit = numba.njit(cache=True, fastmath=False, nogil=True, inline="always", error_model="numpy")

@@ -79,7 +79,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from hydrotheory.core.jit import jit
+from hydrotheory.core.jit import leaf_jit
 from hydrotheory.agents.policies import N_ACTIONS
 from hydrotheory.physics.sensing import N_FEATURES
 
@@ -95,7 +95,7 @@ def hyper_array(learner) -> np.ndarray:
                      learner.lam, learner.gamma, learner.ridge, learner.xi_bound])
 
 
-@jit
+@leaf_jit
 def compatible_features(X, probs, a, psi):
     """psi[b, j] = (1[b == a] - pi(b|o)) X[j] = d log pi(a|o) / d xi[b, j], into ``psi``."""
     for b in range(N_ACTIONS):
@@ -104,7 +104,7 @@ def compatible_features(X, probs, a, psi):
             psi[b, j] = g * X[j]
 
 
-@jit
+@leaf_jit
 def critic_value(v, X):
     """Linear critic V(o) = v . X(o)."""
     tot = 0.0
@@ -113,14 +113,14 @@ def critic_value(v, X):
     return tot
 
 
-@jit
+@leaf_jit
 def td_error(r, v, X, X_next, gamma, terminal):
     """delta = r + gamma V(o') - V(o), with V(o') = 0 at a terminal step (capture)."""
     boot = 0.0 if terminal else gamma * critic_value(v, X_next)
     return r + boot - critic_value(v, X)
 
 
-@jit
+@leaf_jit
 def nac_update(xi, v, w, e, z, X, psi, delta, hp):
     """One decision's update, in place: traces, critic, advantage weights, actor.
 

@@ -43,7 +43,7 @@ from tqdm import tqdm
 from hydrotheory.agents.mixtures import as_mixture
 from hydrotheory.agents.policies import N_ACTIONS, SOFTMAX, Policy, softmax_policy
 from hydrotheory.core.errors import HydrotheoryError
-from hydrotheory.core.jit import jit
+from hydrotheory.core.jit import jit, leaf_jit
 from hydrotheory.core.params import Params
 from hydrotheory.core.seeding import stream
 from hydrotheory.learning.nac import DISCOUNT, compatible_features, hyper_array, nac_update, td_error
@@ -56,7 +56,7 @@ __all__ = ["learn_episode", "LearnerState", "LearnerResult", "feature_scale", "e
            "train_episodes", "train_learner"]
 
 
-@jit
+@leaf_jit
 def _scaled(F, c, X):
     for j in range(N_FEATURES):
         X[j] = c[j] * F[j]

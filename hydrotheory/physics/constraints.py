@@ -13,14 +13,14 @@ built on these laws are in :mod:`hydrotheory.agents.controllers`.
 """
 import math
 
-from hydrotheory.core.jit import jit
+from hydrotheory.core.jit import leaf_jit
 
 __all__ = ["NO_LAW", "LAW_CONSTRAINT", "LAW_PURSUIT", "imposed_heading"]
 
 NO_LAW, LAW_CONSTRAINT, LAW_PURSUIT = -1, 0, 1
 
 
-@jit
+@leaf_jit
 def imposed_heading(xp, yp, xe, ye, te, law, Gamma):
     """The imposed theta_p (Eq. C4 or ideal pure pursuit) of a swimmer at (xp, yp) chasing (xe, ye, te)."""
     phi_e = math.atan2(ye - yp, xe - xp)

@@ -19,12 +19,12 @@ and a test compares them on random configurations.
 """
 import math
 
-from hydrotheory.core.jit import jit
+from hydrotheory.core.jit import jit, leaf_jit
 
 __all__ = ["dipole_velocity", "dipole_vorticity", "dipole_gradient", "dipole_gradient_n", "dipole_flow_n"]
 
 
-@jit
+@leaf_jit
 def dipole_flow_n(dx, dy, nx, ny, D):
     """Velocity and vorticity (ux, uy, omega), Eqs. (A5) and (A7), for heading vector (nx, ny).
 
@@ -51,7 +51,7 @@ def dipole_vorticity(dx, dy, theta, D):
     return dipole_flow_n(dx, dy, math.cos(theta), math.sin(theta), D)[2]
 
 
-@jit
+@leaf_jit
 def dipole_gradient(dx, dy, theta, D):
     """Velocity-gradient tensor g_ij = d u_i / d x_j, returned as (g_xx, g_xy, g_yx, g_yy).
 
@@ -61,7 +61,7 @@ def dipole_gradient(dx, dy, theta, D):
     return dipole_gradient_n(dx, dy, math.cos(theta), math.sin(theta), D)
 
 
-@jit
+@leaf_jit
 def dipole_gradient_n(dx, dy, nx, ny, D):
     """:func:`dipole_gradient` for the heading vector (nx, ny)."""
     r2 = dx * dx + dy * dy

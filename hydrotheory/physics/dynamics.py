@@ -39,7 +39,7 @@ import math
 import numpy as np
 
 from hydrotheory.physics.constraints import NO_LAW, imposed_heading
-from hydrotheory.core.jit import jit
+from hydrotheory.core.jit import jit, leaf_jit
 from hydrotheory.physics.flows import FLOW_MODELS, FREE, flow, flow_gradient_n, image_flow, image_gradient
 
 __all__ = ["V", "VARPI", "D", "TEAM", "FLOW", "SHAPE", "PURSUER", "EVADER", "swimmer_table", "turn_rate", "rates",
@@ -70,7 +70,7 @@ def new_work(n: int) -> np.ndarray:
     return np.zeros((WORK_COLUMNS, n))
 
 
-@jit
+@leaf_jit
 def turn_rate(action, varpi):
     """Angular velocity of action 0 (straight), 1 (+, counterclockwise), 2 (-); none (-1): 0."""
     if action == 1:
@@ -80,11 +80,12 @@ def turn_rate(action, varpi):
     return 0.0
 
 
-@jit
+@leaf_jit
 def rates(x, y, c, s, alive, table, Om, boundary, out, col):
     """Right-hand side of Eqs. (1)-(2) for every swimmer, into rows ``out[col:col+3]`` (columns: swimmers).
 
-    ``x, y``: positions; ``c, s``: cosines and sines of the headings; ``Om``: controls.
+    ``x, y``: positions; ``c, s``: cosines and sines of the headings; ``Om``: controls.  A swimmer
+    of shape B != 0 also turns by B (n_perp . E n), E the strain rate of the total flow (Jeffery).
     """
     n = x.shape[0]
     for i in range(n):
@@ -93,51 +94,60 @@ def rates(x, y, c, s, alive, table, Om, boundary, out, col):
             out[col + 1, i] = 0.0
             out[col + 2, i] = 0.0
             continue
-        ux = 0.0
-        uy = 0.0
-        w = 0.0
+        B = table[i, SHAPE]
+        ux, uy, w = 0.0, 0.0, 0.0
+        gxx, gxy, gyx, gyy = 0.0, 0.0, 0.0, 0.0
         for j in range(n):
-            if alive[j] == 0:
-                continue
-            if j != i:
-                fx, fy, fw = flow(int(table[j, FLOW]), x[i] - x[j], y[i] - y[j], c[j], s[j], table[j, D])
+            if j != i and alive[j] != 0:
+                kind, dx, dy = int(table[j, FLOW]), x[i] - x[j], y[i] - y[j]
+                fx, fy, fw = flow(kind, dx, dy, c[j], s[j], table[j, D])
                 ux += fx
                 uy += fy
                 w += fw
-            if boundary != FREE:          # the images of every swimmer, its own included
-                fx, fy, fw = image_flow(boundary, x[i], y[i], x[j], y[j], c[j], s[j], int(table[j, FLOW]),
-                                        table[j, D])
-                ux += fx
-                uy += fy
-                w += fw
+                if B != 0.0:
+                    a, b, e, d = flow_gradient_n(kind, dx, dy, c[j], s[j], table[j, D])
+                    gxx += a
+                    gxy += b
+                    gyx += e
+                    gyy += d
         out[col, i] = table[i, V] * c[i] + ux
         out[col + 1, i] = table[i, V] * s[i] + uy
         out[col + 2, i] = Om[i] + 0.5 * w
-        if table[i, SHAPE] != 0.0:
-            out[col + 2, i] += table[i, SHAPE] * _strain_along(x, y, c, s, alive, table, i, boundary)
+        if B != 0.0:
+            out[col + 2, i] += B * strain_along(gxx, gxy, gyx, gyy, c[i], s[i])
+    # The images stay out of the free-space loop (a called kernel, not inlined: no call inside the
+    # paper's pair loop, which would cost more than the dipole formula).
+    if boundary != FREE:
+        _add_images(x, y, c, s, alive, table, boundary, out, col)
+
+
+@leaf_jit
+def strain_along(gxx, gxy, gyx, gyy, c, s):
+    """n_perp . E n for the velocity gradient g and heading (c, s), E = (g + g^T) / 2."""
+    exy = 0.5 * (gxy + gyx)
+    return (gyy - gxx) * c * s + exy * (c * c - s * s)
 
 
 @jit
-def _strain_along(x, y, c, s, alive, table, i, boundary):
-    """n_perp . E n of the total flow at swimmer i (others and all images), E the strain rate."""
-    gxx, gxy, gyx, gyy = 0.0, 0.0, 0.0, 0.0
-    for j in range(x.shape[0]):
-        if alive[j] == 0:
+def _add_images(x, y, c, s, alive, table, boundary, out, col):
+    """Add the flow of every swimmer's images (its own included) to every live swimmer's rates,
+    with the Jeffery turn of their strain for a swimmer of shape B != 0."""
+    n = x.shape[0]
+    for i in range(n):
+        if alive[i] == 0:
             continue
-        if j != i:
-            a, b, e, d = flow_gradient_n(int(table[j, FLOW]), x[i] - x[j], y[i] - y[j], c[j], s[j], table[j, D])
-            gxx += a
-            gxy += b
-            gyx += e
-            gyy += d
-        if boundary != FREE:
-            a, b, e, d = image_gradient(boundary, x[i], y[i], x[j], y[j], c[j], s[j], int(table[j, FLOW]), table[j, D])
-            gxx += a
-            gxy += b
-            gyx += e
-            gyy += d
-    exy = 0.5 * (gxy + gyx)
-    return (gyy - gxx) * c[i] * s[i] + exy * (c[i] * c[i] - s[i] * s[i])
+        B = table[i, SHAPE]
+        for j in range(n):
+            if alive[j] == 0:
+                continue
+            kind = int(table[j, FLOW])
+            fx, fy, fw = image_flow(boundary, x[i], y[i], x[j], y[j], c[j], s[j], kind, table[j, D])
+            out[col, i] += fx
+            out[col + 1, i] += fy
+            out[col + 2, i] += 0.5 * fw
+            if B != 0.0:
+                a, b, e, d = image_gradient(boundary, x[i], y[i], x[j], y[j], c[j], s[j], kind, table[j, D])
+                out[col + 2, i] += B * strain_along(a, b, e, d, c[i], s[i])
 
 
 # Taylor coefficients (-1)^k / (2k)! and (-1)^k / (2k+1)! for rotate.
@@ -145,7 +155,7 @@ _C1, _C2, _C3, _C4, _C5, _C6 = (-1 / 2, 1 / 24, -1 / 720, 1 / 40320, -1 / 362880
 _S1, _S2, _S3, _S4, _S5, _S6 = (-1 / 6, 1 / 120, -1 / 5040, 1 / 362880, -1 / 39916800, 1 / 6227020800)
 
 
-@jit
+@leaf_jit
 def rotate(c, s, d):
     """(cos, sin) of theta + d from c = cos(theta), s = sin(theta).
 
@@ -161,7 +171,7 @@ def rotate(c, s, d):
     return c * cd - s * sd, s * cd + c * sd
 
 
-@jit
+@leaf_jit
 def _stage(st, work, law, Gamma, target, frac, k, h, controlled):
     """Stage state x0 + frac h k into the stage columns; imposed headings from their law."""
     n = st.shape[0]
@@ -175,7 +185,7 @@ def _stage(st, work, law, Gamma, target, frac, k, h, controlled):
         _impose_stage(work, law, Gamma, target)
 
 
-@jit
+@leaf_jit
 def _impose_stage(work, law, Gamma, target):
     """Headings of the swimmers under a heading law, from the stage state of their targets."""
     for i in range(work.shape[1]):
@@ -186,7 +196,7 @@ def _impose_stage(work, law, Gamma, target):
             work[_CS, i], work[_SS, i] = math.cos(tp), math.sin(tp)
 
 
-@jit
+@leaf_jit
 def rk4_substep(st, alive, table, Om, law, Gamma, target, boundary, h, work, controlled):
     """One classical RK4 step of size h for all swimmers, in place on ``st`` (N, 3).
 
@@ -223,7 +233,7 @@ def rk4_substep(st, alive, table, Om, law, Gamma, target, boundary, h, work, con
             work[C0, i], work[S0, i] = rotate(work[C0, i], work[S0, i], dt)
 
 
-@jit
+@leaf_jit
 def substeps_for(R, vsum, dsum, tau, Rc, n_min, adaptive):
     """Substeps for the next decision: the minimum, refined near contact if adaptive.
 

@@ -28,7 +28,7 @@ radius R_a centred at the origin (:mod:`hydrotheory.physics.arena_images`) the n
 ``-R_a``, so that the arena's radius travels with the code through every kernel that takes a
 boundary (dynamics, sensing, the learner) without another argument.
 """
-from hydrotheory.core.jit import jit
+from hydrotheory.core.jit import leaf_jit
 from hydrotheory.physics.dipole import dipole_flow_n, dipole_gradient, dipole_gradient_n
 from hydrotheory.physics.arena_images import arena_image_flow
 from hydrotheory.physics.wall_images import wall_image_flow
@@ -54,25 +54,25 @@ def boundary_code(kind: int, arena_radius: float = 0.0) -> float:
     return float(kind)
 
 
-@jit
+@leaf_jit
 def flow(kind, dx, dy, nx, ny, strength):
     """(u_x, u_y, omega) of the source's flow at displacement (dx, dy)."""
     return dipole_flow_n(dx, dy, nx, ny, strength)
 
 
-@jit
+@leaf_jit
 def flow_gradient(kind, dx, dy, theta, strength):
     """Velocity gradient (g_xx, g_xy, g_yx, g_yy) of the source's flow at displacement (dx, dy)."""
     return dipole_gradient(dx, dy, theta, strength)
 
 
-@jit
+@leaf_jit
 def flow_gradient_n(kind, dx, dy, nx, ny, strength):
     """:func:`flow_gradient` for a source heading vector (nx, ny) (the integrator's form)."""
     return dipole_gradient_n(dx, dy, nx, ny, strength)
 
 
-@jit
+@leaf_jit
 def image_flow(boundary, x, y, xs, ys, nx, ny, kind, strength):
     """Flow (u_x, u_y, omega) at (x, y) of the images of a source at (xs, ys); none in free space."""
     if boundary == PLANE:
@@ -84,7 +84,7 @@ def image_flow(boundary, x, y, xs, ys, nx, ny, kind, strength):
     return 0.0, 0.0, 0.0
 
 
-@jit
+@leaf_jit
 def image_gradient(boundary, x, y, xs, ys, nx, ny, kind, strength):
     """Velocity gradient (g_xx, g_xy, g_yx, g_yy) at (x, y) of the images of a source at (xs, ys)."""
     if boundary == PLANE:

@@ -8,29 +8,29 @@ here are wrapped to (-pi, pi].
 """
 import math
 
-from hydrotheory.core.jit import jit
+from hydrotheory.core.jit import leaf_jit
 
 __all__ = ["wrap_angle", "bearing_angle", "relative_heading", "separation"]
 
 
-@jit
+@leaf_jit
 def wrap_angle(a):
     """Map an angle to (-pi, pi]."""
     return math.pi - (math.pi - a) % (2.0 * math.pi)
 
 
-@jit
+@leaf_jit
 def bearing_angle(x_obs, y_obs, theta_obs, x_tgt, y_tgt):
     """Bearing Phi of the target from the observer's heading (Fig. 1d)."""
     return wrap_angle(math.atan2(y_tgt - y_obs, x_tgt - x_obs) - theta_obs)
 
 
-@jit
+@leaf_jit
 def relative_heading(theta_obs, theta_tgt):
     """Relative heading Theta = theta_tgt - theta_obs (Fig. 5b)."""
     return wrap_angle(theta_tgt - theta_obs)
 
 
-@jit
+@leaf_jit
 def separation(x1, y1, x2, y2):
     return math.hypot(x2 - x1, y2 - y1)

@@ -31,7 +31,7 @@ import math
 
 import numpy as np
 
-from hydrotheory.core.jit import jit
+from hydrotheory.core.jit import leaf_jit
 from hydrotheory.physics.dipole import dipole_gradient
 from hydrotheory.physics.dynamics import D, FLOW
 from hydrotheory.physics.flows import FREE, flow_gradient, image_gradient
@@ -50,7 +50,7 @@ FEATURE_NAMES = (
 ) + ("1",)
 
 
-@jit
+@leaf_jit
 def project_gradient(gxx, gxy, gyx, gyy, theta_obs):
     """(omega, L, S) of the gradient g in the observer frame (n, n_perp) at heading theta_obs (Eqs. 3-5)."""
     c, s = math.cos(theta_obs), math.sin(theta_obs)
@@ -65,14 +65,14 @@ def project_gradient(gxx, gxy, gyx, gyy, theta_obs):
     return g_yx - g_xy, L, 0.5 * (g_xy + g_yx)
 
 
-@jit
+@leaf_jit
 def frame_cues(x_obs, y_obs, theta_obs, x_src, y_src, theta_src, D_src):
     """(omega, L, S) of one dipole source's field at the observer, in the observer frame (Eqs. 3-5)."""
     gxx, gxy, gyx, gyy = dipole_gradient(x_obs - x_src, y_obs - y_src, theta_src, D_src)
     return project_gradient(gxx, gxy, gyx, gyy, theta_obs)
 
 
-@jit
+@leaf_jit
 def total_cues(st, alive, table, i, boundary):
     """(omega, L, S) felt by swimmer i: the summed gradient of every other live swimmer's flow.
 
@@ -105,7 +105,7 @@ def total_cues(st, alive, table, i, boundary):
     return project_gradient(gxx, gxy, gyx, gyy, st[i, 2])
 
 
-@jit
+@leaf_jit
 def sense(F, st, alive, table, i, mu, first, boundary):
     """Swimmer i senses the flows of the others; its 13 features F of Table I are updated in place."""
     w, L, S = total_cues(st, alive, table, i, boundary)
@@ -113,13 +113,13 @@ def sense(F, st, alive, table, i, mu, first, boundary):
     update_features(F, w, Rhat, gamma, mu, first)
 
 
-@jit
+@leaf_jit
 def observables(omega, L, S):
     """Observables o = (omega, Rhat, gamma) of Appendix B."""
     return omega, math.sqrt(L * L + S * S), math.atan2(S, L)
 
 
-@jit
+@leaf_jit
 def update_features(F, omega, Rhat, gamma, mu, first):
     """Advance the 13 features of Table I in place with a new observation."""
     if first:

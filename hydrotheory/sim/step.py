@@ -35,7 +35,7 @@ import numpy as np
 
 from hydrotheory.physics.constraints import NO_LAW, imposed_heading
 from hydrotheory.agents.policies import CONTROLLER, N_ACTIONS, choose_action, needs_features
-from hydrotheory.core.jit import jit
+from hydrotheory.core.jit import jit, leaf_jit
 from hydrotheory.physics.dynamics import (C0, COURANT, D, EVADER, GAMMA_LAW, OM, S0, TEAM, V, VARPI, rk4_substep,
                                           rotate, substeps_for, turn_rate)
 from hydrotheory.physics.flows import ARENA, BOUNDARIES, FREE, PLANE, boundary_code
@@ -99,7 +99,7 @@ def sensing_swimmers(policies) -> np.ndarray:
     return np.array([needs_features(p.kind) for p in policies], dtype=np.bool_)
 
 
-@jit
+@leaf_jit
 def min_distance(st, alive, table, opponents_only):
     """Smallest separation of live swimmers (of pursuer-evader pairs only, if ``opponents_only``)."""
     best = math.inf
@@ -114,7 +114,7 @@ def min_distance(st, alive, table, opponents_only):
     return best
 
 
-@jit
+@leaf_jit
 def nearest_opponents(st, alive, table, out):
     """out[i]: index of the nearest live swimmer of the other team (-1 if none)."""
     n = st.shape[0]
@@ -129,7 +129,7 @@ def nearest_opponents(st, alive, table, out):
         out[i] = arg
 
 
-@jit
+@leaf_jit
 def _speed_bounds(alive, table):
     """(vsum, dsum): the two largest speeds summed, and the summed |D| of live swimmers."""
     top1, top2, dsum = 0.0, 0.0, 0.0
@@ -145,7 +145,7 @@ def _speed_bounds(alive, table):
     return top1 + top2, dsum
 
 
-@jit
+@leaf_jit
 def _capture(st, alive, table, rc2):
     """Mark live evaders within Rc of a live pursuer as captured; returns (newly captured, evaders left)."""
     n = st.shape[0]
@@ -227,7 +227,7 @@ def _image_substeps(st, alive, table, boundary, tau, Rc):
     return need
 
 
-@jit
+@leaf_jit
 def impose_all(st, alive, seats, k, target):
     """At a decision's start, controlled swimmers take the heading of their law with that decision's Gamma."""
     for i in range(st.shape[0]):
@@ -290,7 +290,7 @@ def advance(st, alive, actions, table, consts, seats, k, target, work, rng):
     return caught
 
 
-@jit
+@leaf_jit
 def choose_all(st, alive, table, seats, k, F, target, pstate, probs, consts, actions, rng):
     """Every live swimmer's action at decision k, in swimmer order (:func:`choose_action`)."""
     for i in range(st.shape[0]):
@@ -304,7 +304,7 @@ def choose_all(st, alive, table, seats, k, F, target, pstate, probs, consts, act
                                    0.5 * table[i, VARPI] * consts.tau, pstate[i], probs[i], rng)
 
 
-@jit
+@leaf_jit
 def sense_all(F, st, alive, table, needs, mu, first, boundary):
     """Features of every live swimmer that needs them (Table I, with memory mu)."""
     for i in range(st.shape[0]):
@@ -323,7 +323,7 @@ def begin_decision(st, alive, table, consts, seats, needs, mu, k, F, target, pst
         record_row(traj, k, st, alive, table, consts.tau, actions, target)
 
 
-@jit
+@leaf_jit
 def count_captures(table, alive, capture_k, k):
     """Give each newly captured evader its capture time k + 1 (in decisions); returns evaders left."""
     left = 0
