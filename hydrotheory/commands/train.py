@@ -1,4 +1,11 @@
-"""``hydrotheory train``: independent runs of alternating pursuer / evader phases (Sec. III.B)."""
+"""``hydrotheory train``: independent runs of one training scheme.
+
+``--scheme alternating`` (default): alternating pursuer / evader phases (Sec. III.B),
+:mod:`hydrotheory.learning.phases`.  ``--scheme mmd``: both learners in the same games with magnetic
+mirror descent (:mod:`hydrotheory.learning.mmd`), ``phases x episodes-per-phase`` games per run.
+``--scheme psro``: policy-space response oracles (:mod:`hydrotheory.learning.psro`), two mixtures
+and their members per run.
+"""
 from __future__ import annotations
 
 import argparse
@@ -12,13 +19,20 @@ from hydrotheory.commands._common import (MAX_EPISODES, add_param_options, check
                                           check_seed, check_workers, params_from_args)
 from hydrotheory.core.errors import HydrotheoryError, StorageError
 from hydrotheory.core.params import Params
+from hydrotheory.core.seeding import child_seed
 from hydrotheory.learning import runs
+from hydrotheory.learning.mmd import MmdConfig, read_mmd_manifest, train_mmd_run
 from hydrotheory.learning.phases import train_runs
+from hydrotheory.learning.psro import PsroPlan, write_psro_run
 
 #: The paper's plan (Sec. III.B, Fig. 2a): 3 runs x 6 phases x M = 5000 episodes.
 PAPER_PLAN = {"runs": 3, "phases": 6, "episodes_per_phase": 5000, "seed": 0,
               "trajectory_every": 250, "trajectory_last": 10}
 MAX_RUNS = 1000
+SCHEMES = ("alternating", "psro", "mmd")
+_MMD_OPTIONS = (("mmd_eta", "eta"), ("mmd_alpha", "alpha"), ("mmd_magnet_rate", "magnet_rate"))
+_PSRO_OPTIONS = (("psro_iterations", "iterations"), ("psro_episodes", "episodes"),
+                 ("psro_eval_episodes", "eval_episodes"))
 _RUN_DIR = re.compile(r"^run\d+$")
 
 
@@ -31,6 +45,10 @@ def register(sub) -> None:
                     "printed at the end. With --resume, a killed run continues from its last checkpoint and "
                     "ends identical to an uninterrupted one, and damaged or missing files of a run are "
                     "rebuilt; the plan and parameters default to the stored ones.")
+    p.add_argument("--scheme", choices=SCHEMES, default="alternating",
+                   help="alternating phases (default, Sec. III.B); mmd: magnetic mirror descent, both learners "
+                        "in the same games, phases x episodes-per-phase games; psro: policy-space response "
+                        "oracles (meta-Nash mixtures)")
     p.add_argument("--runs", type=int, default=None, help="independent runs (default 3)")
     p.add_argument("--phases", type=int, default=None, help="phases per run (default 6; may grow on --resume)")
     p.add_argument("--episodes-per-phase", type=int, default=None, metavar="M", help="episodes per phase "
@@ -46,6 +64,20 @@ def register(sub) -> None:
                    help="keep the trajectory of every K-th episode of a phase (default 250)")
     p.add_argument("--trajectory-last", type=int, default=None, metavar="N",
                    help="and of the last N episodes of each phase (default 10)")
+    d = MmdConfig()
+    p.add_argument("--mmd-eta", type=float, default=None, help=f"mmd: actor step per decision (default {d.eta:g})")
+    p.add_argument("--mmd-alpha", type=float, default=None,
+                   help=f"mmd: pull toward the magnet (default {d.alpha:g})")
+    p.add_argument("--mmd-magnet-rate", type=float, default=None,
+                   help=f"mmd: per-game move of the magnet toward the policy (default {d.magnet_rate:g}: the "
+                        "uniform magnet)")
+    q = PsroPlan()
+    p.add_argument("--psro-iterations", type=int, default=None,
+                   help=f"psro: response rounds (default {q.iterations})")
+    p.add_argument("--psro-episodes", type=int, default=None,
+                   help=f"psro: training games of each response (default {q.episodes})")
+    p.add_argument("--psro-eval-episodes", type=int, default=None,
+                   help=f"psro: games per cross-play entry (default {q.eval_episodes})")
     add_param_options(p)
     p.set_defaults(func=run)
 
@@ -117,8 +149,78 @@ def _check_out(out: Path, resume: bool) -> None:
                                "the runs in it, or choose a new folder")
 
 
+def _scheme_options(args):
+    """The scheme's own hyperparameters (validated: a bad value is refused naming its field); options
+    of another scheme are refused."""
+    scheme = getattr(args, "scheme", "alternating")
+    for own, options in (("mmd", _MMD_OPTIONS), ("psro", _PSRO_OPTIONS)):
+        if scheme != own:
+            for attr, _ in options:
+                if getattr(args, attr, None) is not None:
+                    raise HydrotheoryError(f"--{attr.replace('_', '-')} applies only to --scheme {own}")
+    if scheme == "mmd":
+        return MmdConfig(**{f: getattr(args, a) for a, f in _MMD_OPTIONS if getattr(args, a) is not None})
+    if scheme == "psro":
+        return {f: getattr(args, a) for a, f in _PSRO_OPTIONS if getattr(args, a) is not None}
+    return None
+
+
 def run(args: argparse.Namespace) -> int:
     out = Path(args.out)
+    scheme = getattr(args, "scheme", "alternating")
+    options = _scheme_options(args)
+    if scheme == "alternating":
+        return _run_alternating(args, out)
+    if args.resume and scheme == "psro":
+        raise HydrotheoryError("--resume: --scheme psro has no checkpoints; train into a new folder")
+    stored, params = {}, params_from_args(args)
+    if args.resume and scheme == "mmd":
+        stored, stored_params, stored_cfg = _stored_mmd(out)
+        if not (args.config or args.overrides):
+            params = stored_params
+        if all(getattr(args, a) is None for a, _ in _MMD_OPTIONS):
+            options = stored_cfg
+    plan = {key: getattr(args, key) if getattr(args, key) is not None else stored.get(key, PAPER_PLAN[key])
+            for key in PAPER_PLAN}
+    _check(plan, args)
+    if scheme == "psro":
+        for run_ in range(plan["runs"]):       # every plan validated before anything is written
+            PsroPlan(**options, seed=child_seed(plan["seed"], run_))
+    check_output_dir(out, "--out")
+    if not args.resume and out.exists() and any(out.iterdir()):
+        raise HydrotheoryError(f"--out {str(out)!r} exists and is not empty; choose a new folder"
+                               + (" or pass --resume" if scheme == "mmd" else ""))
+    if args.resume and not out.is_dir():
+        raise HydrotheoryError(f"--resume: {str(out)!r} does not exist; nothing to resume")
+    out.mkdir(exist_ok=True)
+    for run_ in range(plan["runs"]):
+        d = runs.run_dir(out, run_)
+        if scheme == "mmd":
+            train_mmd_run(params, d, options, run=run_, seed=plan["seed"], phases=plan["phases"],
+                          episodes_per_phase=plan["episodes_per_phase"],
+                          checkpoint_every=args.checkpoint_every, resume=args.resume)
+        else:
+            write_psro_run(params, d, PsroPlan(**options, seed=child_seed(plan["seed"], run_)),
+                           run=run_, root_seed=plan["seed"])
+        print(f"{scheme} run {run_}: {d}")
+    return 0
+
+
+def _stored_mmd(out: Path):
+    """(plan, params, MmdConfig) of an existing MMD run folder, for --resume without explicit values."""
+    if not out.is_dir():
+        raise HydrotheoryError(f"--resume: {str(out)!r} does not exist; nothing to resume")
+    dirs = [d for d in _run_dirs(out) if runs.manifest_path(d).exists()]
+    if not dirs:
+        raise HydrotheoryError(f"--resume: {str(out)!r} holds no MMD run with a manifest")
+    manifest = read_mmd_manifest(dirs[0])
+    plan = manifest["plan"]
+    stored = {"runs": len(_run_dirs(out)), "seed": plan["seed"], "phases": plan["phases"],
+              "episodes_per_phase": plan["episodes_per_phase"]}
+    return stored, Params.from_dict(manifest["params"]), MmdConfig(**manifest["mmd"])
+
+
+def _run_alternating(args, out: Path) -> int:
     plan, params = _plan(args, out)
     _check(plan, args)
     _check_out(out, args.resume)

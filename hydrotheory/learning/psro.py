@@ -19,6 +19,17 @@ The output is the pair of mixtures.  Training budget per iteration: 2 x ``episod
 ``iterations`` = 15 with 1000 games matches the paper's 6 phases of 5000 (30000 games).
 Seeds: the responses of iteration i train with ``child_seed(seed, 2 i)`` and ``child_seed(seed, 2 i + 1)``;
 matrix entry (a, b) is evaluated with ``child_seed(seed, 10**6 + 1000 a + b)``.
+
+A run directory of ``train --scheme psro`` (:func:`write_psro_run`; every file written atomically,
+after the last iteration: PSRO has no checkpoints)::
+
+    manifest.json                 scheme "psro", its plan, parameters, versions, git, times,
+                                  size and SHA-256 of every other file
+    pursuers.json, evaders.json   the meta-Nash mixtures (hydrotheory.agents.mixtures format,
+                                  members by path relative to the run directory)
+    policies/pursuer_NN.npz       member NN of each population (NN = 0: the uniform policy),
+    policies/evader_NN.npz        in the policy file format of save_policy
+    metagame.json                 the cross-play matrix and the per-iteration history
 """
 from __future__ import annotations
 
@@ -26,16 +37,23 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from hydrotheory.agents.mixtures import Mixture
-from hydrotheory.agents.policies import Policy, softmax_policy
+import json
+from pathlib import Path
+
+from hydrotheory.agents.mixtures import Mixture, save_mixture
+from hydrotheory.agents.policies import Policy, save_policy, softmax_policy
 from hydrotheory.analysis.metagame import solve_zero_sum
-from hydrotheory.core.errors import ParameterError
+from hydrotheory.core.errors import HydrotheoryError, ParameterError
+from hydrotheory.core.io import atomic_write_text, file_record
 from hydrotheory.core.params import Params
 from hydrotheory.core.seeding import child_seed
 from hydrotheory.learning.gap import mixed_value
+from hydrotheory.learning import runs
 from hydrotheory.learning.training import train_learner
 
-__all__ = ["PsroPlan", "PsroState", "psro_iterations"]
+__all__ = ["PsroPlan", "PsroState", "psro_iterations", "write_psro_run", "PSRO_FORMAT"]
+
+PSRO_FORMAT = "hydrotheory-psro-run-v1"
 
 
 @dataclass(frozen=True)
@@ -108,3 +126,36 @@ def psro_iterations(params: Params, plan: PsroPlan, on_iteration=None) -> PsroSt
         state.evaders.append(Policy(br_e.policy.kind, xi=br_e.policy.xi, name=f"psro-e{i + 1}"))
         _extend(params, state, plan)
     return state
+
+
+def write_psro_run(params: Params, out_dir, plan: PsroPlan, *, run: int = 0, root_seed: int | None = None,
+                   on_iteration=None) -> Path:
+    """Run :func:`psro_iterations` and write its run directory (module docstring) into ``out_dir``."""
+    d = Path(out_dir)
+    if not d.parent.is_dir():
+        raise HydrotheoryError(f"output folder {str(d.parent)!r} does not exist")
+    if d.exists() and any(d.iterdir()):
+        raise HydrotheoryError(f"{d}: folder exists and is not empty; refusing to write into it")
+    manifest = runs.new_manifest(params, runs.RunPlan())
+    manifest.update({"format": PSRO_FORMAT, "scheme": "psro", "psro": {k: int(v) for k, v in plan.__dict__.items()},
+                     "plan": {"run": int(run), "root_seed": root_seed, "seed": int(plan.seed),
+                              "training_episodes": 2 * plan.iterations * plan.episodes}, "files": {}})
+    state = psro_iterations(params, plan, on_iteration)
+    d.mkdir(exist_ok=True)
+    files = manifest["files"]
+    sol = solve_zero_sum(state.matrix)
+    for role, members, weights in (("pursuer", state.pursuers, sol.row_mixture),
+                                   ("evader", state.evaders, sol.col_mixture)):
+        specs = []
+        for i, pol in enumerate(members):
+            rel = f"policies/{role}_{i:02d}.npz"
+            files[rel] = save_policy(d / rel, pol.xi, role=np.array(role), scheme=np.array("psro"),
+                                     member=np.array(i), run=np.array(run), seed=np.array(plan.seed, dtype=np.uint64))
+            specs.append(rel)
+        save_mixture(d / f"{role}s.json", specs, weights)
+        files[f"{role}s.json"] = file_record(d / f"{role}s.json")
+    files["metagame.json"] = atomic_write_text(d / "metagame.json", json.dumps(
+        {"matrix": state.matrix.tolist(), "value": float(sol.value), "history": state.history}, indent=1) + "\n")
+    manifest["finished"] = runs._now()
+    runs.write_manifest(d, manifest)
+    return d

@@ -1,0 +1,467 @@
+r"""Magnetic mirror descent (MMD): both learners in the same games, the actor pulled toward a magnet.
+
+Sokota, D'Orazio, Kolter, Loizou, Lanctot, Mitliagkas, Brown & Kroer, "A unified approach to
+reinforcement learning, quantal response equilibria, and two-player zero-sum games", ICLR 2023.
+With the negative-entropy mirror map, MMD's step on a softmax policy pi = softmax(theta) with
+action values q, step size eta, regularisation strength alpha and magnet rho is
+``pi_{t+1} ∝ [pi_t rho^(eta alpha) exp(eta q)]^(1 / (1 + eta alpha))`` (their Eq. 5 / Algorithm 1,
+closed form for the entropy regulariser); in logits,
+``theta_{t+1} = (theta_t + eta q + eta alpha log rho) / (1 + eta alpha)``.  Its fixed point is
+``theta* = log rho + q* / alpha``: the quantal response (logit QRE at temperature alpha) relative
+to the magnet, to which simultaneous MMD converges in the last iterate in two-player zero-sum
+games (their Theorem 3.4 / Sec. 3.2).
+
+Here the policy is the softmax-linear one of Sec. III.A with weights ``xi`` on the scaled features,
+and ``q`` is the natural-gradient estimate ``w`` of :mod:`hydrotheory.learning.nac` (with
+compatible features, ``psi . w`` is the least-squares advantage, so ``w`` plays the role of the
+action values in the actor's coordinates; Kakade 2001, Peters & Schaal 2008).  After every
+decision of a learner the traces, critic and advantage weights are updated exactly as in
+:func:`hydrotheory.learning.nac.nac_update` (called with ``alpha_actor = 0`` and no box), then
+the actor takes the MMD step **instead of the hard box on xi**::
+
+    xi <- (xi + eta * w + eta * alpha * xi_magnet) / (1 + eta * alpha)
+
+``xi_magnet`` is the magnet in logit coordinates (log rho up to a per-action constant).  The
+default magnet is the uniform policy, ``xi_magnet = 0`` (the paper's start policy, and Sokota et
+al.'s default magnet in the QRE setting).  With ``magnet_rate = r > 0`` the magnet moves slowly
+toward the current policy after every game, ``xi_magnet <- (1 - r) xi_magnet + r xi`` -- the
+geometric mixture ``rho <- rho^(1 - r) pi^r`` of Sokota et al.'s moving-magnet variant (their
+Sec. 4 / Appendix, "MMD with a moving magnet"), which targets the Nash equilibrium rather than the
+QRE of the fixed magnet.
+
+Bounded without the box: if ``|w| <= W`` elementwise for all steps, each step is a convex
+combination of ``xi`` and ``w / alpha + xi_magnet`` (weights ``1 / (1 + eta alpha)`` and
+``eta alpha / (1 + eta alpha)``), so ``|xi| <= max(|xi_0|, W / alpha + max|xi_magnet|)``
+(``tests/test_schemes.py`` checks it and the QRE fixed point on a matrix game).
+
+Simultaneous learning: :func:`learn_episode_both` plays one game in which a pursuer learner and
+an evader learner (with teams: every swimmer of a team shares its team's actor and critic, own
+traces) both learn, with the random stream consumed exactly as in
+:func:`hydrotheory.learning.training.learn_episode` and :func:`hydrotheory.sim.game.run_episode`.
+The alternating scheme is untouched (its kernel is :func:`hydrotheory.learning.training.learn_episode`).
+
+A run directory of ``train --scheme mmd`` (:func:`train_mmd_run`), every file written atomically::
+
+    manifest.json               scheme "mmd", its hyperparameters, parameters, plan, versions, git,
+                                times, and the size and SHA-256 of every other file
+    episodes.parquet            one row per game: run, episode, T, T_over_Tmax, captured
+    policies/pursuer.npz        the final (or latest) policies, in the policy file format of
+    policies/evader.npz         hydrotheory.agents.policies.save_policy (learner arrays included)
+    policies/EEEEEEE_<role>.npz both policies after EEEEEEE games (at every checkpoint)
+    checkpoint.npz              both learners, both magnets, the log so far (the commit point)
+
+Game ``k`` of run ``r`` draws from ``SeedSequence(seed, spawn_key=(r, k))``; checkpoints fall
+between games and hold every array the next game reads, so a run killed at any moment (even
+``kill -9``) resumes from its last checkpoint and ends byte-identical to an uninterrupted one
+(the manifest excepted: it records the resume times).
+"""
+from __future__ import annotations
+
+import fcntl
+import hashlib
+import io
+import json
+import math
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import numpy as np
+import pyarrow as pa
+import pyarrow.parquet as pq
+
+from hydrotheory.agents.policies import N_ACTIONS, SOFTMAX, Policy, save_policy
+from hydrotheory.core.errors import HydrotheoryError, ParameterError
+from hydrotheory.core.io import atomic_savez, atomic_write_bytes, file_record
+from hydrotheory.core.jit import jit, leaf_jit
+from hydrotheory.core.params import Params
+from hydrotheory.learning import runs
+from hydrotheory.learning.nac import (ALPHA_ACTOR, DISCOUNT, XI_BOUND, compatible_features, hyper_array,
+                                      nac_update, td_error)
+from hydrotheory.learning.training import _scaled, episode_stream, feature_scale
+from hydrotheory.physics.dynamics import WORK_COLUMNS
+from hydrotheory.physics.sensing import N_FEATURES, sense
+from hydrotheory.sim.game import game_of, team_start
+from hydrotheory.sim.step import advance, begin_decision, count_captures, nearest_opponents, record_last, row_width
+
+__all__ = ["MmdConfig", "MmdState", "mmd_actor_step", "learn_episode_both", "mmd_episodes", "train_mmd_run",
+           "load_mmd_policies", "policy_path", "read_mmd_manifest", "MMD_FORMAT", "MMD_CHECKPOINT_FORMAT", "SIDES"]
+
+MMD_FORMAT = "hydrotheory-mmd-run-v1"
+MMD_CHECKPOINT_FORMAT = "hydrotheory-mmd-checkpoint-v1"
+SIDES = ("pursuer", "evader")                   # side 0, side 1 of the stacked arrays
+_LOG_COLUMNS = ("run", "episode", "T", "T_over_Tmax", "captured")
+
+
+@dataclass(frozen=True)
+class MmdConfig:
+    """MMD's hyperparameters (module docstring); critic and advantage steps are ``params.learner``'s.
+
+    eta : actor step per decision (the role of ``learner.alpha_actor`` in the alternating scheme).
+    alpha : strength of the pull toward the magnet; the fixed point is xi = xi_magnet + w / alpha.
+    magnet_rate : per-game move of the magnet toward the current policy (0: the uniform magnet stays).
+    """
+
+    eta: float = 1e-4
+    alpha: float = 0.1
+    magnet_rate: float = 0.0
+
+    def __post_init__(self):
+        for name, lo, hi, lo_open in (("eta", 0.0, 1.0, True), ("alpha", 0.0, 1e6, True),
+                                      ("magnet_rate", 0.0, 1.0, False)):
+            v = getattr(self, name)
+            ok = (not isinstance(v, bool) and isinstance(v, (int, float, np.floating, np.integer))
+                  and math.isfinite(v) and (v > lo if lo_open else v >= lo) and v <= hi)
+            if not ok:
+                raise ParameterError(f"mmd.{name} must be a finite number in {'(' if lo_open else '['}{lo:g}, "
+                                     f"{hi:g}], got {v!r}")
+        if self.eta * self.alpha > 1.0:
+            raise ParameterError(f"mmd.alpha: eta * alpha = {self.eta * self.alpha:g} must be <= 1 (a step may "
+                                 "pull at most halfway to the magnet)")
+
+    def as_dict(self) -> dict:
+        return {k: float(v) for k, v in asdict(self).items()}
+
+    def array(self) -> np.ndarray:
+        return np.array([self.eta, self.alpha])
+
+
+@leaf_jit
+def mmd_actor_step(xi, w, magnet, eta, alpha):
+    """xi <- (xi + eta w + eta alpha magnet) / (1 + eta alpha), in place (any 2-d shape)."""
+    s = 1.0 / (1.0 + eta * alpha)
+    for b in range(xi.shape[0]):
+        for j in range(xi.shape[1]):
+            xi[b, j] = (xi[b, j] + eta * w[b, j] + eta * alpha * magnet[b, j]) * s
+
+
+# learn_episode_both calls kernels of nac.py, policies.py, step.py, training.py; hydrotheory.core.jit
+# keys the on-disk cache on every package source, so an edit to any of them recompiles it.
+@jit
+def learn_episode_both(st, table, consts, seats, needs, mu, max_decisions, learners, side, c, hp, mhp,
+                       xi, v, w, magnet, rng, traj):
+    """Play one game from ``st`` (N, 3) while the learners of both teams update in place.
+
+    ``learners``: indices of the learning swimmers, ``side[m]`` 0 (pursuer team) or 1 (evader team);
+    ``xi`` (2, 3, 13), ``v`` (2, 13), ``w`` (2, 3, 13), ``magnet`` (2, 3, 13): each team's actor, critic,
+    advantage weights and magnet, on the scaled features (scales ``c``); ``hp``: the
+    :func:`hydrotheory.learning.nac.hyper_array` with ``alpha_actor = 0`` and no box; ``mhp`` = (eta,
+    alpha).  Other swimmers play ``seats`` (``needs``: which of them sense).  The random stream is
+    consumed as in :func:`hydrotheory.learning.training.learn_episode`.  Returns (T, every evader
+    captured).
+    """
+    n = st.shape[0]
+    n_l = learners.shape[0]
+    alive = np.ones(n, dtype=np.int64)
+    F = np.zeros((n, N_FEATURES))
+    raw = np.zeros((n_l, N_FEATURES))
+    X_next = np.zeros((n_l, N_FEATURES))
+    e = np.zeros((n_l, N_FEATURES))
+    z = np.zeros((n_l, N_ACTIONS, N_FEATURES))
+    psi = np.zeros((N_ACTIONS, N_FEATURES))
+    probs = np.zeros((n, N_ACTIONS))
+    pstate = np.zeros((n, 1))
+    actions = np.zeros(n, dtype=np.int64)
+    target = np.zeros(n, dtype=np.int64)
+    done = np.zeros(n_l, dtype=np.bool_)
+    work = np.zeros((WORK_COLUMNS, n))
+    capture_k = np.full(n, -1, dtype=np.int64)
+    for m in range(n_l):
+        seats.xi[learners[m]] = xi[side[m]]
+    nearest_opponents(st, alive, table, target)
+    for m in range(n_l):
+        sense(raw[m], st, alive, table, learners[m], mu, True, consts.boundary)
+        _scaled(raw[m], c, F[learners[m]])
+    for k in range(max_decisions):
+        begin_decision(st, alive, table, consts, seats, needs, mu, k, F, target, pstate, probs, actions, rng, traj)
+        advance(st, alive, actions, table, consts, seats, k, target, work, rng)
+        over = count_captures(table, alive, capture_k, k) == 0
+        for m in range(n_l):
+            i = learners[m]
+            s = side[m]
+            if done[m]:
+                continue
+            terminal = over or alive[i] == 0
+            if not terminal:
+                sense(raw[m], st, alive, table, i, mu, False, consts.boundary)
+                _scaled(raw[m], c, X_next[m])
+            compatible_features(F[i], probs[i], actions[i], psi)
+            reward = -1.0 if s == 0 else 1.0
+            delta = td_error(reward, v[s], F[i], X_next[m], hp[DISCOUNT], terminal)
+            nac_update(xi[s], v[s], w[s], e[m], z[m], F[i], psi, delta, hp)     # alpha_actor = 0: xi kept
+            mmd_actor_step(xi[s], w[s], magnet[s], mhp[0], mhp[1])
+            for q in range(n_l):
+                if side[q] == s:
+                    seats.xi[learners[q]] = xi[s]
+            done[m] = terminal
+            if not terminal:
+                F[i] = X_next[m]
+        if over:
+            record_last(traj, k + 1, st, alive, table, consts.tau, actions, target)
+            return k + 1, True
+        if n > 2:
+            nearest_opponents(st, alive, table, target)
+    record_last(traj, max_decisions, st, alive, table, consts.tau, actions, target)
+    return max_decisions, False
+
+
+# -- both learners' state ------------------------------------------------------------------------
+@dataclass
+class MmdState:
+    """Stacked arrays, side 0 the pursuer team, side 1 the evader team, on the scaled features."""
+
+    xi: np.ndarray          # (2, 3, 13)
+    v: np.ndarray           # (2, 13)
+    w: np.ndarray           # (2, 3, 13)
+    magnet: np.ndarray      # (2, 3, 13)
+
+    @classmethod
+    def uniform(cls) -> "MmdState":
+        """Both policies uniform (xi = 0, Sec. III.B), critics and advantages zero, the uniform magnet."""
+        return cls(np.zeros((2, N_ACTIONS, N_FEATURES)), np.zeros((2, N_FEATURES)),
+                   np.zeros((2, N_ACTIONS, N_FEATURES)), np.zeros((2, N_ACTIONS, N_FEATURES)))
+
+    def arrays(self) -> dict:
+        return {"xi": self.xi, "v": self.v, "w": self.w, "magnet": self.magnet}
+
+    def copy(self) -> "MmdState":
+        return MmdState(self.xi.copy(), self.v.copy(), self.w.copy(), self.magnet.copy())
+
+    def policy(self, role: str, scale, name: str | None = None) -> Policy:
+        """The softmax-linear policy of ``role`` on the foundation's raw features."""
+        s = SIDES.index(role)
+        return Policy(SOFTMAX, xi=np.ascontiguousarray(self.xi[s] * scale), name=name or f"mmd {role}")
+
+
+def _mmd_hyper(params: Params) -> np.ndarray:
+    hp = hyper_array(params.learner)
+    hp[ALPHA_ACTOR] = 0.0          # the actor step is MMD's, not nac_update's
+    hp[XI_BOUND] = 0.0             # and there is no box
+    return hp
+
+
+def mmd_episodes(params: Params, cfg: MmdConfig, state: MmdState, episodes, *, seed: int, key: tuple = (),
+                 on_episode=None):
+    """Simultaneous MMD learning over ``episodes`` (iterable of ints); ``state`` is updated in place.
+
+    Game ``k`` draws from ``episode_stream(seed, key + (k,))``; after it the magnets move by
+    ``cfg.magnet_rate``; ``on_episode(k, T, captured)`` follows.  Returns (T, captured) arrays.
+    """
+    n_p, n_e = params.game.n_pursuers, params.game.n_evaders
+    seat = Policy(SOFTMAX, name="learner")
+    game = game_of(params, [seat] * (n_p + n_e), n_p)
+    learners = np.arange(n_p + n_e)
+    side = np.array([0] * n_p + [1] * n_e, dtype=np.int64)
+    needs = game.needs.copy()
+    needs[:] = False                            # every swimmer learns and senses itself
+    c, hp, mhp, n_max = feature_scale(params), _mmd_hyper(params), cfg.array(), params.max_decisions
+    none = np.zeros((0, row_width(n_p + n_e)))
+    r = cfg.magnet_rate
+    Ts, caps = [], []
+    for k in episodes:
+        rng = episode_stream(seed, tuple(key) + (k,))
+        st = team_start(params, n_p, n_e, rng)
+        T, cap = learn_episode_both(st, game.table, game.consts, game.seats, needs, game.mu, n_max, learners,
+                                    side, c, hp, mhp, state.xi, state.v, state.w, state.magnet, rng, none)
+        if r > 0.0:
+            state.magnet[:] = (1.0 - r) * state.magnet + r * state.xi
+        Ts.append(T)
+        caps.append(cap)
+        if on_episode is not None:
+            on_episode(k, T, cap)
+    return np.array(Ts, dtype=np.int64), np.array(caps, dtype=bool)
+
+
+# -- the run directory ---------------------------------------------------------------------------
+def _checksum(arrays: dict) -> str:
+    h = hashlib.sha256()
+    for key in sorted(arrays):
+        a = np.ascontiguousarray(arrays[key])
+        h.update(f"{key}|{a.dtype.str}|{a.shape}|".encode())
+        h.update(a.tobytes())
+    return h.hexdigest()
+
+
+def _checkpoint_path(d: Path) -> Path:
+    return d / "checkpoint.npz"
+
+
+def policy_path(d, role: str, episodes: int | None = None) -> Path:
+    """``policies/<role>.npz`` (latest) or ``policies/EEEEEEE_<role>.npz`` (after ``episodes`` games)."""
+    return Path(d) / "policies" / (f"{role}.npz" if episodes is None else f"{episodes:07d}_{role}.npz")
+
+
+def _write_checkpoint(d: Path, done: int, state: MmdState, T, cap, params: Params, cfg: MmdConfig, plan) -> dict:
+    arrays = {"params_digest": np.array(params.digest()), "mmd": np.array(repr(cfg.as_dict())),
+              "seed": np.array(plan["seed"], dtype=np.uint64), "run": np.array(plan["run"], dtype=np.int64),
+              "done": np.array(done, dtype=np.int64), "T": np.asarray(T, dtype=np.int64),
+              "captured": np.asarray(cap, dtype=bool), **state.arrays()}
+    return atomic_savez(_checkpoint_path(d), format=np.array(MMD_CHECKPOINT_FORMAT),
+                        checksum=np.array(_checksum(arrays)), **arrays)
+
+
+def _read_checkpoint(d: Path, params: Params, cfg: MmdConfig, plan):
+    """(done, state, T, captured) of the checkpoint, or None if there is none; refuses a foreign one."""
+    path = _checkpoint_path(d)
+    if not path.exists():
+        return None
+    try:
+        with np.load(path, allow_pickle=False) as z:
+            arrays = {k: z[k] for k in z.files}
+    except (ValueError, OSError, EOFError, KeyError) as exc:
+        raise HydrotheoryError(f"{path}: unreadable checkpoint ({exc}); move it away to restart the run") from None
+    if str(arrays.pop("format", "")) != MMD_CHECKPOINT_FORMAT or str(arrays.pop("checksum", "")) != _checksum(arrays):
+        raise HydrotheoryError(f"{path}: not an intact MMD checkpoint (format or checksum); move it away to "
+                               "restart the run")
+    want = {"params_digest": params.digest(), "mmd": repr(cfg.as_dict()), "seed": plan["seed"], "run": plan["run"]}
+    for key, value in want.items():
+        got = str(arrays[key]) if key in ("params_digest", "mmd") else arrays[key].item()
+        if got != value:
+            raise HydrotheoryError(f"{path}: checkpoint belongs to another run ({key} = {got!r}, expected {value!r})")
+    state = MmdState(*(np.array(arrays[k], dtype=np.float64) for k in ("xi", "v", "w", "magnet")))
+    return int(arrays["done"]), state, np.array(arrays["T"]), np.array(arrays["captured"])
+
+
+def episode_log_bytes(run: int, T, captured, max_decisions: int) -> bytes:
+    T = np.asarray(T, dtype=np.int64)
+    table = pa.table({"run": np.full(len(T), run, dtype=np.int64), "episode": np.arange(len(T), dtype=np.int64),
+                      "T": T, "T_over_Tmax": T / float(max_decisions), "captured": np.asarray(captured, dtype=bool)})
+    buf = io.BytesIO()
+    pq.write_table(table, buf)
+    return buf.getvalue()
+
+
+def _write_policies(d: Path, state: MmdState, c, plan, done: int) -> dict:
+    out = {}
+    for s, role in enumerate(SIDES):
+        for path in (policy_path(d, role, done), policy_path(d, role)):
+            out[path.relative_to(d).as_posix()] = save_policy(
+                path, state.xi[s] * c, critic=state.v[s] * c, advantage=state.w[s] * c, feature_scale=c,
+                xi_scaled=state.xi[s], critic_scaled=state.v[s], advantage_scaled=state.w[s],
+                magnet_scaled=state.magnet[s], role=np.array(role), scheme=np.array("mmd"),
+                episodes=np.array(done, dtype=np.int64), run=np.array(plan["run"]),
+                seed=np.array(plan["seed"], dtype=np.uint64))
+    return out
+
+
+class _Locked:
+    """An exclusive flock on ``run.lock`` (released when the process dies)."""
+
+    def __init__(self, d: Path):
+        self.path = d / "run.lock"
+
+    def __enter__(self):
+        self.fh = open(self.path, "a")
+        try:
+            fcntl.flock(self.fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            self.fh.close()
+            raise HydrotheoryError(f"{self.path.parent}: another process is training this run") from None
+        return self
+
+    def __exit__(self, *exc):
+        self.fh.close()
+
+
+def _new_manifest(params: Params, cfg: MmdConfig, plan: dict) -> dict:
+    base = runs.new_manifest(params, runs.RunPlan())
+    base.update({"format": MMD_FORMAT, "scheme": "mmd", "mmd": cfg.as_dict(), "plan": dict(plan), "files": {}})
+    return base
+
+
+def _check_resumable(manifest: dict, params: Params, cfg: MmdConfig, plan: dict, d: Path) -> None:
+    if manifest.get("format") != MMD_FORMAT:
+        raise HydrotheoryError(f"{d}: not an MMD run (format != {MMD_FORMAT!r})")
+    if manifest.get("params_digest") != params.digest():
+        raise HydrotheoryError(f"{d}: cannot resume with other parameters than the run was started with")
+    if manifest.get("mmd") != cfg.as_dict():
+        raise HydrotheoryError(f"{d}: cannot resume with other MMD hyperparameters ({cfg.as_dict()}) than the run "
+                               f"was started with ({manifest.get('mmd')})")
+    for name in ("run", "seed"):
+        if manifest["plan"].get(name) != plan[name]:
+            raise HydrotheoryError(f"{d}: cannot resume with {name} = {plan[name]}; the run was started with "
+                                   f"{name} = {manifest['plan'].get(name)}")
+    if plan["episodes_per_phase"] != manifest["plan"].get("episodes_per_phase"):
+        raise HydrotheoryError(f"{d}: cannot resume with episodes_per_phase = {plan['episodes_per_phase']}; the run "
+                               f"was started with {manifest['plan'].get('episodes_per_phase')}")
+    if plan["phases"] < manifest["plan"].get("phases", 0):
+        raise HydrotheoryError(f"{d}: cannot resume with phases = {plan['phases']}; the run was started "
+                               f"with {manifest['plan']['phases']} (phases can only grow)")
+
+
+def train_mmd_run(params: Params, out_dir, cfg: MmdConfig, *, run: int = 0, seed: int = 0, phases: int = 6,
+                  episodes_per_phase: int = 5000, checkpoint_every: int = 250, resume: bool = False,
+                  on_episode=None) -> Path:
+    """Train one MMD run (module docstring) of ``phases x episodes_per_phase`` games into ``out_dir``.
+
+    The equal budget of the alternating scheme: as many games, each one training both learners
+    (``phases`` only counts games here; nothing alternates).  Checkpoints every
+    ``checkpoint_every`` games and at the end; ``resume=True`` continues from the last checkpoint
+    (``phases`` may grow).  ``on_episode(k, T, captured)`` after every game.  Returns the folder.
+    """
+    for name, value, lo in (("run", run, 0), ("seed", seed, 0), ("phases", phases, 1),
+                            ("episodes_per_phase", episodes_per_phase, 1), ("checkpoint_every", checkpoint_every, 1)):
+        if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < lo:
+            raise HydrotheoryError(f"{name} must be an integer >= {lo}, got {value!r}")
+    d = Path(out_dir)
+    episodes = int(phases) * int(episodes_per_phase)
+    plan = {"run": int(run), "seed": int(seed), "phases": int(phases), "episodes_per_phase": int(episodes_per_phase),
+            "episodes": episodes, "checkpoint_every": int(checkpoint_every)}
+    if not d.parent.is_dir():
+        raise HydrotheoryError(f"output folder {str(d.parent)!r} does not exist")
+    manifest = None
+    if runs.manifest_path(d).exists():
+        if not resume:
+            raise HydrotheoryError(f"{d}: a run already exists there; pass resume=True (--resume) to continue it")
+        manifest = read_mmd_manifest(d)
+        _check_resumable(manifest, params, cfg, plan, d)
+    elif d.exists() and any(p.name != "run.lock" and not p.name.endswith(".tmp") for p in d.iterdir()):
+        raise HydrotheoryError(f"{d}: folder exists, is not empty and has no manifest; refusing to write into it")
+    d.mkdir(exist_ok=True)
+    with _Locked(d):
+        runs.remove_stale(d)
+        got = _read_checkpoint(d, params, cfg, plan) if manifest is not None else None
+        if manifest is None:
+            manifest = _new_manifest(params, cfg, plan)
+        else:
+            manifest["resumed"].append({"time": runs._now(), "git": runs._git_state(), "phases": int(phases)})
+            manifest["plan"].update(phases=int(phases), episodes=episodes, checkpoint_every=int(checkpoint_every))
+            manifest["finished"] = None
+        done, state, T_all, cap_all = got if got is not None else (0, MmdState.uniform(), np.zeros(0, np.int64),
+                                                                   np.zeros(0, bool))
+        runs.write_manifest(d, manifest)
+        c, files = feature_scale(params), manifest.setdefault("files", {})
+        while done < episodes:
+            end = min(episodes, (done // checkpoint_every + 1) * checkpoint_every)
+            T, cap = mmd_episodes(params, cfg, state, range(done, end), seed=seed, key=(run,), on_episode=on_episode)
+            T_all, cap_all, done = np.concatenate([T_all, T]), np.concatenate([cap_all, cap]), end
+            files["episodes.parquet"] = atomic_write_bytes(runs.episodes_path(d), episode_log_bytes(
+                run, T_all, cap_all, params.max_decisions))
+            files.update(_write_policies(d, state, c, plan, done))
+            runs.write_manifest(d, manifest)
+            _write_checkpoint(d, done, state, T_all, cap_all, params, cfg, plan)
+        files["checkpoint.npz"] = file_record(_checkpoint_path(d))
+        manifest["finished"] = runs._now()
+        runs.write_manifest(d, manifest)
+    return d
+
+
+def read_mmd_manifest(d) -> dict:
+    """The manifest of an MMD run directory, refused in one line if it is not one."""
+    path = runs.manifest_path(d)
+    try:
+        manifest = json.loads(path.read_text())
+    except (OSError, UnicodeDecodeError, ValueError) as exc:
+        raise HydrotheoryError(f"{path}: unreadable manifest ({exc})") from None
+    if not isinstance(manifest, dict) or manifest.get("format") != MMD_FORMAT or not isinstance(
+            manifest.get("plan"), dict):
+        raise HydrotheoryError(f"{path}: not an MMD run manifest (format != {MMD_FORMAT!r})")
+    return manifest
+
+
+def load_mmd_policies(d, episodes: int | None = None) -> dict:
+    """{role: Policy} of an MMD run directory: the latest, or after ``episodes`` games."""
+    from_file = {}
+    for role in SIDES:
+        with np.load(policy_path(d, role, episodes), allow_pickle=False) as z:
+            from_file[role] = Policy(SOFTMAX, xi=np.array(z["xi"], dtype=np.float64), name=f"mmd {role}")
+    return from_file
