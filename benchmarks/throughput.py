@@ -21,14 +21,19 @@ import time
 
 MEASURE = """
 import sys, time
-try:
+import os
+# Decide the layout from the files of the tree measured: an import attempt would fall through to
+# the editable install of the working tree for a module the old tree lacks.
+if os.path.exists(os.path.join(sys.argv[4], "hydrotheory", "sim", "game.py")):
     from hydrotheory.sim.game import play_episode
     from hydrotheory.core.params import Params
     from hydrotheory.agents.policies import random_policy
-except ImportError:                                   # the flat layout before the layered package
+else:                                                 # the flat layout before the layered package
     from hydrotheory.game import play_episode
     from hydrotheory.params import Params
     from hydrotheory.policies import random_policy
+assert os.path.dirname(os.path.dirname(os.path.abspath(play_episode.__code__.co_filename))).startswith(
+    os.path.abspath(sys.argv[4])), "measured a module outside the tree"
 episodes, repeats, max_decisions = (int(a) for a in sys.argv[1:4])
 p = Params()
 if max_decisions > 0:
@@ -49,7 +54,7 @@ def pair_rate(path: str, episodes: int, repeats: int = 3, max_decisions: int = 0
     env = dict(os.environ, PYTHONPATH=path, OMP_NUM_THREADS="1")
     if plain:
         env["NUMBA_DISABLE_JIT"] = "1"
-    out = subprocess.run([sys.executable, "-c", MEASURE, str(episodes), str(repeats), str(max_decisions)],
+    out = subprocess.run([sys.executable, "-c", MEASURE, str(episodes), str(repeats), str(max_decisions), path],
                          env=env, capture_output=True, text=True, check=True, cwd=path)
     return float(out.stdout.strip().splitlines()[-1])
 
