@@ -32,7 +32,7 @@ def _softmax(x):
 def test_mmd_step_converges_to_the_logit_qre_of_a_zero_sum_matrix_game():
     """Simultaneous MMD with exact action values q = A y, -A^T x on a biased rock-paper-scissors:
     the last iterate reaches the fixed point theta = magnet + q / alpha (the QRE relative to the
-    magnet; Sokota et al. 2023, Theorem 3.4), from any start."""
+    magnet; Sokota et al. 2023), from any start."""
     A = np.array([[0.0, -1.0, 2.0], [1.0, 0.0, -1.0], [-1.0, 1.0, 0.0]])
     eta, alpha = 0.1, 0.5
     magnet = np.array([[0.3, -0.2, 0.0]])

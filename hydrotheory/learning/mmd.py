@@ -4,12 +4,12 @@ Sokota, D'Orazio, Kolter, Loizou, Lanctot, Mitliagkas, Brown & Kroer, "A unified
 reinforcement learning, quantal response equilibria, and two-player zero-sum games", ICLR 2023.
 With the negative-entropy mirror map, MMD's step on a softmax policy pi = softmax(theta) with
 action values q, step size eta, regularisation strength alpha and magnet rho is
-``pi_{t+1} ∝ [pi_t rho^(eta alpha) exp(eta q)]^(1 / (1 + eta alpha))`` (their Eq. 5 / Algorithm 1,
-closed form for the entropy regulariser); in logits,
+``pi_{t+1} ∝ [pi_t rho^(eta alpha) exp(eta q)]^(1 / (1 + eta alpha))`` (the closed form of their
+MMD step for the entropy regulariser); in logits,
 ``theta_{t+1} = (theta_t + eta q + eta alpha log rho) / (1 + eta alpha)``.  Its fixed point is
-``theta* = log rho + q* / alpha``: the quantal response (logit QRE at temperature alpha) relative
-to the magnet, to which simultaneous MMD converges in the last iterate in two-player zero-sum
-games (their Theorem 3.4 / Sec. 3.2).
+``theta* = log rho + q* / alpha``: the quantal response (logit QRE at temperature alpha)
+relative to the magnet, to which simultaneous MMD converges in the last iterate in two-player
+zero-sum games for small enough eta (their main convergence result).
 
 Here the policy is the softmax-linear one of Sec. III.A with weights ``xi`` on the scaled features,
 and ``q`` is the natural-gradient estimate ``w`` of :mod:`hydrotheory.learning.nac` (with
@@ -22,12 +22,12 @@ the actor takes the MMD step **instead of the hard box on xi**::
     xi <- (xi + eta * w + eta * alpha * xi_magnet) / (1 + eta * alpha)
 
 ``xi_magnet`` is the magnet in logit coordinates (log rho up to a per-action constant).  The
-default magnet is the uniform policy, ``xi_magnet = 0`` (the paper's start policy, and Sokota et
-al.'s default magnet in the QRE setting).  With ``magnet_rate = r > 0`` the magnet moves slowly
-toward the current policy after every game, ``xi_magnet <- (1 - r) xi_magnet + r xi`` -- the
-geometric mixture ``rho <- rho^(1 - r) pi^r`` of Sokota et al.'s moving-magnet variant (their
-Sec. 4 / Appendix, "MMD with a moving magnet"), which targets the Nash equilibrium rather than the
-QRE of the fixed magnet.
+default magnet is the uniform policy, ``xi_magnet = 0`` (the paper's start policy; with it the
+fixed point is the plain logit QRE, ``xi* = w* / alpha``).  With ``magnet_rate = r > 0`` the magnet moves slowly
+toward the current policy after every game, ``xi_magnet <- (1 - r) xi_magnet + r xi``, the
+geometric mixture ``rho <- rho^(1 - r) pi^r``: Sokota et al. reach Nash equilibria rather than
+the QRE of a fixed magnet by letting the magnet follow the policy; this exponential moving
+average is our choice of how it follows.
 
 Bounded without the box: if ``|w| <= W`` elementwise for all steps, each step is a convex
 combination of ``xi`` and ``w / alpha + xi_magnet`` (weights ``1 / (1 + eta alpha)`` and
@@ -96,9 +96,14 @@ _LOG_COLUMNS = ("run", "episode", "T", "T_over_Tmax", "captured")
 class MmdConfig:
     """MMD's hyperparameters (module docstring); critic and advantage steps are ``params.learner``'s.
 
-    eta : actor step per decision (the role of ``learner.alpha_actor`` in the alternating scheme).
+    eta : actor step per decision (the role of ``learner.alpha_actor`` in the alternating scheme,
+        and the same default).
     alpha : strength of the pull toward the magnet; the fixed point is xi = xi_magnet + w / alpha.
+        The default is a guess at the scale that keeps w / alpha within the alternating scheme's
+        box (``learner.xi_bound``); it is not tuned.
     magnet_rate : per-game move of the magnet toward the current policy (0: the uniform magnet stays).
+
+    Each field is refused, by name, outside its range; eta * alpha <= 1 as well.
     """
 
     eta: float = 1e-4
