@@ -14,6 +14,7 @@ import re
 from pathlib import Path
 
 import pandas as pd
+from tqdm import tqdm
 
 from hydrotheory.commands._common import (MAX_EPISODES, add_param_options, check_int, check_output_dir,
                                           check_seed, check_workers, params_from_args)
@@ -38,15 +39,19 @@ _RUN_DIR = re.compile(r"^run\d+$")
 
 def register(sub) -> None:
     p = sub.add_parser(
-        "train", help="train pursuer and evader in alternating phases",
+        "train", help="train pursuer and evader (alternating phases; or --scheme mmd / psro)",
         description="Train independent runs (run0, run1, ... under --out) of alternating phases: phase 1 the "
                     "pursuer against the frozen uniform evader, phase 2 the evader against the frozen phase-1 "
                     "pursuer, and so on. Runs go in parallel, one progress bar each; a per-phase summary is "
                     "printed at the end. With --resume, a killed run continues from its last checkpoint and "
                     "ends identical to an uninterrupted one, and damaged or missing files of a run are "
-                    "rebuilt; the plan and parameters default to the stored ones.")
-    p.add_argument("--scheme", choices=SCHEMES, default="alternating",
-                   help="alternating phases (default, Sec. III.B); mmd: magnetic mirror descent, both learners "
+                    "rebuilt; the plan and parameters default to the stored ones. --scheme mmd: both learners learn in the "
+                    "same games by magnetic mirror descent (phases x episodes-per-phase games per run; checkpoints, "
+                    "and --resume continues a killed run identically, but damaged files are not rebuilt; "
+                    "policies/pursuer.npz, evader.npz). --scheme psro: policy-space response "
+                    "oracles (pursuers.json, evaders.json mixtures and their members; no checkpoints).")
+    p.add_argument("--scheme", choices=SCHEMES, default=None,
+                   help="alternating phases (default, Sec. III.B; with --resume: the stored run's scheme); mmd: magnetic mirror descent, both learners "
                         "in the same games, phases x episodes-per-phase games; psro: policy-space response "
                         "oracles (meta-Nash mixtures)")
     p.add_argument("--runs", type=int, default=None, help="independent runs (default 3)")
@@ -57,9 +62,11 @@ def register(sub) -> None:
     p.add_argument("--out", required=True, metavar="DIR", help="folder of the run directories")
     p.add_argument("--resume", action="store_true", help="continue the runs in DIR")
     p.add_argument("--workers", type=int, default=None,
-                   help="processes (default: one per run, at most 4 per core)")
-    p.add_argument("--checkpoint-every", type=int, default=250, metavar="K",
-                   help="episodes between checkpoints (default 250; phase ends always)")
+                   help="processes (default: one per run, at most 4 per core); alternating only: mmd and psro "
+                        "runs go one after another")
+    p.add_argument("--checkpoint-every", type=int, default=None, metavar="K",
+                   help="episodes between checkpoints (default 250; phase ends always; mmd --resume: the stored "
+                        "value; psro has none)")
     p.add_argument("--trajectory-every", type=int, default=None, metavar="K",
                    help="keep the trajectory of every K-th episode of a phase (default 250)")
     p.add_argument("--trajectory-last", type=int, default=None, metavar="N",
@@ -165,9 +172,27 @@ def _scheme_options(args):
     return None
 
 
+def _scheme(args, out: Path) -> str:
+    """--scheme, else (with --resume) the scheme of the stored runs, else alternating."""
+    if getattr(args, "scheme", None) is not None:
+        return args.scheme
+    if args.resume and out.is_dir():
+        dirs = [d for d in _run_dirs(out) if runs.manifest_path(d).exists()]
+        try:
+            if dirs and read_mmd_manifest(dirs[0]):
+                return "mmd"
+        except HydrotheoryError:
+            pass                           # not an MMD run: the alternating path says what is wrong
+    return "alternating"
+
+
 def run(args: argparse.Namespace) -> int:
     out = Path(args.out)
-    scheme = getattr(args, "scheme", "alternating")
+    args.scheme = scheme = _scheme(args, out)
+    if args.resume and scheme == "mmd" and args.checkpoint_every is None:
+        args.checkpoint_every = _stored_mmd(out)[0]["checkpoint_every"]
+    if args.checkpoint_every is None:
+        args.checkpoint_every = 250
     options = _scheme_options(args)
     if scheme == "alternating":
         return _run_alternating(args, out)
@@ -193,16 +218,26 @@ def run(args: argparse.Namespace) -> int:
     if args.resume and not out.is_dir():
         raise HydrotheoryError(f"--resume: {str(out)!r} does not exist; nothing to resume")
     out.mkdir(exist_ok=True)
-    for run_ in range(plan["runs"]):
+    for run_ in range(plan["runs"]):       # one after another (--workers applies to alternating runs)
         d = runs.run_dir(out, run_)
         if scheme == "mmd":
-            train_mmd_run(params, d, options, run=run_, seed=plan["seed"], phases=plan["phases"],
-                          episodes_per_phase=plan["episodes_per_phase"],
-                          checkpoint_every=args.checkpoint_every, resume=args.resume)
+            total = plan["phases"] * plan["episodes_per_phase"]
+            with tqdm(total=total, unit="ep", desc=f"mmd run {run_}", dynamic_ncols=True) as bar:
+                train_mmd_run(params, d, options, run=run_, seed=plan["seed"], phases=plan["phases"],
+                              episodes_per_phase=plan["episodes_per_phase"],
+                              checkpoint_every=args.checkpoint_every, resume=args.resume,
+                              on_episode=lambda k, T, cap: bar.update(k + 1 - bar.n))
+            ep = pd.read_parquet(runs.episodes_path(d))
+            last = min(500, len(ep))
+            print(f"mmd run {run_}: {d}; mean T/Tmax over the last {last} games {ep.T_over_Tmax.tail(last).mean():.3f}; "
+                  f"policies {d}/policies/pursuer.npz, evader.npz")
         else:
-            write_psro_run(params, d, PsroPlan(**options, seed=child_seed(plan["seed"], run_)),
-                           run=run_, root_seed=plan["seed"])
-        print(f"{scheme} run {run_}: {d}")
+            psro_plan = PsroPlan(**options, seed=child_seed(plan["seed"], run_))
+            write_psro_run(params, d, psro_plan, run=run_, root_seed=plan["seed"],
+                           on_iteration=lambda i, st: print(f"psro run {run_}: iteration {i}/{psro_plan.iterations}, "
+                                                            f"meta-game value {st.history[-1]['value']:.3f}",
+                                                            flush=True))
+            print(f"psro run {run_}: {d}; mixtures {d}/pursuers.json, evaders.json")
     return 0
 
 
@@ -216,7 +251,7 @@ def _stored_mmd(out: Path):
     manifest = read_mmd_manifest(dirs[0])
     plan = manifest["plan"]
     stored = {"runs": len(_run_dirs(out)), "seed": plan["seed"], "phases": plan["phases"],
-              "episodes_per_phase": plan["episodes_per_phase"]}
+              "episodes_per_phase": plan["episodes_per_phase"], "checkpoint_every": plan["checkpoint_every"]}
     return stored, Params.from_dict(manifest["params"]), MmdConfig(**manifest["mmd"])
 
 
