@@ -6,7 +6,7 @@ import numpy as np
 import sympy as sp
 from scipy.integrate import solve_ivp
 
-from hydrotheory.agents.policies import sequence_policy, straight_policy
+from hydrotheory.agents.policies import random_policy, sequence_policy, straight_policy
 from hydrotheory.core.params import Params
 from hydrotheory.sim.game import episode_rng, game_of, play_game, team_start
 from hydrotheory.symbolic import motion
@@ -88,3 +88,28 @@ def test_a_captured_evader_stops_and_its_flow_is_gone():
     T2, _, _, _, t2 = play_game(g2, t3[c, [1, 2, 3, 7, 8, 9]], np.random.default_rng(0), trajectory=True)
     assert T2 == T3 - c
     assert np.array_equal(t3[c:, [1, 2, 3, 7, 8, 9]], t2[:, 1:7])
+
+
+def test_teammates_heading_into_each_other_stay_a_body_length_apart():
+    """Two puller pursuers swimming head-on (pullers draw each other in; pushers would swerve): the
+    hard core keeps their centres at least Rc apart at every decision, so they meet and the game
+    stays finite (the point dipole would diverge at contact)."""
+    p = UNEQUAL.with_overrides(["game.Tmax_over_T0=3", "pursuer.D=-0.05"])
+    game = game_of(p, [straight_policy(), straight_policy(), straight_policy()], n_pursuers=2)
+    start = np.array([[-0.3, 0.0, 0.0], [0.3, 0.0, math.pi], [0.0, 2.0, 0.5]])
+    T, cap, _, _, traj = play_game(game, start, np.random.default_rng(0), trajectory=True)
+    gap = np.hypot(traj[:, 4] - traj[:, 1], traj[:, 5] - traj[:, 2])
+    assert gap.min() >= p.Rc * (1 - 1e-9)
+    assert gap.min() <= 1.01 * p.Rc                 # they did meet: the rule was exercised
+    assert np.all(np.isfinite(traj))
+
+
+def test_free_swimmers_of_one_team_never_overlap_in_random_games():
+    """Four random pursuers and one evader: no two pursuers closer than Rc at any decision."""
+    p = UNEQUAL.with_overrides(["game.Tmax_over_T0=10", "game.n_pursuers=4"])
+    rng = episode_rng(5, 0)
+    game = game_of(p, [random_policy()] * 5, n_pursuers=4)
+    T, cap, _, _, traj = play_game(game, team_start(p, 4, 1, rng), rng, trajectory=True)
+    xy = traj[:, 1:13].reshape(len(traj), 4, 3)[:, :, :2]
+    gaps = [np.hypot(*(xy[:, i] - xy[:, j]).T).min() for i in range(4) for j in range(i + 1, 4)]
+    assert min(gaps) >= p.Rc * (1 - 1e-9)

@@ -14,6 +14,10 @@ loop over decisions that calls three kernels of this module:
   (:func:`hydrotheory.physics.sensing.sense`).
 
 Capture: a live evader within Rc of any pursuer is captured; it stops, and its flow is removed.
+Teammates are not captured; they are discs of diameter Rc that cannot overlap
+(:func:`_keep_apart`): the point-dipole field (Appendix A) holds only outside a body length, and two
+point swimmers of one team passing through each other would sense and be moved by a field without
+bound.
 :func:`advance` returns at the first substep after which no evader is left (for the paper's pair,
 the state is then the one at that substep) and otherwise finishes the decision.
 
@@ -177,6 +181,29 @@ def _impose(st, alive, laws, Gamma, target):
         st[i, 2] = st[i, 2] + wrap_angle(tp - st[i, 2])
 
 
+@leaf_jit
+def _keep_apart(st, alive, table, d_min):
+    """Hard core between teammates: two live swimmers of one team closer than ``d_min`` (= Rc) are
+    moved apart symmetrically along their line of centres to ``d_min``, headings kept.  Opponents
+    never need it: an evader is captured at Rc."""
+    n = st.shape[0]
+    for i in range(n):
+        for j in range(i + 1, n):
+            if alive[i] == 0 or alive[j] == 0 or table[i, TEAM] != table[j, TEAM]:
+                continue
+            dx, dy = st[j, 0] - st[i, 0], st[j, 1] - st[i, 1]
+            r = math.hypot(dx, dy)
+            if r >= d_min:
+                continue
+            if r == 0.0:                     # coincident centres: part them along x
+                dx, dy, r = 1.0, 0.0, 1.0
+            push = 0.5 * (d_min - r) / r
+            st[i, 0] -= push * dx
+            st[i, 1] -= push * dy
+            st[j, 0] += push * dx
+            st[j, 1] += push * dy
+
+
 @jit
 def _keep_above_wall(st, y_min):
     """Hard wall: a swimmer's centre stays y_min = Rc/2 above the wall y = 0; it slides along it."""
@@ -270,6 +297,8 @@ def advance(st, alive, actions, table, consts, seats, k, target, work, rng):
     caught = 0
     for _ in range(m):
         rk4_substep(st, alive, table, Om, seats.laws, Gamma, target, consts.boundary, h, work, controlled)
+        if n > 2:                                # a team of two or more: no overlap within it
+            _keep_apart(st, alive, table, consts.Rc)
         if consts.boundary == PLANE:
             _keep_above_wall(st, 0.5 * consts.Rc)
         elif consts.boundary < 0.0:              # the arena's code is -R_a (physics.flows.boundary_code)
