@@ -190,3 +190,11 @@ def test_cli_mmd_killed_with_sigkill_then_resumed_gives_identical_files(tmp_path
     assert main(["train", "--out", str(hit), "--resume"]) == 0         # plan, params, MMD config from disk
     a, b = _files(ref), _files(hit)
     assert sorted(a) == sorted(b) and all(a[k] == b[k] for k in a)
+
+
+def test_mmd_with_teams_shares_one_actor_per_team():
+    params = QUICK_PARAMS.with_overrides(["game.n_pursuers=2", "game.n_evaders=2"])
+    st = MmdState.uniform()
+    T, cap = mmd_episodes(params, MmdConfig(eta=1e-2, alpha=1.0), st, range(2), seed=3, key=(0,))
+    assert T.shape == (2,) and np.all(np.isfinite(st.xi)) and np.abs(st.xi).max() > 0
+    assert np.abs(st.v[0]).max() > 0 and np.abs(st.v[1]).max() > 0

@@ -96,14 +96,19 @@ _LOG_COLUMNS = ("run", "episode", "T", "T_over_Tmax", "captured")
 class MmdConfig:
     """MMD's hyperparameters (module docstring); critic and advantage steps are ``params.learner``'s.
 
-    eta : actor step per decision (the role of ``learner.alpha_actor`` in the alternating scheme,
+    Each field is refused, by name, outside its range; eta * alpha <= 1 as well.
+
+    Attributes
+    ----------
+    eta : float
+        Actor step per decision (the role of ``learner.alpha_actor`` in the alternating scheme,
         and the same default).
-    alpha : strength of the pull toward the magnet; the fixed point is xi = xi_magnet + w / alpha.
+    alpha : float
+        Strength of the pull toward the magnet; the fixed point is xi = xi_magnet + w / alpha.
         The default is a guess at the scale that keeps w / alpha within the alternating scheme's
         box (``learner.xi_bound``); it is not tuned.
-    magnet_rate : per-game move of the magnet toward the current policy (0: the uniform magnet stays).
-
-    Each field is refused, by name, outside its range; eta * alpha <= 1 as well.
+    magnet_rate : float
+        Per-game move of the magnet toward the current policy (0: the uniform magnet stays).
     """
 
     eta: float = 1e-4
