@@ -254,7 +254,8 @@ def test_a_failed_recompute_leaves_the_old_folder_whole(tmp_path):
 
 # -- the pipeline: a cached step and a cached run, damaged between two reproduce calls -----------------
 TINY_PLAN = dict(scan_np=(1, 400), scan_episodes=6, runs=2, phases=2, episodes_per_phase=8, switch_search=2,
-                 first_passage=4, exploit_episodes=3, exploit_eval=3, audit_equations=("(4)",), studies=())
+                 first_passage=4, exploit_episodes=3, exploit_eval=3, audit_equations=("(4)",), studies=(),
+                 tournament_episodes=2, tournament_br_episodes=3, tournament_targets=())
 
 
 @pytest.fixture(scope="module")
@@ -312,6 +313,7 @@ def test_interrupted_render_then_damaged_cache(reproduced, monkeypatch):
     assert scan.read_bytes() == good_scan and files(run0) == good_run
     assert (out / "README.md").read_text().split("## Figures")[0] == readme.split("## Figures")[0]
     assert all(w.reused for k, w in again.work.items() if k not in ("scan", "training"))
-    assert {p.name for p in out.iterdir()} == set(again.files) | {"MANIFEST.json", "my_notes.txt"}
+    on_disk = {p.relative_to(out).as_posix() for p in out.rglob("*") if p.is_file()}
+    assert on_disk == set(again.files) | {"MANIFEST.json", "my_notes.txt"}
     assert (out / "my_notes.txt").read_text() == "kept"
     assert set(json.loads((out / "MANIFEST.json").read_text())["files"]) == set(again.files)

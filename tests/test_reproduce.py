@@ -22,7 +22,8 @@ N_p = 400
 """
 
 FIGURES = ("fig1_model", "fig5_angles", "fig4_pure_pursuit", "fig2a_coevolution", "fig2_strategies",
-           "fig3_switching", "reduced_model", "first_passage", "exploitability", "supplementary_noise_small")
+           "fig3_switching", "reduced_model", "first_passage", "exploitability", "supplementary_noise_small",
+           "census", "crossplay")
 TABLES = ("table1.md", "table1.tex", "equation_audit.md", "README.md")
 
 
@@ -31,7 +32,8 @@ def tiny_plan(tmp_path, **changes):
     spec.write_text(TINY_STUDY)
     plan = Plan(scan_np=(1, 400), scan_episodes=6, runs=2, phases=2, episodes_per_phase=12, switch_search=3,
                 first_passage=5, exploit_episodes=5, exploit_eval=5, audit_equations=("(4)", "(C2)"),
-                studies=(str(spec),))
+                studies=(str(spec),), tournament_episodes=2, tournament_br_episodes=3,
+                tournament_targets=(("pursuer", "tailgating"),))
     return plan_with(plan, **changes)
 
 
@@ -58,7 +60,7 @@ def test_every_file_is_written_or_its_absence_explained(first):
     for name in TABLES:
         assert (out / name).stat().st_size > 0, name
     listed = set(manifest["files"])
-    on_disk = {p.name for p in out.iterdir()} - {"MANIFEST.json"}
+    on_disk = {p.relative_to(out).as_posix() for p in out.rglob("*") if p.is_file()} - {"MANIFEST.json"}
     assert listed == on_disk
 
 
@@ -70,7 +72,8 @@ def test_manifest_entries_carry_command_hash_seeds_data_and_time(first):
     assert entry["command"] == "hydrotheory reproduce" and entry["param_hash"] == ctx.params.digest()
     assert entry["seeds"] == {"seed": plan.seed} and entry["wall_s"] >= 0
     assert any("scan-" in d for d in entry["data"]) and any("training-" in d for d in entry["data"])
-    assert set(manifest["work"]) == {"audit", "scan", "training", "switching", "supplementary", "reduced", "exploit"}
+    assert set(manifest["work"]) == {"audit", "scan", "training", "switching", "supplementary", "reduced", "exploit",
+                                     "tournament"}
     assert not any(w["reused"] for w in manifest["work"].values())
 
 
@@ -79,6 +82,7 @@ def test_readme_reports_the_numbers_of_the_data(first):
 
     tmp, _, ctx, _ = first
     text = (tmp / "out" / "README.md").read_text()
+    assert "meta-game value <T>/Tmax = **" in text and "| br:tailgating | evader | tailgating |" in text
     scan = pd.read_csv(ctx.work["scan"].path / "pure_pursuit_scan.csv")
     best = scan.loc[scan["mean_T_over_Tmax"].idxmin()]
     assert f"{best['mean_T_over_Tmax']:.3f}" in text and f"N_p = {int(best['N_p'])}" in text

@@ -134,7 +134,9 @@ class Context:
 
     def record(self, paths, sources, seeds, wall_s, note="") -> None:
         for p in paths:
-            self.files[Path(p).name] = {
+            p = Path(p)
+            name = p.relative_to(self.out_dir).as_posix() if p.is_relative_to(self.out_dir) else p.name
+            self.files[name] = {
                 "command": self.command, "param_hash": self.params.digest(), "seeds": seeds,
                 "data": [str(self.work[s].path) for s in sources if s in self.work],
                 "data_reused": {s: self.work[s].reused for s in sources if s in self.work},

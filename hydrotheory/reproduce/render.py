@@ -220,6 +220,8 @@ def render_movies(ctx):
     movies_dir = ctx.out_dir / "movies"
     movies_dir.mkdir(exist_ok=True)
     done = paper_movies(movies_dir, picks, ctx.params)
+    if not any(done.values()):
+        movies_dir.rmdir()                     # no gallery episode for any movie: no empty folder
     for stem, info in done.items():
         if info is None:
             ctx.skip(stem, "no gallery episode shows its strategy")
