@@ -57,7 +57,6 @@ between games and hold every array the next game reads, so a run killed at any m
 """
 from __future__ import annotations
 
-import fcntl
 import hashlib
 import io
 import json
@@ -353,25 +352,6 @@ def _write_policies(d: Path, state: MmdState, c, plan, done: int) -> dict:
     return out
 
 
-class _Locked:
-    """An exclusive flock on ``run.lock`` (released when the process dies)."""
-
-    def __init__(self, d: Path):
-        self.path = d / "run.lock"
-
-    def __enter__(self):
-        self.fh = open(self.path, "a")
-        try:
-            fcntl.flock(self.fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except BlockingIOError:
-            self.fh.close()
-            raise HydrotheoryError(f"{self.path.parent}: another process is training this run") from None
-        return self
-
-    def __exit__(self, *exc):
-        self.fh.close()
-
-
 def _new_manifest(params: Params, cfg: MmdConfig, plan: dict) -> dict:
     base = runs.new_manifest(params, runs.RunPlan())
     base.update({"format": MMD_FORMAT, "scheme": "mmd", "mmd": cfg.as_dict(), "plan": dict(plan), "files": {}})
@@ -427,7 +407,7 @@ def train_mmd_run(params: Params, out_dir, cfg: MmdConfig, *, run: int = 0, seed
     elif d.exists() and any(p.name != "run.lock" and not p.name.endswith(".tmp") for p in d.iterdir()):
         raise HydrotheoryError(f"{d}: folder exists, is not empty and has no manifest; refusing to write into it")
     d.mkdir(exist_ok=True)
-    with _Locked(d):
+    with runs.RunLock(d):
         runs.remove_stale(d)
         got = _read_checkpoint(d, params, cfg, plan) if manifest is not None else None
         if manifest is None:

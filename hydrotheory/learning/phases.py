@@ -38,7 +38,6 @@ from hydrotheory.agents.policies import Policy
 from hydrotheory.learning.runs import RunPlan
 from hydrotheory.learning.training import LearnerState, feature_scale, train_episodes
 import multiprocessing as mp
-import fcntl
 import queue as queue_module
 from tqdm import tqdm
 
@@ -106,28 +105,8 @@ def train_run(params: Params, out_dir, *, run: int = 0, seed: int = 0, phases: i
         raise HydrotheoryError(f"output folder {str(d.parent)!r} does not exist")
     manifest = _start_or_resume(params, d, plan, resume)
     d.mkdir(exist_ok=True)
-    with _locked(d):
+    with runs.RunLock(d):
         return _train_locked(params, d, plan, manifest, progress)
-
-
-class _locked:
-    """An exclusive flock on ``run.lock``: two processes never train the same run (released at death)."""
-
-    def __init__(self, d: Path):
-        self.path = d / "run.lock"
-
-    def __enter__(self):
-
-        self.fh = open(self.path, "a")
-        try:
-            fcntl.flock(self.fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except BlockingIOError:
-            self.fh.close()
-            raise HydrotheoryError(f"{self.path.parent}: another process is training this run") from None
-        return self
-
-    def __exit__(self, *exc):
-        self.fh.close()
 
 
 def _train_locked(params, d, plan, manifest, progress) -> Path:

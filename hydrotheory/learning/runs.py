@@ -38,6 +38,8 @@ This module only reads and writes; the learning itself is in
 """
 from __future__ import annotations
 
+import fcntl
+
 import hashlib
 import io
 import json
@@ -67,7 +69,7 @@ from hydrotheory.core.stats import mean_sem
 
 __all__ = ["RUN_FORMAT", "CHECKPOINT_FORMAT", "EPISODE_COLUMNS", "ROLES", "role_of_phase", "RunPlan",
            "Checkpoint", "Trajectory", "RunData", "load_run", "load_runs", "run_dir", "phase_summary",
-           "RunState", "inspect_run", "CheckpointDamaged"]
+           "RunState", "inspect_run", "CheckpointDamaged", "RunLock"]
 
 RUN_FORMAT = "hydrotheory-run-v1"
 CHECKPOINT_FORMAT = "hydrotheory-checkpoint-v1"
@@ -638,3 +640,22 @@ def phase_summary(episodes, last: int = 500):
         mean, sem = mean_sem(x)
         rows.append((int(run), int(phase), role_of_phase(int(phase)), len(x), mean, sem))
     return pd.DataFrame(rows, columns=cols)
+
+
+class RunLock:
+    """An exclusive flock on ``run.lock``: two processes never train the same run (released at death)."""
+
+    def __init__(self, d: Path):
+        self.path = d / "run.lock"
+
+    def __enter__(self):
+        self.fh = open(self.path, "a")
+        try:
+            fcntl.flock(self.fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            self.fh.close()
+            raise HydrotheoryError(f"{self.path.parent}: another process is training this run") from None
+        return self
+
+    def __exit__(self, *exc):
+        self.fh.close()
