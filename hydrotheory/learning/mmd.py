@@ -281,15 +281,6 @@ def mmd_episodes(params: Params, cfg: MmdConfig, state: MmdState, episodes, *, s
 
 
 # -- the run directory ---------------------------------------------------------------------------
-def _checksum(arrays: dict) -> str:
-    h = hashlib.sha256()
-    for key in sorted(arrays):
-        a = np.ascontiguousarray(arrays[key])
-        h.update(f"{key}|{a.dtype.str}|{a.shape}|".encode())
-        h.update(a.tobytes())
-    return h.hexdigest()
-
-
 def _checkpoint_path(d: Path) -> Path:
     return d / "checkpoint.npz"
 
@@ -305,7 +296,7 @@ def _write_checkpoint(d: Path, done: int, state: MmdState, T, cap, params: Param
               "done": np.array(done, dtype=np.int64), "T": np.asarray(T, dtype=np.int64),
               "captured": np.asarray(cap, dtype=bool), **state.arrays()}
     return atomic_savez(_checkpoint_path(d), format=np.array(MMD_CHECKPOINT_FORMAT),
-                        checksum=np.array(_checksum(arrays)), **arrays)
+                        checksum=np.array(runs.array_checksum(arrays)), **arrays)
 
 
 def _read_checkpoint(d: Path, params: Params, cfg: MmdConfig, plan):
@@ -318,7 +309,7 @@ def _read_checkpoint(d: Path, params: Params, cfg: MmdConfig, plan):
             arrays = {k: z[k] for k in z.files}
     except (ValueError, OSError, EOFError, KeyError) as exc:
         raise HydrotheoryError(f"{path}: unreadable checkpoint ({exc}); move it away to restart the run") from None
-    if str(arrays.pop("format", "")) != MMD_CHECKPOINT_FORMAT or str(arrays.pop("checksum", "")) != _checksum(arrays):
+    if str(arrays.pop("format", "")) != MMD_CHECKPOINT_FORMAT or str(arrays.pop("checksum", "")) != runs.array_checksum(arrays):
         raise HydrotheoryError(f"{path}: not an intact MMD checkpoint (format or checksum); move it away to "
                                "restart the run")
     want = {"params_digest": params.digest(), "mmd": repr(cfg.as_dict()), "seed": plan["seed"], "run": plan["run"]}

@@ -69,7 +69,7 @@ from hydrotheory.core.stats import mean_sem
 
 __all__ = ["RUN_FORMAT", "CHECKPOINT_FORMAT", "EPISODE_COLUMNS", "ROLES", "role_of_phase", "RunPlan",
            "Checkpoint", "Trajectory", "RunData", "load_run", "load_runs", "run_dir", "phase_summary",
-           "RunState", "inspect_run", "CheckpointDamaged", "RunLock"]
+           "RunState", "inspect_run", "CheckpointDamaged", "RunLock", "array_checksum"]
 
 RUN_FORMAT = "hydrotheory-run-v1"
 CHECKPOINT_FORMAT = "hydrotheory-checkpoint-v1"
@@ -252,7 +252,8 @@ class CheckpointDamaged(HydrotheoryError):
         return self.args[1]
 
 
-def _checksum(arrays: dict) -> str:
+def array_checksum(arrays: dict) -> str:
+    """SHA-256 over the names, dtypes, shapes and bytes of ``arrays`` (a checkpoint's seal)."""
     h = hashlib.sha256()
     for key in sorted(arrays):
         a = np.ascontiguousarray(arrays[key])
@@ -270,7 +271,7 @@ def write_checkpoint(d, ckpt: Checkpoint, params, plan: RunPlan) -> dict:
         for key in _STATE_KEYS:
             arrays[f"{role}_{key}"] = np.asarray(ckpt.states[role][key], dtype=np.float64)
     return atomic_savez(checkpoint_path(d), format=np.array(CHECKPOINT_FORMAT),
-                        checksum=np.array(_checksum(arrays)), **arrays)
+                        checksum=np.array(array_checksum(arrays)), **arrays)
 
 
 def _checkpoint_arrays(path: Path) -> dict:
@@ -296,7 +297,7 @@ def read_checkpoint(d, params, plan: RunPlan) -> Checkpoint:
     if "format" not in arrays or str(arrays.pop("format")) != CHECKPOINT_FORMAT:
         raise HydrotheoryError(f"{path}: not a hydrotheory checkpoint (missing or foreign 'format')")
     stored = str(arrays.pop("checksum", ""))
-    if stored != _checksum(arrays):
+    if stored != array_checksum(arrays):
         raise CheckpointDamaged(path, "checksum mismatch")
     checks = {"params_digest": params.digest(), "seed": plan.seed, "run": plan.run,
               "episodes_per_phase": plan.episodes_per_phase}
