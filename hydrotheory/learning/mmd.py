@@ -57,7 +57,6 @@ between games and hold every array the next game reads, so a run killed at any m
 """
 from __future__ import annotations
 
-import hashlib
 import io
 import json
 import math
