@@ -6,7 +6,8 @@ out REV of this repository in a temporary worktree and measures its game loop in
 within the same run, so the two numbers share the machine's state (compare their ratio, not
 absolute figures across runs).  ``--teams`` adds the N-swimmer table: N/2 random pursuers
 against N/2 random evaders, every swimmer carried by and sensing the flows of all others.
-Plain: the same functions interpreted (NUMBA_DISABLE_JIT=1, a subprocess).
+The same for a pursuer learning against the uniform evader (``train_learner``, natural
+actor-critic updates at every decision).  Plain: the same functions interpreted (NUMBA_DISABLE_JIT=1, a subprocess).
 
     .venv/bin/python benchmarks/throughput.py [--episodes 40] [--baseline a95796c] [--teams] [--plain]
 """
@@ -28,33 +29,46 @@ if os.path.exists(os.path.join(sys.argv[4], "hydrotheory", "sim", "game.py")):
     from hydrotheory.sim.game import play_episode
     from hydrotheory.core.params import Params
     from hydrotheory.agents.policies import random_policy
+    from hydrotheory.learning.training import train_learner
 else:                                                 # the flat layout before the layered package
     from hydrotheory.game import play_episode
     from hydrotheory.params import Params
     from hydrotheory.policies import random_policy
+    from hydrotheory.training import train_learner
 assert os.path.dirname(os.path.dirname(os.path.abspath(play_episode.__code__.co_filename))).startswith(
     os.path.abspath(sys.argv[4])), "measured a module outside the tree"
 episodes, repeats, max_decisions = (int(a) for a in sys.argv[1:4])
 p = Params()
 if max_decisions > 0:
     p = p.with_overrides([f"game.Tmax_over_T0={max_decisions * p.game.tau_over_T0}"])
-play_episode(p, random_policy(), random_policy(), seed=99)  # warm-up / compile
+learn = sys.argv[5] == "learn"
+
+
+def decisions(k):
+    if learn:   # a pursuer learning against the uniform evader, 10 games per call
+        return int(train_learner(p, "pursuer", random_policy(), 10, seed=k).T.sum())
+    return play_episode(p, random_policy(), random_policy(), seed=0, episode=k).T
+
+
+decisions(99)  # warm-up / compile
 best = 0.0
 for _ in range(repeats):
     t0, n = time.perf_counter(), 0
     for k in range(episodes):
-        n += play_episode(p, random_policy(), random_policy(), seed=0, episode=k).T
+        n += decisions(k)
     best = max(best, n / (time.perf_counter() - t0))
 print(best)
 """
 
 
-def pair_rate(path: str, episodes: int, repeats: int = 3, max_decisions: int = 0, plain: bool = False) -> float:
-    """Decisions per second of the package at ``path`` (a source tree), in a fresh interpreter."""
+def pair_rate(path: str, episodes: int, repeats: int = 3, max_decisions: int = 0, plain: bool = False,
+              mode: str = "play") -> float:
+    """Decisions per second of the package at ``path`` (a source tree), in a fresh interpreter:
+    random against random games (``mode="play"``) or a pursuer learning (``"learn"``)."""
     env = dict(os.environ, PYTHONPATH=path, OMP_NUM_THREADS="1")
     if plain:
         env["NUMBA_DISABLE_JIT"] = "1"
-    out = subprocess.run([sys.executable, "-c", MEASURE, str(episodes), str(repeats), str(max_decisions), path],
+    out = subprocess.run([sys.executable, "-c", MEASURE, str(episodes), str(repeats), str(max_decisions), path, mode],
                          env=env, capture_output=True, text=True, check=True, cwd=path)
     return float(out.stdout.strip().splitlines()[-1])
 
@@ -87,21 +101,24 @@ def main() -> None:
     ap.add_argument("--plain", action="store_true", help="also the interpreted loop (slow)")
     args = ap.parse_args()
     here = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-    current = pair_rate(here, args.episodes)
-    print(f"compiled (numba, 1 core), this tree : {current:,.0f} decisions/s")
+    modes = (("play", args.episodes), ("learn", max(2, args.episodes // 4)))
+    current = {m: pair_rate(here, e, mode=m) for m, e in modes}
+    for m, _ in modes:
+        print(f"{m:5s} compiled (numba, 1 core), this tree : {current[m]:,.0f} decisions/s")
     if args.baseline:
         with tempfile.TemporaryDirectory() as tmp:
             wt = os.path.join(tmp, "baseline")
             subprocess.run(["git", "-C", here, "worktree", "add", "--detach", wt, args.baseline], check=True,
                            capture_output=True)
             try:
-                base = pair_rate(wt, args.episodes)
-                again = pair_rate(here, args.episodes)
+                base = {m: pair_rate(wt, e, mode=m) for m, e in modes}
+                again = {m: pair_rate(here, e, mode=m) for m, e in modes}
             finally:
                 subprocess.run(["git", "-C", here, "worktree", "remove", "--force", wt], check=True)
-        print(f"compiled (numba, 1 core), {args.baseline:>8s}  : {base:,.0f} decisions/s")
-        print(f"this tree again                      : {again:,.0f} decisions/s")
-        print(f"ratio this / baseline (mean of both) : {0.5 * (current + again) / base:.3f}")
+        for m, _ in modes:
+            print(f"{m:5s} compiled (numba, 1 core), {args.baseline:>8s}  : {base[m]:,.0f} decisions/s")
+            print(f"{m:5s} this tree again                      : {again[m]:,.0f} decisions/s")
+            print(f"{m:5s} ratio this / baseline (mean of both) : {0.5 * (current[m] + again[m]) / base[m]:.3f}")
     if args.teams:
         print(f"{'N':>3s} {'decisions/s':>12s} {'swimmer-decisions/s':>20s}")
         for n in (2, 4, 8, 16):
@@ -109,7 +126,7 @@ def main() -> None:
             print(f"{n:3d} {r:12,.0f} {n * r:20,.0f}")
     if args.plain:
         plain = pair_rate(here, 1, repeats=1, max_decisions=3000, plain=True)
-        print(f"plain Python/numpy loop : {plain:,.0f} decisions/s ({current / plain:,.0f}x slower)")
+        print(f"plain Python/numpy loop : {plain:,.0f} decisions/s ({current['play'] / plain:,.0f}x slower)")
 
 
 if __name__ == "__main__":

@@ -12,7 +12,8 @@ from hydrotheory.learning.nac import hyper_array
 from hydrotheory.core.params import LearnerParams, Params
 from hydrotheory.agents.policies import random_policy, softmax_policy
 from hydrotheory.learning.phases import train_run
-from hydrotheory.learning.training import LearnerState, episode_stream, feature_scale, learn_episode, train_learner
+from hydrotheory.learning.training import (LearnerState, episode_stream, feature_scale, learn_episode, learners_of,
+                                          one_side, train_learner)
 
 SHORT = Params().with_overrides(["game.Tmax_over_T0=4"])          # 400 decisions per game
 
@@ -42,9 +43,10 @@ def test_frozen_learner_plays_the_foundation_game(learner_is_pursuer, opponent):
             if loop == "learn":
                 xi, v, w = xi_scaled.copy(), np.zeros(13), np.zeros((3, 13))
                 g = learn_game
-                T, cap = learn_episode(st, g.table, g.consts, g.seats, needs, g.mu, n, np.array([me]), c,
-                                       hyper_array(p.learner), xi, v, w, rng, traj)
-                assert np.array_equal(xi, xi_scaled)
+                lr = learners_of([me], [me], c, hyper_array(p.learner))
+                sides = one_side(me, xi, v, w)
+                T, cap = learn_episode(st, g.table, g.consts, g.seats, needs, g.mu, n, lr, sides, rng, traj)
+                assert np.array_equal(sides.xi[me], xi_scaled)
             else:
                 g = game_of(p, [learner, opp] if learner_is_pursuer else [opp, learner])
                 T, cap = run_episode(st, g.table, g.consts, g.seats, g.needs, g.mu, n, rng, traj,

@@ -63,3 +63,6 @@ jit = numba.njit(cache=True, fastmath=False, nogil=True, error_model="numpy")
 #: inline a call into a cached kernel of another module, and such a call costs several times the
 #: dipole formula itself; ``inline="always"`` inlines the callee's Numba IR into every caller.
 leaf_jit = numba.njit(cache=True, fastmath=False, nogil=True, inline="always", error_model="numpy")
+#: Kernels of the substep loop that allocate nothing: without numba's reference counting, the
+#: array views and arguments of the inlined leaves cost no atomic increments.
+hot_jit = numba.njit(cache=True, fastmath=False, nogil=True, error_model="numpy", _nrt=False)

@@ -34,11 +34,11 @@ combination of ``xi`` and ``w / alpha + xi_magnet`` (weights ``1 / (1 + eta alph
 ``eta alpha / (1 + eta alpha)``), so ``|xi| <= max(|xi_0|, W / alpha + max|xi_magnet|)``
 (``tests/test_schemes.py`` checks it and the QRE fixed point on a matrix game).
 
-Simultaneous learning: :func:`learn_episode_both` plays one game in which a pursuer learner and
-an evader learner (with teams: every swimmer of a team shares its team's actor and critic, own
-traces) both learn, with the random stream consumed exactly as in
-:func:`hydrotheory.learning.training.learn_episode` and :func:`hydrotheory.sim.game.run_episode`.
-The alternating scheme is untouched (its kernel is :func:`hydrotheory.learning.training.learn_episode`).
+Simultaneous learning: the learning loop of the alternating scheme,
+:func:`hydrotheory.learning.training.learn_episode`, with learners on both teams (with teams:
+every swimmer of a team shares its team's actor and critic, own traces) and the actor step of
+:func:`hydrotheory.learning.nac.mmd_actor_step`; the random stream is consumed exactly as in
+:func:`hydrotheory.sim.game.run_episode`.
 
 A run directory of ``train --scheme mmd`` (:func:`train_mmd_run`), every file written atomically::
 
@@ -70,18 +70,15 @@ import pyarrow.parquet as pq
 from hydrotheory.agents.policies import N_ACTIONS, SOFTMAX, Policy, save_policy
 from hydrotheory.core.errors import HydrotheoryError, ParameterError
 from hydrotheory.core.io import atomic_savez, atomic_write_bytes, file_record
-from hydrotheory.core.jit import jit, leaf_jit
 from hydrotheory.core.params import Params
 from hydrotheory.learning import runs
-from hydrotheory.learning.nac import (ALPHA_ACTOR, DISCOUNT, XI_BOUND, compatible_features, hyper_array,
-                                      nac_update, td_error)
-from hydrotheory.learning.training import _scaled, episode_stream, feature_scale
-from hydrotheory.physics.dynamics import WORK_COLUMNS
-from hydrotheory.physics.sensing import N_FEATURES, sense
+from hydrotheory.learning.nac import ALPHA_ACTOR, XI_BOUND, hyper_array, mmd_actor_step
+from hydrotheory.learning.training import Sides, episode_stream, feature_scale, learn_episode, learners_of
+from hydrotheory.physics.sensing import N_FEATURES
 from hydrotheory.sim.game import game_of, team_start
-from hydrotheory.sim.step import advance, begin_decision, count_captures, nearest_opponents, record_last, row_width
+from hydrotheory.sim.step import row_width
 
-__all__ = ["MmdConfig", "MmdState", "mmd_actor_step", "learn_episode_both", "mmd_episodes", "train_mmd_run",
+__all__ = ["MmdConfig", "MmdState", "mmd_actor_step", "mmd_episodes", "train_mmd_run",
            "load_mmd_policies", "policy_path", "read_mmd_manifest", "MMD_FORMAT", "MMD_CHECKPOINT_FORMAT", "SIDES"]
 
 MMD_FORMAT = "hydrotheory-mmd-run-v1"
@@ -133,85 +130,6 @@ class MmdConfig:
         return np.array([self.eta, self.alpha])
 
 
-@leaf_jit
-def mmd_actor_step(xi, w, magnet, eta, alpha):
-    """xi <- (xi + eta w + eta alpha magnet) / (1 + eta alpha), in place (any 2-d shape)."""
-    s = 1.0 / (1.0 + eta * alpha)
-    for b in range(xi.shape[0]):
-        for j in range(xi.shape[1]):
-            xi[b, j] = (xi[b, j] + eta * w[b, j] + eta * alpha * magnet[b, j]) * s
-
-
-# learn_episode_both calls kernels of nac.py, policies.py, step.py, training.py; hydrotheory.core.jit
-# keys the on-disk cache on every package source, so an edit to any of them recompiles it.
-@jit
-def learn_episode_both(st, table, consts, seats, needs, mu, max_decisions, learners, side, c, hp, mhp,
-                       xi, v, w, magnet, rng, traj):
-    """Play one game from ``st`` (N, 3) while the learners of both teams update in place.
-
-    ``learners``: indices of the learning swimmers, ``side[m]`` 0 (pursuer team) or 1 (evader team);
-    ``xi`` (2, 3, 13), ``v`` (2, 13), ``w`` (2, 3, 13), ``magnet`` (2, 3, 13): each team's actor, critic,
-    advantage weights and magnet, on the scaled features (scales ``c``); ``hp``: the
-    :func:`hydrotheory.learning.nac.hyper_array` with ``alpha_actor = 0`` and no box; ``mhp`` = (eta,
-    alpha).  Other swimmers play ``seats`` (``needs``: which of them sense).  The random stream is
-    consumed as in :func:`hydrotheory.learning.training.learn_episode`.  Returns (T, every evader
-    captured).
-    """
-    n = st.shape[0]
-    n_l = learners.shape[0]
-    alive = np.ones(n, dtype=np.int64)
-    F = np.zeros((n, N_FEATURES))
-    raw = np.zeros((n_l, N_FEATURES))
-    X_next = np.zeros((n_l, N_FEATURES))
-    e = np.zeros((n_l, N_FEATURES))
-    z = np.zeros((n_l, N_ACTIONS, N_FEATURES))
-    psi = np.zeros((N_ACTIONS, N_FEATURES))
-    probs = np.zeros((n, N_ACTIONS))
-    pstate = np.zeros((n, 1))
-    actions = np.zeros(n, dtype=np.int64)
-    target = np.zeros(n, dtype=np.int64)
-    done = np.zeros(n_l, dtype=np.bool_)
-    work = np.zeros((WORK_COLUMNS, n))
-    capture_k = np.full(n, -1, dtype=np.int64)
-    for m in range(n_l):
-        seats.xi[learners[m]] = xi[side[m]]
-    nearest_opponents(st, alive, table, target)
-    for m in range(n_l):
-        sense(raw[m], st, alive, table, learners[m], mu, True, consts.boundary)
-        _scaled(raw[m], c, F[learners[m]])
-    for k in range(max_decisions):
-        begin_decision(st, alive, table, consts, seats, needs, mu, k, F, target, pstate, probs, actions, rng, traj)
-        advance(st, alive, actions, table, consts, seats, k, target, work, rng)
-        over = count_captures(table, alive, capture_k, k) == 0
-        for m in range(n_l):
-            i = learners[m]
-            s = side[m]
-            if done[m]:
-                continue
-            terminal = over or alive[i] == 0
-            if not terminal:
-                sense(raw[m], st, alive, table, i, mu, False, consts.boundary)
-                _scaled(raw[m], c, X_next[m])
-            compatible_features(F[i], probs[i], actions[i], psi)
-            reward = -1.0 if s == 0 else 1.0
-            delta = td_error(reward, v[s], F[i], X_next[m], hp[DISCOUNT], terminal)
-            nac_update(xi[s], v[s], w[s], e[m], z[m], F[i], psi, delta, hp)     # alpha_actor = 0: xi kept
-            mmd_actor_step(xi[s], w[s], magnet[s], mhp[0], mhp[1])
-            for q in range(n_l):
-                if side[q] == s:
-                    seats.xi[learners[q]] = xi[s]
-            done[m] = terminal
-            if not terminal:
-                F[i] = X_next[m]
-        if over:
-            record_last(traj, k + 1, st, alive, table, consts.tau, actions, target)
-            return k + 1, True
-        if n > 2:
-            nearest_opponents(st, alive, table, target)
-    record_last(traj, max_decisions, st, alive, table, consts.tau, actions, target)
-    return max_decisions, False
-
-
 # -- both learners' state ------------------------------------------------------------------------
 @dataclass
 class MmdState:
@@ -261,15 +179,16 @@ def mmd_episodes(params: Params, cfg: MmdConfig, state: MmdState, episodes, *, s
     side = np.array([0] * n_p + [1] * n_e, dtype=np.int64)
     needs = game.needs.copy()
     needs[:] = False                            # every swimmer learns and senses itself
-    c, hp, mhp, n_max = feature_scale(params), _mmd_hyper(params), cfg.array(), params.max_decisions
+    lr = learners_of(learners, side, feature_scale(params), _mmd_hyper(params), cfg.array())
+    sides = Sides(state.xi, state.v, state.w, state.magnet)      # updated in place
+    n_max = params.max_decisions
     none = np.zeros((0, row_width(n_p + n_e)))
     r = cfg.magnet_rate
     Ts, caps = [], []
     for k in episodes:
         rng = episode_stream(seed, tuple(key) + (k,))
         st = team_start(params, n_p, n_e, rng)
-        T, cap = learn_episode_both(st, game.table, game.consts, game.seats, needs, game.mu, n_max, learners,
-                                    side, c, hp, mhp, state.xi, state.v, state.w, state.magnet, rng, none)
+        T, cap = learn_episode(st, game.table, game.consts, game.seats, needs, game.mu, n_max, lr, sides, rng, none)
         if r > 0.0:
             state.magnet[:] = (1.0 - r) * state.magnet + r * state.xi
         Ts.append(T)

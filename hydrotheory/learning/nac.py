@@ -84,7 +84,7 @@ from hydrotheory.agents.policies import N_ACTIONS
 from hydrotheory.physics.sensing import N_FEATURES
 
 __all__ = ["ALPHA_CRITIC", "ALPHA_ADVANTAGE", "ALPHA_ACTOR", "LAM", "DISCOUNT", "RIDGE", "XI_BOUND", "hyper_array",
-           "compatible_features", "critic_value", "td_error", "nac_update"]
+           "compatible_features", "critic_value", "td_error", "nac_update", "mmd_actor_step"]
 
 ALPHA_CRITIC, ALPHA_ADVANTAGE, ALPHA_ACTOR, LAM, DISCOUNT, RIDGE, XI_BOUND = range(7)
 
@@ -144,3 +144,14 @@ def nac_update(xi, v, w, e, z, X, psi, delta, hp):
             xi[b, j] += a_a * w[b, j]
             if bound > 0.0:                 # the projection Gamma onto the box |xi| <= B
                 xi[b, j] = min(max(xi[b, j], -bound), bound)
+
+
+@leaf_jit
+def mmd_actor_step(xi, w, magnet, eta, alpha):
+    """Magnetic mirror descent's actor step (Sokota et al., ICLR 2023) on the logits of the
+    softmax-linear policy, in place (any 2-d shape):
+    xi <- (xi + eta w + eta alpha magnet) / (1 + eta alpha)  (:mod:`hydrotheory.learning.mmd`)."""
+    s = 1.0 / (1.0 + eta * alpha)
+    for b in range(xi.shape[0]):
+        for j in range(xi.shape[1]):
+            xi[b, j] = (xi[b, j] + eta * w[b, j] + eta * alpha * magnet[b, j]) * s

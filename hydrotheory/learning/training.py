@@ -35,6 +35,7 @@ The alternating phases of Sec. III.B and their run directories are in
 """
 from __future__ import annotations
 
+from collections import namedtuple
 from dataclasses import dataclass
 
 import numpy as np
@@ -43,16 +44,16 @@ from tqdm import tqdm
 from hydrotheory.agents.mixtures import as_mixture
 from hydrotheory.agents.policies import N_ACTIONS, SOFTMAX, Policy, softmax_policy
 from hydrotheory.core.errors import HydrotheoryError
-from hydrotheory.core.jit import jit, leaf_jit
+from hydrotheory.core.jit import hot_jit, jit, leaf_jit
 from hydrotheory.core.params import Params
 from hydrotheory.core.seeding import stream
-from hydrotheory.learning.nac import DISCOUNT, compatible_features, hyper_array, nac_update, td_error
+from hydrotheory.learning.nac import DISCOUNT, compatible_features, hyper_array, mmd_actor_step, nac_update, td_error
 from hydrotheory.physics.dynamics import PURSUER, TEAM, WORK_COLUMNS
 from hydrotheory.physics.sensing import N_FEATURES, sense
 from hydrotheory.sim.game import game_of, team_start
 from hydrotheory.sim.step import advance, begin_decision, count_captures, nearest_opponents, record_last, row_width
 
-__all__ = ["learn_episode", "LearnerState", "LearnerResult", "feature_scale", "episode_stream",
+__all__ = ["learn_episode", "Learners", "Sides", "learners_of", "one_side", "LearnerState", "LearnerResult", "feature_scale", "episode_stream",
            "train_episodes", "train_learner"]
 
 
@@ -62,74 +63,118 @@ def _scaled(F, c, X):
         X[j] = c[j] * F[j]
 
 
+#: Who learns, and how, in :func:`learn_episode`: ``index`` (n_l,) the learning swimmers, ``side``
+#: (n_l,) their team (0 pursuers, 1 evaders), ``c`` the feature scales, ``hp`` the
+#: :func:`hydrotheory.learning.nac.hyper_array`, ``mmd`` (eta, alpha) of the magnetic mirror-descent
+#: actor step (:func:`hydrotheory.learning.nac.mmd_actor_step`), or eta = 0 for the natural
+#: actor-critic's own actor step.
+Learners = namedtuple("Learners", "index side c hp mmd")
+#: The learners' arrays by team, stacked (2, ...) with side 0 the pursuers' and 1 the evaders':
+#: actor ``xi`` (2, 3, 13), critic ``v`` (2, 13), advantage weights ``w`` (2, 3, 13) and ``magnet``
+#: (2, 3, 13), all on the scaled features.  A side without learners is left untouched.
+Sides = namedtuple("Sides", "xi v w magnet")
+#: Scratch of each learner (own traces): raw features with memory, next scaled features, critic
+#: trace ``e``, actor trace ``z``, compatible features ``psi`` and whether its game is over.
+_Traces = namedtuple("_Traces", "raw X_next e z psi done")
+
+
+def learners_of(index, side, c, hp, mmd=(0.0, 0.0)) -> Learners:
+    """Pack :data:`Learners` with the dtypes of the compiled loop."""
+    return Learners(np.asarray(index, dtype=np.int64), np.asarray(side, dtype=np.int64), np.asarray(c, dtype=float),
+                    np.asarray(hp, dtype=float), np.asarray(mmd, dtype=float))
+
+
+def one_side(side: int, xi, v, w) -> Sides:
+    """:data:`Sides` whose side ``side`` holds (xi, v, w) (copies; read them back with ``[side]``)."""
+    out = Sides(np.zeros((2, N_ACTIONS, N_FEATURES)), np.zeros((2, N_FEATURES)), np.zeros((2, N_ACTIONS, N_FEATURES)),
+                np.zeros((2, N_ACTIONS, N_FEATURES)))
+    out.xi[side], out.v[side], out.w[side] = xi, v, w
+    return out
+
+
 # learn_episode calls kernels of nac.py, policies.py, step.py; hydrotheory.core.jit keys the
 # on-disk cache on every package source, so an edit to any of them recompiles it.
 @jit
-def learn_episode(st, table, consts, seats, needs, mu, max_decisions, learners, c, hp, xi, v, w, rng, traj):
-    """Play one game from ``st`` (N, 3) while the learners update (xi, v, w) in place.
+def learn_episode(st, table, consts, seats, needs, mu, max_decisions, lr, sides, rng, traj):
+    """Play one game from ``st`` (N, 3) while the learners ``lr`` (:data:`Learners`) update their
+    team's arrays ``sides`` (:data:`Sides`) in place.
 
-    ``learners``: indices of the learning swimmers, all of one team, sharing one actor ``xi``
-    (3, 13), critic ``v`` (13,) and advantage weights ``w`` (3, 13) on the scaled features
-    (scales ``c``), each with its own eligibility traces; ``hp``:
-    :func:`hydrotheory.learning.nac.hyper_array`.  The other swimmers play ``seats`` (``needs``:
-    which of them sense).  A learner's seat is a softmax seat whose weights are ``xi`` and whose
-    features are its scaled features, so the random stream is consumed exactly as in
-    :func:`hydrotheory.sim.game.run_episode`: actions in swimmer order, then substep noise.
-    Returns (T, every evader captured).
+    Every swimmer of a learning team shares its team's actor, critic and advantage weights, each
+    with its own eligibility traces; one or both teams may learn.  The other swimmers play
+    ``seats`` (``needs``: which of them sense).  A learner's seat is a softmax seat whose weights
+    are its team's actor and whose features are its scaled features, so the random stream is
+    consumed exactly as in :func:`hydrotheory.sim.game.run_episode`: actions in swimmer order,
+    then substep noise.  Returns (T, every evader captured).
     """
     n = st.shape[0]
-    n_l = learners.shape[0]
+    n_l = lr.index.shape[0]
     alive = np.ones(n, dtype=np.int64)
     F = np.zeros((n, N_FEATURES))      # features as the policies read them (scaled for learners)
-    raw = np.zeros((n_l, N_FEATURES))  # learners' raw features (with memory)
-    X_next = np.zeros((n_l, N_FEATURES))
-    e = np.zeros((n_l, N_FEATURES))
-    z = np.zeros((n_l, N_ACTIONS, N_FEATURES))
-    psi = np.zeros((N_ACTIONS, N_FEATURES))
+    tr = _Traces(np.zeros((n_l, N_FEATURES)), np.zeros((n_l, N_FEATURES)), np.zeros((n_l, N_FEATURES)),
+                 np.zeros((n_l, N_ACTIONS, N_FEATURES)), np.zeros((N_ACTIONS, N_FEATURES)),
+                 np.zeros(n_l, dtype=np.bool_))
     probs = np.zeros((n, N_ACTIONS))
     pstate = np.zeros((n, 1))
     actions = np.zeros(n, dtype=np.int64)
     target = np.zeros(n, dtype=np.int64)
-    done = np.zeros(n_l, dtype=np.bool_)
     work = np.zeros((WORK_COLUMNS, n))
     capture_k = np.full(n, -1, dtype=np.int64)
-    reward = -1.0 if table[learners[0], TEAM] == PURSUER else 1.0
     for m in range(n_l):
-        seats.xi[learners[m]] = xi
-    act_xi = seats.xi[learners[0]]     # the shared actor, updated in place
+        seats.xi[lr.index[m]] = sides.xi[lr.side[m]]
     nearest_opponents(st, alive, table, target)
     for m in range(n_l):
-        sense(raw[m], st, alive, table, learners[m], mu, True, consts.boundary)
-        _scaled(raw[m], c, F[learners[m]])
+        sense(tr.raw[m], st, alive, table, lr.index[m], mu, True, consts.boundary)
+        _scaled(tr.raw[m], lr.c, F[lr.index[m]])
     for k in range(max_decisions):
         begin_decision(st, alive, table, consts, seats, needs, mu, k, F, target, pstate, probs, actions, rng, traj)
         advance(st, alive, actions, table, consts, seats, k, target, work, rng)
         over = count_captures(table, alive, capture_k, k) == 0
-        for m in range(n_l):
-            i = learners[m]
-            if done[m]:
-                continue
-            terminal = over or alive[i] == 0
-            if not terminal:
-                sense(raw[m], st, alive, table, i, mu, False, consts.boundary)
-                _scaled(raw[m], c, X_next[m])
-            compatible_features(F[i], probs[i], actions[i], psi)
-            delta = td_error(reward, v, F[i], X_next[m], hp[DISCOUNT], terminal)
-            nac_update(act_xi, v, w, e[m], z[m], F[i], psi, delta, hp)
-            for q in range(n_l):
-                seats.xi[learners[q]] = act_xi
-            done[m] = terminal
-            if not terminal:
-                F[i] = X_next[m]
+        _learn_decision(st, alive, table, consts, mu, seats, F, probs, actions, over, lr, sides, tr)
         if over:
             record_last(traj, k + 1, st, alive, table, consts.tau, actions, target)
-            xi[:, :] = act_xi
             return k + 1, True
         if n > 2:
             nearest_opponents(st, alive, table, target)
     record_last(traj, max_decisions, st, alive, table, consts.tau, actions, target)
-    xi[:, :] = act_xi
     return max_decisions, False
+
+
+@hot_jit
+def _learn_decision(st, alive, table, consts, mu, seats, F, probs, actions, over, lr, sides, tr):
+    """After a decision: each learner senses its next features and takes one natural actor-critic
+    step (a TD error of reward -1 per decision for pursuers, +1 for evaders; capture is terminal,
+    Tmax is not), and every seat of its team plays the new actor."""
+    n_l = lr.index.shape[0]
+    for m in range(n_l):
+        i, s = lr.index[m], lr.side[m]
+        if tr.done[m]:
+            continue
+        terminal = over or alive[i] == 0
+        if not terminal:
+            sense(tr.raw[m], st, alive, table, i, mu, False, consts.boundary)
+            _scaled(tr.raw[m], lr.c, tr.X_next[m])
+        compatible_features(F[i], probs[i], actions[i], tr.psi)
+        reward = -1.0 if s == 0 else 1.0
+        delta = td_error(reward, sides.v[s], F[i], tr.X_next[m], lr.hp[DISCOUNT], terminal)
+        nac_update(sides.xi[s], sides.v[s], sides.w[s], tr.e[m], tr.z[m], F[i], tr.psi, delta, lr.hp)
+        if lr.mmd[0] > 0.0:           # MMD: alpha_actor = 0 in hp, the actor moves here instead
+            mmd_actor_step(sides.xi[s], sides.w[s], sides.magnet[s], lr.mmd[0], lr.mmd[1])
+        for q in range(n_l):
+            if lr.side[q] == s:
+                _copy_actor(sides.xi[s], seats.xi[lr.index[q]])
+        tr.done[m] = terminal
+        if not terminal:
+            for j in range(N_FEATURES):
+                F[i, j] = tr.X_next[m, j]
+
+
+@leaf_jit
+def _copy_actor(src, dst):
+    """dst[:, :] = src by hand: a slice assignment may allocate a temporary, which the kernels
+    without reference counting cannot."""
+    for b in range(N_ACTIONS):
+        for j in range(N_FEATURES):
+            dst[b, j] = src[b, j]
 
 
 # -- the learner's state and one learner against a frozen opponent ----------------------------
@@ -209,7 +254,10 @@ def train_episodes(params: Params, role: str, state: LearnerState, opponent: Pol
     needs = [g.needs.copy() for g in games]
     for nd in needs:
         nd[learners] = False                  # learners sense their raw features themselves
-    c, hp, n_max = feature_scale(params), hyper_array(params.learner), params.max_decisions
+    side = 0 if is_p else 1
+    lr = learners_of(learners, np.full(len(learners), side), feature_scale(params), hyper_array(params.learner))
+    sides = one_side(side, state.xi, state.v, state.w)
+    n_max = params.max_decisions
     full = np.zeros((n_max + 1, row_width(n_p + n_e)))
     none = np.zeros((0, row_width(n_p + n_e)))
     Ts, caps, trajs = [], [], []
@@ -219,8 +267,9 @@ def train_episodes(params: Params, role: str, state: LearnerState, opponent: Pol
         rng = episode_stream(seed, tuple(key) + (k,))
         st = team_start(params, n_p, n_e, rng)
         keep = record is not None and record(k)
-        T, cap = learn_episode(st, game.table, game.consts, game.seats, needs[m], game.mu, n_max, learners, c, hp,
-                               state.xi, state.v, state.w, rng, full if keep else none)
+        T, cap = learn_episode(st, game.table, game.consts, game.seats, needs[m], game.mu, n_max, lr, sides, rng,
+                               full if keep else none)
+        state.xi[:], state.v[:], state.w[:] = sides.xi[side], sides.v[side], sides.w[side]
         Ts.append(T)
         caps.append(cap)
         if keep:

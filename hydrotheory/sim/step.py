@@ -39,7 +39,7 @@ import numpy as np
 
 from hydrotheory.physics.constraints import NO_LAW, imposed_heading
 from hydrotheory.agents.policies import CONTROLLER, N_ACTIONS, choose_action, needs_features
-from hydrotheory.core.jit import jit, leaf_jit
+from hydrotheory.core.jit import hot_jit, jit, leaf_jit
 from hydrotheory.physics.dynamics import (C0, COURANT, D, EVADER, GAMMA_LAW, OM, S0, TEAM, V, VARPI, rk4_substep,
                                           rotate, substeps_for, turn_rate)
 from hydrotheory.physics.flows import ARENA, BOUNDARIES, FREE, PLANE, boundary_code
@@ -104,13 +104,14 @@ def sensing_swimmers(policies) -> np.ndarray:
 
 
 @leaf_jit
-def min_distance(st, alive, table, opponents_only):
-    """Smallest separation of live swimmers (of pursuer-evader pairs only, if ``opponents_only``)."""
+def min_distance(st, alive, table, opponents_only, live_only=True):
+    """Smallest separation of live swimmers (of pursuer-evader pairs only, if ``opponents_only``;
+    of all swimmers, captured ones included, unless ``live_only``)."""
     best = math.inf
     n = st.shape[0]
     for i in range(n):
         for j in range(i + 1, n):
-            if alive[i] == 0 or alive[j] == 0:
+            if live_only and (alive[i] == 0 or alive[j] == 0):
                 continue
             if opponents_only and table[i, TEAM] == table[j, TEAM]:
                 continue
@@ -265,7 +266,7 @@ def impose_all(st, alive, seats, k, target):
             st[i, 2] = st[i, 2] + wrap_angle(tp - st[i, 2])
 
 
-@jit
+@hot_jit
 def advance(st, alive, actions, table, consts, seats, k, target, work, rng):
     """Evolve all swimmers over one decision time; returns the number of evaders captured.
 
@@ -341,7 +342,7 @@ def sense_all(F, st, alive, table, needs, mu, first, boundary):
             sense(F[i], st, alive, table, i, mu, first, boundary)
 
 
-@jit
+@hot_jit
 def begin_decision(st, alive, table, consts, seats, needs, mu, k, F, target, pstate, probs, actions, rng, traj):
     """Decision k up to the integration: headings of controllers imposed, features sensed,
     actions chosen (in swimmer order), the row recorded if ``traj`` records."""
@@ -393,7 +394,7 @@ def record_row(traj, k, st, alive, table, tau, actions, target):
         traj[k, 2 + 3 * i] = st[i, 1]
         traj[k, 3 + 3 * i] = st[i, 2]
     R = min_distance(st, alive, table, True)
-    traj[k, 1 + 3 * n] = R if R < math.inf else min_distance(st, np.ones_like(alive), table, True)
+    traj[k, 1 + 3 * n] = R if R < math.inf else min_distance(st, alive, table, True, False)
     for i in range(n):
         j = target[i]
         traj[k, 2 + 3 * n + i] = bearing_angle(st[i, 0], st[i, 1], st[i, 2], st[j, 0], st[j, 1]) if j >= 0 else 0.0

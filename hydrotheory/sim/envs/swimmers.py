@@ -158,7 +158,7 @@ class Swimmers:
         return self.step_all((a_p, a_e))
 
     def info(self) -> dict:
-        R = min_distance(self.st, np.ones_like(self.alive), self.game.table, True)
+        R = min_distance(self.st, self.alive, self.game.table, True, False)
         return {"decisions": self.k, "R": float(R), "captured": self.captured, "T_over_Tmax": self.k / self.max_decisions}
 
 
