@@ -9,7 +9,7 @@ against N/2 random evaders, every swimmer carried by and sensing the flows of al
 The same for a pursuer learning against the uniform evader (``train_learner``, natural
 actor-critic updates at every decision).  Plain: the same functions interpreted (NUMBA_DISABLE_JIT=1, a subprocess).
 
-    .venv/bin/python benchmarks/throughput.py [--episodes 40] [--baseline a95796c] [--teams] [--plain]
+    .venv/bin/python benchmarks/throughput.py [--episodes 40] [--baseline a95796c [--rounds 3]] [--teams] [--plain]
 """
 from __future__ import annotations
 
@@ -97,36 +97,42 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--episodes", type=int, default=40)
     ap.add_argument("--baseline", metavar="REV", help="git revision to compare against, in the same run")
+    ap.add_argument("--rounds", type=int, default=3, help="rounds of (this tree, baseline) measurements")
     ap.add_argument("--teams", action="store_true", help="decisions/s for N = 2, 4, 8, 16 swimmers")
     ap.add_argument("--plain", action="store_true", help="also the interpreted loop (slow)")
     args = ap.parse_args()
     here = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
     modes = (("play", args.episodes), ("learn", max(2, args.episodes // 4)))
-    current = {m: pair_rate(here, e, mode=m) for m, e in modes}
-    for m, _ in modes:
-        print(f"{m:5s} compiled (numba, 1 core), this tree : {current[m]:,.0f} decisions/s")
-    if args.baseline:
+    if not args.baseline:
+        for m, e in modes:
+            print(f"{m:5s} compiled (numba, 1 core), this tree : {pair_rate(here, e, mode=m):,.0f} decisions/s")
+    else:
+        # Rounds of (this tree, baseline) back to back: the machine's speed drifts by tens of
+        # percent over minutes, so each ratio compares neighbours and the median is reported.
         with tempfile.TemporaryDirectory() as tmp:
             wt = os.path.join(tmp, "baseline")
             subprocess.run(["git", "-C", here, "worktree", "add", "--detach", wt, args.baseline], check=True,
                            capture_output=True)
             try:
-                base = {m: pair_rate(wt, e, mode=m) for m, e in modes}
-                again = {m: pair_rate(here, e, mode=m) for m, e in modes}
+                rows = [(m, pair_rate(here, e, mode=m), pair_rate(wt, e, mode=m))
+                        for _ in range(args.rounds) for m, e in modes]
             finally:
                 subprocess.run(["git", "-C", here, "worktree", "remove", "--force", wt], check=True)
+        print(f"{'mode':5s} {'this tree':>12s} {args.baseline:>12s} {'ratio':>6s}   (decisions/s, 1 core)")
+        for m, this, base in rows:
+            print(f"{m:5s} {this:12,.0f} {base:12,.0f} {this / base:6.3f}")
         for m, _ in modes:
-            print(f"{m:5s} compiled (numba, 1 core), {args.baseline:>8s}  : {base[m]:,.0f} decisions/s")
-            print(f"{m:5s} this tree again                      : {again[m]:,.0f} decisions/s")
-            print(f"{m:5s} ratio this / baseline (mean of both) : {0.5 * (current[m] + again[m]) / base[m]:.3f}")
+            r = sorted(this / base for mm, this, base in rows if mm == m)
+            print(f"{m:5s} median ratio this / {args.baseline}: {r[len(r) // 2]:.3f} (range {r[0]:.3f}-{r[-1]:.3f})")
     if args.teams:
         print(f"{'N':>3s} {'decisions/s':>12s} {'swimmer-decisions/s':>20s}")
         for n in (2, 4, 8, 16):
             r = team_rate(n, max(4, args.episodes // n))
             print(f"{n:3d} {r:12,.0f} {n * r:20,.0f}")
     if args.plain:
+        current = pair_rate(here, args.episodes)
         plain = pair_rate(here, 1, repeats=1, max_decisions=3000, plain=True)
-        print(f"plain Python/numpy loop : {plain:,.0f} decisions/s ({current['play'] / plain:,.0f}x slower)")
+        print(f"plain Python/numpy loop : {plain:,.0f} decisions/s ({current / plain:,.0f}x slower)")
 
 
 if __name__ == "__main__":
