@@ -59,6 +59,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from hydrotheory.core.jit import jit
 from hydrotheory.physics.geometry import wrap_angle
 from hydrotheory.sim.game import TRAJECTORY_COLUMNS
 import pandas as pd
@@ -132,15 +133,32 @@ def pursuit_relation(traj, tol: float = math.pi / 4) -> np.ndarray:
 
 def _runs(mask: np.ndarray, min_len: int, max_gap: int) -> list[tuple[int, int]]:
     """Maximal runs of True, gaps of <= max_gap rows bridged, runs shorter than min_len dropped."""
-    idx = np.flatnonzero(np.diff(np.concatenate(([0], mask.astype(np.int8), [0]))))
-    raw = list(zip(idx[::2].tolist(), idx[1::2].tolist()))  # python ints
-    merged: list[list[int]] = []
-    for a, b in raw:
-        if merged and a - merged[-1][1] <= max_gap:
-            merged[-1][1] = b
-        else:
-            merged.append([a, b])
-    return [(a, b) for a, b in merged if b - a >= min_len]
+    spans = _run_spans(np.asarray(mask, dtype=np.bool_), min_len, max_gap)
+    return [(int(a), int(b)) for a, b in spans]
+
+
+@jit
+def _run_spans(mask, min_len, max_gap):
+    """(k, 2) array of the runs of :func:`_runs` (compiled: a random evader's actions hold ~10^3 runs)."""
+    out = np.empty((mask.shape[0] // 2 + 1, 2), dtype=np.int64)
+    k, start, inside = 0, 0, False
+    for i in range(mask.shape[0] + 1):
+        on = i < mask.shape[0] and mask[i]
+        if on and not inside:
+            start, inside = i, True
+        elif inside and not on:
+            inside = False
+            if k > 0 and start - out[k - 1, 1] <= max_gap:
+                out[k - 1, 1] = i
+            else:
+                out[k, 0], out[k, 1] = start, i
+                k += 1
+    n = 0
+    for j in range(k):
+        if out[j, 1] - out[j, 0] >= min_len:
+            out[n] = out[j]
+            n += 1
+    return out[:n]
 
 
 def _decisions(params, duration_T0: float) -> int:
@@ -231,17 +249,31 @@ def _escape_segments(arr, params, th: Thresholds) -> list[Segment]:
 
 
 def _twirl_segments(arr, params, th: Thresholds) -> list[Segment]:
-    act = arr[:, _COL["action_e"]]
+    act = arr[:, _COL["action_e"]].astype(np.int64)
     heading = np.unwrap(arr[:, _COL["theta_e"]])
     turn = params.evader.varpi * params.tau          # the evader's own turn per decision
-    segs = []
+    return sorted(Segment(int(a), int(b), TWIRLING) for a, b in _twirl_spans(act, heading, turn, th.twirl_fraction))
+
+
+@jit
+def _twirl_spans(act, heading, turn, fraction):
+    """Runs turning one way (single other decisions bridged) whose own turns and heading both
+    complete a loop, with that action on >= ``fraction`` of the run: an (k, 2) array."""
+    out = np.empty((act.shape[0] // 2 + 1, 2), dtype=np.int64)
+    k, last = 0, heading.shape[0] - 1
     for code, sign in ((1, 1.0), (2, -1.0)):
-        for a, b in _runs(act == code, 2, 1):
-            own = turn * (np.sum(act[a:b] == code) - np.sum(act[a:b] == 3 - code))
-            looped = sign * (heading[min(b, len(heading) - 1)] - heading[a]) >= 2 * np.pi
-            if looped and own >= 2 * np.pi and np.mean(act[a:b] == code) >= th.twirl_fraction:
-                segs.append(Segment(a, b, TWIRLING))
-    return sorted(segs)
+        for span in _run_spans(act == code, 2, 1):
+            a, b = span[0], span[1]
+            same, other = 0, 0
+            for i in range(a, b):
+                same += act[i] == code
+                other += act[i] == 3 - code
+            own = turn * (same - other)
+            looped = sign * (heading[min(b, last)] - heading[a]) >= 2 * np.pi
+            if looped and own >= 2 * np.pi and same / (b - a) >= fraction:
+                out[k, 0], out[k, 1] = a, b
+                k += 1
+    return out[:k]
 
 
 def label_segments(traj, params, thresholds: Thresholds | None = None) -> list[Segment]:
