@@ -111,6 +111,8 @@ def test_scheme_alternating_is_the_default_byte_for_byte(tmp_path):
     assert main(["train", "--out", str(tmp_path / "b"), "--scheme", "alternating", *common]) == 0
     a, b = _files(tmp_path / "a"), _files(tmp_path / "b")
     assert sorted(a) == sorted(b) and all(a[k] == b[k] for k in a)
+    for d in ("a", "b"):
+        assert json.loads((tmp_path / d / "run0" / "manifest.json").read_text())["scheme"] == "alternating"
 
 
 def test_mmd_run_interrupted_then_resumed_is_identical(tmp_path):
@@ -198,3 +200,58 @@ def test_mmd_with_teams_shares_one_actor_per_team():
     T, cap = mmd_episodes(params, MmdConfig(eta=1e-2, alpha=1.0), st, range(2), seed=3, key=(0,))
     assert T.shape == (2,) and np.all(np.isfinite(st.xi)) and np.abs(st.xi).max() > 0
     assert np.abs(st.v[0]).max() > 0 and np.abs(st.v[1]).max() > 0
+
+
+def _kill_after_checkpoint(cmd, ckpt, ready, deadline_s=180):
+    """Start ``cmd`` in its own session and SIGKILL it once ``ready(checkpoint arrays)``; returns
+    whether it was killed (False: it finished first)."""
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
+    deadline, killed = time.time() + deadline_s, False
+    try:
+        while time.time() < deadline and proc.poll() is None:
+            try:
+                with np.load(ckpt) as z:
+                    hit = ready(z)
+            except Exception:                               # not there yet, or being replaced
+                hit = False
+            if hit:
+                os.killpg(proc.pid, signal.SIGKILL)
+                killed = True
+                break
+            time.sleep(0.005)
+    finally:
+        if proc.poll() is None and not killed:
+            os.killpg(proc.pid, signal.SIGKILL)
+        proc.wait()
+    return killed
+
+
+def test_cli_psro_killed_with_sigkill_then_resumed_gives_identical_files(tmp_path):
+    common = ["--scheme", "psro", "--runs", "1", "--seed", "6", "--psro-iterations", "3", "--psro-episodes", "6",
+              "--psro-eval-episodes", "4", *QUICK]
+    ref, hit = tmp_path / "ref", tmp_path / "hit"
+    assert main(["train", "--out", str(ref), *common]) == 0
+    cmd = [sys.executable, "-m", "hydrotheory.cli", "train", "--out", str(hit), *common]
+    killed = _kill_after_checkpoint(cmd, hit / "run0" / "checkpoint.npz",
+                                    lambda z: 1 <= len(json.loads(str(z["history"]))) - 1 < 3)
+    assert killed, "the run finished or never checkpointed before it could be killed"
+    assert not (hit / "run0" / "metagame.json").exists()
+    assert main(["train", "--out", str(hit), "--resume"]) == 0        # plan, params, PSRO plan from disk
+    a, b = _files(ref), _files(hit)
+    assert sorted(a) == sorted(b) and all(a[k] == b[k] for k in a)
+    manifest = json.loads((hit / "run0" / "manifest.json").read_text())
+    assert manifest["scheme"] == "psro" and len(manifest["resumed"]) == 1 and manifest["finished"]
+    # a damaged output of a finished run is rebuilt from the checkpoint by --resume
+    (hit / "run0" / "metagame.json").write_text("{damaged")
+    assert main(["train", "--out", str(hit), "--resume"]) == 0
+    assert (hit / "run0" / "metagame.json").read_bytes() == a["run0/metagame.json"]
+
+
+def test_psro_resume_refuses_another_plan(tmp_path, capsys):
+    common = ["--scheme", "psro", "--runs", "1", "--psro-iterations", "1", "--psro-episodes", "2",
+              "--psro-eval-episodes", "2", *QUICK]
+    assert main(["train", "--out", str(tmp_path / "r"), *common]) == 0
+    before = _files(tmp_path / "r")
+    assert main(["train", "--out", str(tmp_path / "r"), "--resume", "--psro-episodes", "3"]) != 0
+    assert "psro.episodes" in capsys.readouterr().err
+    assert _files(tmp_path / "r") == before

@@ -24,7 +24,7 @@ from hydrotheory.core.seeding import child_seed
 from hydrotheory.learning import runs
 from hydrotheory.learning.mmd import MmdConfig, read_mmd_manifest, train_mmd_run
 from hydrotheory.learning.phases import train_runs
-from hydrotheory.learning.psro import PsroPlan, write_psro_run
+from hydrotheory.learning.psro import PsroPlan, read_psro_manifest, write_psro_run
 
 #: The paper's plan (Sec. III.B, Fig. 2a): 3 runs x 6 phases x M = 5000 episodes.
 PAPER_PLAN = {"runs": 3, "phases": 6, "episodes_per_phase": 5000, "seed": 0,
@@ -49,7 +49,8 @@ def register(sub) -> None:
                     "same games by magnetic mirror descent (phases x episodes-per-phase games per run; checkpoints, "
                     "and --resume continues a killed run identically, but damaged files are not rebuilt; "
                     "policies/pursuer.npz, evader.npz). --scheme psro: policy-space response "
-                    "oracles (pursuers.json, evaders.json mixtures and their members; no checkpoints).")
+                    "oracles (pursuers.json, evaders.json mixtures and their members; a checkpoint after every "
+                    "iteration, and --resume continues a killed run identically and rebuilds its outputs).")
     p.add_argument("--scheme", choices=SCHEMES, default=None,
                    help="alternating phases (default, Sec. III.B; with --resume: the stored run's scheme); mmd: magnetic mirror descent, both learners "
                         "in the same games, phases x episodes-per-phase games; psro: policy-space response "
@@ -66,7 +67,7 @@ def register(sub) -> None:
                         "runs go one after another")
     p.add_argument("--checkpoint-every", type=int, default=None, metavar="K",
                    help="episodes between checkpoints (default 250; phase ends always; mmd --resume: the stored "
-                        "value; psro has none)")
+                        "value; psro: after every iteration)")
     p.add_argument("--trajectory-every", type=int, default=None, metavar="K",
                    help="keep the trajectory of every K-th episode of a phase (default 250)")
     p.add_argument("--trajectory-last", type=int, default=None, metavar="N",
@@ -178,11 +179,12 @@ def _scheme(args, out: Path) -> str:
         return args.scheme
     if args.resume and out.is_dir():
         dirs = [d for d in _run_dirs(out) if runs.manifest_path(d).exists()]
-        try:
-            if dirs and read_mmd_manifest(dirs[0]):
-                return "mmd"
-        except HydrotheoryError:
-            pass                           # not an MMD run: the alternating path says what is wrong
+        for name, reader in (("mmd", read_mmd_manifest), ("psro", read_psro_manifest)):
+            try:
+                if dirs and reader(dirs[0]):
+                    return name
+            except HydrotheoryError:
+                pass                       # not this scheme: the alternating path says what is wrong
     return "alternating"
 
 
@@ -196,15 +198,15 @@ def run(args: argparse.Namespace) -> int:
     options = _scheme_options(args)
     if scheme == "alternating":
         return _run_alternating(args, out)
-    if args.resume and scheme == "psro":
-        raise HydrotheoryError("--resume: --scheme psro has no checkpoints; train into a new folder")
     stored, params = {}, params_from_args(args)
-    if args.resume and scheme == "mmd":
-        stored, stored_params, stored_cfg = _stored_mmd(out)
+    if args.resume and scheme in ("mmd", "psro"):
+        stored, stored_params, stored_options = (_stored_mmd if scheme == "mmd" else _stored_psro)(out)
         if not (args.config or args.overrides):
             params = stored_params
-        if all(getattr(args, a) is None for a, _ in _MMD_OPTIONS):
-            options = stored_cfg
+        if scheme == "mmd" and all(getattr(args, a) is None for a, _ in _MMD_OPTIONS):
+            options = stored_options
+        if scheme == "psro":
+            options = {**stored_options, **options}
     plan = {key: getattr(args, key) if getattr(args, key) is not None else stored.get(key, PAPER_PLAN[key])
             for key in PAPER_PLAN}
     _check(plan, args)
@@ -214,7 +216,7 @@ def run(args: argparse.Namespace) -> int:
     check_output_dir(out, "--out")
     if not args.resume and out.exists() and any(out.iterdir()):
         raise HydrotheoryError(f"--out {str(out)!r} exists and is not empty; choose a new folder"
-                               + (" or pass --resume" if scheme == "mmd" else ""))
+                               + " or pass --resume")
     if args.resume and not out.is_dir():
         raise HydrotheoryError(f"--resume: {str(out)!r} does not exist; nothing to resume")
     out.mkdir(exist_ok=True)
@@ -233,7 +235,7 @@ def run(args: argparse.Namespace) -> int:
                   f"policies {d}/policies/pursuer.npz, evader.npz")
         else:
             psro_plan = PsroPlan(**options, seed=child_seed(plan["seed"], run_))
-            write_psro_run(params, d, psro_plan, run=run_, root_seed=plan["seed"],
+            write_psro_run(params, d, psro_plan, run=run_, root_seed=plan["seed"], resume=args.resume,
                            on_iteration=lambda i, st: print(f"psro run {run_}: iteration {i}/{psro_plan.iterations}, "
                                                             f"meta-game value {st.history[-1]['value']:.3f}",
                                                             flush=True))
@@ -253,6 +255,17 @@ def _stored_mmd(out: Path):
     stored = {"runs": len(_run_dirs(out)), "seed": plan["seed"], "phases": plan["phases"],
               "episodes_per_phase": plan["episodes_per_phase"], "checkpoint_every": plan["checkpoint_every"]}
     return stored, Params.from_dict(manifest["params"]), MmdConfig(**manifest["mmd"])
+
+
+def _stored_psro(out: Path):
+    """(plan, params, PSRO options) of an existing PSRO run folder, for --resume without explicit values."""
+    dirs = [d for d in _run_dirs(out) if runs.manifest_path(d).exists()] if out.is_dir() else []
+    if not dirs:
+        raise HydrotheoryError(f"--resume: {str(out)!r} holds no PSRO run with a manifest")
+    manifest = read_psro_manifest(dirs[0])
+    stored = {"runs": len(_run_dirs(out)), "seed": manifest["plan"]["root_seed"]}
+    options = {k: v for k, v in manifest["psro"].items() if k != "seed"}
+    return stored, Params.from_dict(manifest["params"]), options
 
 
 def _run_alternating(args, out: Path) -> int:

@@ -20,8 +20,9 @@ The output is the pair of mixtures.  Training budget per iteration: 2 x ``episod
 Seeds: the responses of iteration i train with ``child_seed(seed, 2 i)`` and ``child_seed(seed, 2 i + 1)``;
 matrix entry (a, b) is evaluated with ``child_seed(seed, 10**6 + 1000 a + b)``.
 
-A run directory of ``train --scheme psro`` (:func:`write_psro_run`; every file written atomically,
-after the last iteration: PSRO has no checkpoints)::
+A run directory of ``train --scheme psro`` (:func:`write_psro_run`; every file written atomically;
+a run killed at any moment, even by ``kill -9``, continues with ``--resume`` from its last
+checkpoint and ends with the same files)::
 
     manifest.json                 scheme "psro", its plan, parameters, versions, git, times,
                                   size and SHA-256 of every other file
@@ -30,30 +31,33 @@ after the last iteration: PSRO has no checkpoints)::
     policies/pursuer_NN.npz       member NN of each population (NN = 0: the uniform policy),
     policies/evader_NN.npz        in the policy file format of save_policy
     metagame.json                 the cross-play matrix and the per-iteration history
+    checkpoint.npz                both populations' weights, the matrix and the history after the
+                                  last meta-solve (written after every iteration: the commit point)
 """
 from __future__ import annotations
 
+import json
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 
-import json
-from pathlib import Path
-
 from hydrotheory.agents.mixtures import Mixture, save_mixture
-from hydrotheory.agents.policies import Policy, save_policy, softmax_policy
+from hydrotheory.agents.policies import SOFTMAX, Policy, save_policy, softmax_policy
 from hydrotheory.analysis.metagame import solve_zero_sum
 from hydrotheory.core.errors import HydrotheoryError, ParameterError
-from hydrotheory.core.io import atomic_write_text, file_record
+from hydrotheory.core.io import atomic_savez, atomic_write_text, file_record
 from hydrotheory.core.params import Params
 from hydrotheory.core.seeding import child_seed
 from hydrotheory.learning.gap import mixed_value
 from hydrotheory.learning import runs
 from hydrotheory.learning.training import train_learner
 
-__all__ = ["PsroPlan", "PsroState", "psro_iterations", "write_psro_run", "PSRO_FORMAT"]
+__all__ = ["PsroPlan", "PsroState", "psro_iterations", "write_psro_run", "read_checkpoint", "read_psro_manifest",
+           "checkpoint_path", "PSRO_FORMAT", "PSRO_CHECKPOINT_FORMAT"]
 
 PSRO_FORMAT = "hydrotheory-psro-run-v1"
+PSRO_CHECKPOINT_FORMAT = "hydrotheory-psro-checkpoint-v1"
 
 
 @dataclass(frozen=True)
@@ -107,42 +111,134 @@ def _extend(params: Params, state: PsroState, plan: PsroPlan) -> None:
     state.matrix = A
 
 
-def psro_iterations(params: Params, plan: PsroPlan, on_iteration=None) -> PsroState:
-    """Run PSRO (module docstring); ``on_iteration(i, state)`` after each meta-solve (i = 0 .. iterations)."""
-    state = PsroState([_uniform()], [_uniform()])
-    _extend(params, state, plan)
-    for i in range(plan.iterations + 1):
-        sol = solve_zero_sum(state.matrix)
-        state.history.append({"iteration": i, "training_episodes": 2 * i * plan.episodes, "value": sol.value,
-                              "pursuer_mixture": sol.row_mixture.tolist(), "evader_mixture": sol.col_mixture.tolist()})
+def _meta_solve(state: PsroState, i: int, plan: PsroPlan) -> None:
+    sol = solve_zero_sum(state.matrix)
+    state.history.append({"iteration": i, "training_episodes": 2 * i * plan.episodes, "value": sol.value,
+                          "pursuer_mixture": sol.row_mixture.tolist(), "evader_mixture": sol.col_mixture.tolist()})
+
+
+def psro_iterations(params: Params, plan: PsroPlan, on_iteration=None, state: PsroState | None = None) -> PsroState:
+    """Run PSRO (module docstring); ``on_iteration(i, state)`` after each meta-solve (i = 0 .. iterations).
+
+    ``state``: a checkpointed state after iteration ``len(state.history) - 1``, continued exactly.
+    """
+    if state is None:
+        state = PsroState([_uniform()], [_uniform()])
+        _extend(params, state, plan)
+        _meta_solve(state, 0, plan)
         if on_iteration is not None:
-            on_iteration(i, state)
-        if i == plan.iterations:
-            break
+            on_iteration(0, state)
+    for i in range(len(state.history) - 1, plan.iterations):
         sigma_p, sigma_e = state.mixtures()
         br_p = train_learner(params, "pursuer", sigma_e, plan.episodes, seed=child_seed(plan.seed, 2 * i))
         br_e = train_learner(params, "evader", sigma_p, plan.episodes, seed=child_seed(plan.seed, 2 * i + 1))
-        state.pursuers.append(Policy(br_p.policy.kind, xi=br_p.policy.xi, name=f"psro-p{i + 1}"))
-        state.evaders.append(Policy(br_e.policy.kind, xi=br_e.policy.xi, name=f"psro-e{i + 1}"))
+        state.pursuers.append(_member("p", i + 1, br_p.policy.xi))
+        state.evaders.append(_member("e", i + 1, br_e.policy.xi))
         _extend(params, state, plan)
+        _meta_solve(state, i + 1, plan)
+        if on_iteration is not None:
+            on_iteration(i + 1, state)
     return state
 
 
+def _member(side: str, i: int, xi) -> Policy:
+    return Policy(SOFTMAX, xi=np.ascontiguousarray(xi, dtype=np.float64), name=f"psro-{side}{i}")
+
+
+# -- checkpoints: every array the next iteration reads, sealed by a checksum --------------------
+def checkpoint_path(d) -> Path:
+    return Path(d) / "checkpoint.npz"
+
+
+def _write_checkpoint(d: Path, state: PsroState, params: Params, plan: PsroPlan) -> dict:
+    arrays = {"params_digest": np.array(params.digest()), "psro": np.array(json.dumps(_plan_record(plan))),
+              "pursuers": np.stack([p.xi for p in state.pursuers]), "evaders": np.stack([e.xi for e in state.evaders]),
+              "matrix": state.matrix, "history": np.array(json.dumps(state.history))}
+    return atomic_savez(checkpoint_path(d), format=np.array(PSRO_CHECKPOINT_FORMAT),
+                        checksum=np.array(runs.array_checksum(arrays)), **arrays)
+
+
+def read_checkpoint(d, params: Params, plan: PsroPlan) -> PsroState:
+    """The state of a killed run, refused in one line if damaged or of another run.
+
+    The plan may have grown in ``iterations`` only; every other field must match, and so must the
+    parameters."""
+    path = checkpoint_path(d)
+    try:
+        with np.load(path, allow_pickle=False) as z:
+            arrays = {k: z[k] for k in z.files}
+    except FileNotFoundError:
+        raise HydrotheoryError(f"{path}: no checkpoint; the run stopped before its first meta-game") from None
+    except (ValueError, OSError, EOFError, KeyError) as exc:
+        raise HydrotheoryError(f"{path}: unreadable checkpoint ({exc}); move the run away to restart it") from None
+    if (str(arrays.pop("format", "")) != PSRO_CHECKPOINT_FORMAT
+            or str(arrays.pop("checksum", "")) != runs.array_checksum(arrays)):
+        raise HydrotheoryError(f"{path}: not an intact PSRO checkpoint (format or checksum); move the run away "
+                               "to restart it")
+    if str(arrays["params_digest"]) != params.digest():
+        raise HydrotheoryError(f"{path}: checkpoint was trained with other parameters")
+    stored = json.loads(str(arrays["psro"]))
+    for name, value in _plan_record(plan).items():
+        if name != "iterations" and stored[name] != value:
+            raise HydrotheoryError(f"{path}: checkpoint belongs to another plan (psro.{name} = {stored[name]}, "
+                                   f"expected {value})")
+    history = json.loads(str(arrays["history"]))
+    if len(history) - 1 > plan.iterations:
+        raise HydrotheoryError(f"{path}: the run has done {len(history) - 1} iterations, more than the "
+                               f"{plan.iterations} asked (iterations can only grow)")
+    pursuers = [_uniform()] + [_member("p", i, x) for i, x in enumerate(arrays["pursuers"][1:], 1)]
+    evaders = [_uniform()] + [_member("e", i, x) for i, x in enumerate(arrays["evaders"][1:], 1)]
+    return PsroState(pursuers, evaders, np.array(arrays["matrix"], dtype=np.float64), history)
+
+
+def _plan_record(plan: PsroPlan) -> dict:
+    return {k: int(v) for k, v in plan.__dict__.items()}
+
+
 def write_psro_run(params: Params, out_dir, plan: PsroPlan, *, run: int = 0, root_seed: int | None = None,
-                   on_iteration=None) -> Path:
-    """Run :func:`psro_iterations` and write its run directory (module docstring) into ``out_dir``."""
+                   on_iteration=None, resume: bool = False) -> Path:
+    """Run :func:`psro_iterations` and write its run directory (module docstring) into ``out_dir``.
+
+    A checkpoint follows every meta-solve; with ``resume`` a killed run continues from it and ends
+    with the same files as an uninterrupted one (the manifest excepted: it records the times), and
+    a finished run rewrites its outputs from the checkpoint (a damaged file is rebuilt)."""
     d = Path(out_dir)
     if not d.parent.is_dir():
         raise HydrotheoryError(f"output folder {str(d.parent)!r} does not exist")
-    if d.exists() and any(d.iterdir()):
+    started = d.exists() and any(p.name != "run.lock" for p in d.iterdir())
+    if started and not resume:
         raise HydrotheoryError(f"{d}: folder exists and is not empty; refusing to write into it")
-    manifest = runs.new_manifest(params, runs.RunPlan())
-    manifest.update({"format": PSRO_FORMAT, "scheme": "psro", "psro": {k: int(v) for k, v in plan.__dict__.items()},
-                     "plan": {"run": int(run), "root_seed": root_seed, "seed": int(plan.seed),
-                              "training_episodes": 2 * plan.iterations * plan.episodes}, "files": {}})
-    state = psro_iterations(params, plan, on_iteration)
+    resume = resume and started                  # a run killed before its manifest starts afresh
     d.mkdir(exist_ok=True)
-    files = manifest["files"]
+    with runs.RunLock(d):
+        if resume:
+            manifest = read_psro_manifest(d)
+            state = read_checkpoint(d, params, plan) if checkpoint_path(d).exists() else None
+            manifest["resumed"].append({"time": runs._now(), "git": runs._git_state()})
+            manifest["psro"], manifest["finished"] = _plan_record(plan), None
+            manifest["plan"]["training_episodes"] = 2 * plan.iterations * plan.episodes
+        else:
+            manifest = runs.new_manifest(params, runs.RunPlan())
+            manifest.update({"format": PSRO_FORMAT, "scheme": "psro", "psro": _plan_record(plan),
+                             "plan": {"run": int(run), "root_seed": root_seed, "seed": int(plan.seed),
+                                      "training_episodes": 2 * plan.iterations * plan.episodes}, "files": {}})
+            state = None
+        runs.write_manifest(d, manifest)
+
+        def checkpoint(i, st):
+            _write_checkpoint(d, st, params, plan)
+            if on_iteration is not None:
+                on_iteration(i, st)
+
+        state = psro_iterations(params, plan, checkpoint, state)
+        _write_outputs(d, state, plan, run, manifest["files"])
+        manifest["files"]["checkpoint.npz"] = file_record(checkpoint_path(d))
+        manifest["finished"] = runs._now()
+        runs.write_manifest(d, manifest)
+    return d
+
+
+def _write_outputs(d: Path, state: PsroState, plan: PsroPlan, run: int, files: dict) -> None:
     sol = solve_zero_sum(state.matrix)
     for role, members, weights in (("pursuer", state.pursuers, sol.row_mixture),
                                    ("evader", state.evaders, sol.col_mixture)):
@@ -156,6 +252,16 @@ def write_psro_run(params: Params, out_dir, plan: PsroPlan, *, run: int = 0, roo
         files[f"{role}s.json"] = file_record(d / f"{role}s.json")
     files["metagame.json"] = atomic_write_text(d / "metagame.json", json.dumps(
         {"matrix": state.matrix.tolist(), "value": float(sol.value), "history": state.history}, indent=1) + "\n")
-    manifest["finished"] = runs._now()
-    runs.write_manifest(d, manifest)
-    return d
+
+
+def read_psro_manifest(d) -> dict:
+    """The manifest of a PSRO run directory, refused in one line if it is not one."""
+    path = runs.manifest_path(d)
+    try:
+        manifest = json.loads(path.read_text())
+    except (OSError, UnicodeDecodeError, ValueError) as exc:
+        raise HydrotheoryError(f"{path}: unreadable manifest ({exc})") from None
+    if not isinstance(manifest, dict) or manifest.get("format") != PSRO_FORMAT or not isinstance(
+            manifest.get("psro"), dict):
+        raise HydrotheoryError(f"{path}: not a PSRO run manifest (format != {PSRO_FORMAT!r})")
+    return manifest

@@ -160,7 +160,9 @@ def _versions() -> dict:
 
 
 def new_manifest(params, plan: RunPlan) -> dict:
-    return {"format": RUN_FORMAT, "plan": plan.__dict__.copy(), "params": params.to_dict(),
+    """A run's manifest before its first file; ``scheme`` is the paper's alternating phases unless a
+    scheme's writer (MMD, PSRO) replaces it with its own name and hyperparameters."""
+    return {"format": RUN_FORMAT, "scheme": "alternating", "plan": plan.__dict__.copy(), "params": params.to_dict(),
             "params_digest": params.digest(), "versions": _versions(), "git": _git_state(),
             "started": _now(), "resumed": [], "finished": None, "files": {}}
 
