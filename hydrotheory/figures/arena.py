@@ -7,11 +7,13 @@ the parameters of the drawn game (``arena.radius`` set) and that game's trajecto
 
 (a) <T>/Tmax of random, pure-pursuit (N_p = 400) and learned phase-1 pursuers against the random
 evader, against the arena radius (1.5-5 R0), with the unbounded plane (the paper's game) and the
-no-slip plane wall as points at the right; mean over seeds, bars: standard error over seeds.
+no-slip plane wall as points at the right; mean over seeds, bars: the standard error of
+:func:`hydrotheory.figures.collective.cell_summary` (over seeds; over games with one seed).
 (b) The flow of a pusher inside the arena (Eq. A5 plus its images, :mod:`hydrotheory.symbolic.arena`):
 streamlines over the vorticity, and the strain axes (the cue of Eqs. 4-5) at an observer, as in
-Fig. 1(a); the rim is no-slip.  (c) One game in the arena (pure pursuit against the random
-evader, :func:`arena_game`), with the boundary circle and the hard-wall circle Rc/2 inside it.
+Fig. 1(a); the rim is no-slip.  (c) One game in the arena (a given pursuer, pure pursuit by
+default, against the random evader, :func:`arena_game`), with the boundary circle and the
+hard-wall circle Rc/2 inside it.
 Pushers are drawn to the rim by their own images (at distance h, with speed D/2h for a large
 arena, as at the plane wall) and often end pressed against it.
 """
@@ -26,6 +28,7 @@ from matplotlib.patches import Circle
 
 from hydrotheory.agents.policies import pure_pursuit_policy, random_policy
 from hydrotheory.figures import style
+from hydrotheory.figures.collective import SERIES, cell_summary
 from hydrotheory.figures.tracks import draw_game
 from hydrotheory.physics.arena_images import arena_image_flow
 from hydrotheory.physics.dipole import dipole_flow_n, dipole_gradient_n
@@ -33,9 +36,6 @@ from hydrotheory.sim.game import play_episode
 
 __all__ = ["arena_summary", "arena_flow_grid", "arena_game", "arena_figure"]
 
-_SERIES = (("random_pursuer_phase", "random", "0.55", "^"),
-           ("pure_pursuit_phase", "pure pursuit $N_p=400$", "k", "s"),
-           ("learned_pursuer_phase1", "learned (phase 1)", style.PURSUER, "o"))
 #: Where the geometries without an arena stand on the radius axis of panel (a), and their labels.
 _NO_ARENA = {"unbounded": "plane\n(no wall)", "plane wall": "plane\nwall"}
 
@@ -50,20 +50,16 @@ def _geometry(table: pd.DataFrame) -> pd.Series:
 
 
 def arena_summary(table: pd.DataFrame, column: str = "T_over_Tmax") -> pd.DataFrame:
-    """Per task and geometry: mean of ``column`` over seeds, its standard error and the seed count.
+    """Per task and geometry: :func:`hydrotheory.figures.collective.cell_summary` of ``column``.
 
     ``radius`` is the arena radius (NaN without an arena), ``geometry`` its text or
     "unbounded" / "plane wall"."""
-    needed = {"task", "replicate", column}
-    missing = sorted(needed - set(table.columns))
-    if missing or len(table) == 0:
-        raise ValueError(f"table needs rows with columns {sorted(needed)}; missing {missing}")
-    frame = pd.DataFrame({"task": table["task"], "geometry": _geometry(table), "y": table[column]})
-    out = (frame.groupby(["task", "geometry"], sort=True)["y"]
-           .agg(mean="mean", std=lambda s: s.std(ddof=1), seeds="count").reset_index())
-    out["sem"] = out["std"] / np.sqrt(out["seeds"])
+    if "task" not in table or len(table) == 0:
+        raise ValueError(f"table needs rows with columns ['replicate', 'task', {column!r}]")
+    frame = pd.DataFrame({"task": table["task"], "geometry": _geometry(table)})
+    out = cell_summary(frame, ["task", "geometry"], table, column)
     out["radius"] = pd.to_numeric(out["geometry"], errors="coerce")
-    return out.drop(columns="std").sort_values(["task", "radius"], na_position="last").reset_index(drop=True)
+    return out.sort_values(["task", "radius"], na_position="last").reset_index(drop=True)
 
 
 def arena_flow_grid(D, x0, y0, theta, radius, n=121):
@@ -90,15 +86,16 @@ def arena_flow_grid(D, x0, y0, theta, radius, n=121):
     return X, Y, U, V, W, G
 
 
-def arena_game(params, seed=0, candidates=20, min_fraction=0.05):
-    """A game for panel (c): pure pursuit (N_p = 400) against the random evader in the arena of
-    ``params``; the first of ``candidates`` episodes lasting at least ``min_fraction`` Tmax (so
-    that the rim shows), else the longest.  Returns (episode, EpisodeResult)."""
+def arena_game(params, pursuer=None, seed=0, candidates=20, min_fraction=0.05):
+    """A game for panel (c): ``pursuer`` (default pure pursuit, N_p = 400) against the random evader
+    in the arena of ``params``; the first of ``candidates`` episodes lasting at least
+    ``min_fraction`` Tmax (so that the rim shows), else the longest.  Returns (episode, EpisodeResult)."""
     if not params.arena.enabled:
         raise ValueError("arena_game needs parameters with arena.radius set")
+    pursuer = pure_pursuit_policy(400) if pursuer is None else pursuer
     best = None
     for k in range(candidates):
-        res = play_episode(params, pure_pursuit_policy(400), random_policy(), seed=seed, episode=k, trajectory=True)
+        res = play_episode(params, pursuer, random_policy(), seed=seed, episode=k, trajectory=True)
         if res.T_over_Tmax >= min_fraction:
             return k, res
         if best is None or res.T > best[1].T:
@@ -110,7 +107,7 @@ def _panel_radius(ax, summary):
     ticks = sorted(summary["radius"].dropna().unique())
     right = (max(ticks) if ticks else 1.0) + 1.2
     extra = {name: right + i for i, name in enumerate(_NO_ARENA)}
-    for task, legend, color, marker in _SERIES:
+    for task, legend, color, marker in SERIES:
         s = summary[summary["task"] == task]
         if len(s) == 0:
             continue
@@ -180,8 +177,9 @@ def _panel_game(ax, params, trajectory):
     ax.set_axis_off()
 
 
-def arena_figure(table: pd.DataFrame, params, trajectory):
-    """Three panels: (a) <T>/Tmax against the arena radius, (b) the confined dipole flow, (c) a game."""
+def arena_figure(table: pd.DataFrame, params, trajectory, label: str = ""):
+    """Three panels: (a) <T>/Tmax against the arena radius, (b) the confined dipole flow, (c) a game
+    (``label``: what played it, written under the arena)."""
     if not params.arena.enabled:
         raise ValueError("arena_figure needs parameters with arena.radius set (panels b and c)")
     fig = style.figure("two", aspect=0.33)
@@ -190,7 +188,8 @@ def arena_figure(table: pd.DataFrame, params, trajectory):
         _panel_radius(axes[0], arena_summary(table))
         _panel_flow(axes[1], params)
         _panel_game(axes[2], params, np.asarray(trajectory))
-        axes[2].text(0.02, 0.02, f"$R_a = {params.arena.radius:g}\\,R_0$", transform=axes[2].transAxes, fontsize=6)
+        axes[2].text(0.5, -0.02, f"$R_a = {params.arena.radius:g}\\,R_0$" + (f"\n{label}" if label else ""),
+                     transform=axes[2].transAxes, fontsize=5.5, ha="center", va="top")
         for ax, letter in zip(axes, "abc"):
             ax.set_title(f"({letter})", loc="left", fontsize=8)
             ax.set_gid(f"panel:{letter}")

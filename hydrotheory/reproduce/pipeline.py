@@ -16,7 +16,8 @@ A step whose building block is not installed is skipped with a printed
 message and listed under ``"skipped"`` in the manifest; nothing is faked.
 
 Cost (PAPER plan, 2 cores): the training runs dominate -- 3 x 6 x 5000
-episodes, most of them in the evader phases lasting the full Tmax.
+episodes, most of them in the evader phases lasting the full Tmax; the studies run at their
+``_small`` sizes (their README section states each size and its measured task time).
 """
 from __future__ import annotations
 
@@ -29,7 +30,7 @@ from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 
 from hydrotheory.agents.policies import MAX_PERSISTENCY
-from hydrotheory.core.errors import HydrotheoryError
+from hydrotheory.core.errors import HydrotheoryError, ParameterError
 from hydrotheory.reproduce import render as reproduce_render, steps as reproduce_steps
 from hydrotheory.core.params import Params
 from tqdm import tqdm
@@ -51,7 +52,8 @@ class Plan:
     runs / phases / episodes_per_phase: the training of Fig. 2a (Sec. III.B, M = 5000);
     switch_search: fresh games of a phase-1 pursuer searched for Fig. 3 when no
     stored trajectory switches; studies: sweep specs (packaged names or TOML paths)
-    of the supplementary figures, ``()`` for none; first_passage: games per survival
+    of the supplementary figures, ``()`` for none; arena_game_radius / arena_game_episodes: the
+    arena (in R0) and training games of the learned pursuer drawn in the arena figure; first_passage: games per survival
     curve of the reduced-model figure; exploit_episodes / exploit_eval: best-response
     training and evaluation games per policy of run 0 (exploitability figure);
     audit_equations: the equations audited (``()``: all of them); tournament_episodes: games per
@@ -67,7 +69,10 @@ class Plan:
     phases: int = 6
     episodes_per_phase: int = 5000
     switch_search: int = 400
-    studies: tuple = ("noise_small", "speed_ratio_small", "dipole_small")
+    studies: tuple = ("noise_small", "speed_ratio_small", "dipole_small", "collective_small", "group_escape_small",
+                      "arena_small")
+    arena_game_radius: float = 3.0
+    arena_game_episodes: int = 150
     first_passage: int = 300
     exploit_episodes: int = 500
     exploit_eval: int = 300
@@ -78,12 +83,14 @@ class Plan:
 
     def validate(self) -> "Plan":
         for name in ("scan_episodes", "runs", "phases", "episodes_per_phase", "switch_search", "first_passage",
-                     "exploit_episodes", "exploit_eval", "tournament_episodes", "tournament_br_episodes"):
+                     "exploit_episodes", "exploit_eval", "tournament_episodes", "tournament_br_episodes",
+                     "arena_game_episodes"):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, int) or not 1 <= value <= _MAX_EPISODES:
                 raise HydrotheoryError(f"plan.{name} must be an integer in [1, {_MAX_EPISODES}], got {value!r}")
         if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
             raise HydrotheoryError(f"plan.seed must be an integer >= 0, got {self.seed!r}")
+        self._check_arena_radius()
         if isinstance(self.audit_equations, str) or not all(isinstance(e, str) for e in self.audit_equations):
             raise HydrotheoryError(f"plan.audit_equations must be a tuple of labels like '(A5)', "
                                    f"got {self.audit_equations!r}")
@@ -102,6 +109,15 @@ class Plan:
                                    f"and seed < 2^63, got {self.phases} x {self.episodes_per_phase}, "
                                    f"seed {self.seed}")
         return self
+
+    def _check_arena_radius(self) -> None:
+        r = self.arena_game_radius
+        if isinstance(r, bool) or not isinstance(r, (int, float)) or not r > 0:
+            raise HydrotheoryError(f"plan.arena_game_radius must be a number > 0 (units of R0), got {r!r}")
+        try:
+            Params().with_overrides([f"arena.radius={float(r)!r}"])
+        except ParameterError as exc:
+            raise HydrotheoryError(f"plan.arena_game_radius: {exc}") from None
 
 
 PAPER = Plan()
@@ -127,6 +143,7 @@ class Context:
     work: dict = field(default_factory=dict)       # step name -> Cached
     skipped: dict = field(default_factory=dict)    # step or file -> reason
     files: dict = field(default_factory=dict)      # file name -> manifest entry
+    final_dir: Path | None = None                  # the output folder the rendered files will replace
 
     def skip(self, what: str, reason: str) -> None:
         self.skipped[what] = reason
@@ -174,7 +191,8 @@ def reproduce(out_dir, params=None, plan: Plan = PAPER, data_dir="data", force=F
     _check_studies(plan)
     final = out_dir.resolve()
     render_dir = _render_dir(final)
-    ctx = Context(params, plan, data_dir, render_dir, command, force, max(1, int(workers)), progress, log)
+    ctx = Context(params, plan, data_dir, render_dir, command, force, max(1, int(workers)), progress, log,
+                  final_dir=final)
     t0 = time.perf_counter()
     bar = _bar(len(reproduce_steps.STEPS) + len(reproduce_render.RENDERERS), progress)
     try:

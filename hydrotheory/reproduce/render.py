@@ -27,7 +27,6 @@ from hydrotheory.figures.fig3_switching import fig3_switching, tail_to_mirror_sw
 from hydrotheory.figures.reduced_model import fig_first_passage, fig_reduced_model
 from hydrotheory.reproduce.steps import unflatten
 import pandas as pd
-from hydrotheory.figures.supplementary import supplementary_figure
 from hydrotheory.sweep.spec import load_spec
 from hydrotheory.figures.exploitability import exploitability_figure
 from hydrotheory.learning.runs import phase_summary
@@ -36,6 +35,9 @@ from hydrotheory.analysis.census import census_text
 from hydrotheory.analysis.tournament import crossplay_matrix
 from hydrotheory.figures.census import census_bars, crossplay_heatmap
 from hydrotheory.figures.movie import paper_movies
+from hydrotheory.reproduce.studies import (arena_game_label, figure_groups, full_size_command, load_arena_game,
+                                           spec_title, study_figure, study_kind, task_seconds)
+from hydrotheory.reproduce.study_tables import spec_size, study_tables
 
 __all__ = ["RENDERERS"]
 
@@ -150,25 +152,33 @@ def render_reduced(ctx):
 
 
 def render_supplementary(ctx):
-    """One figure per supplementary study, from the sweep's results table."""
-
+    """One figure per supplementary study, from the sweep's results table (a collective and a
+    group-escape study share one; the arena's panel (c) is the cached learned game)."""
     if "supplementary" not in ctx.work:
         return ctx.skip("supplementary", "no supplementary studies")
-    if not available("hydrotheory.figures.supplementary"):
-        return ctx.skip("supplementary", "hydrotheory.figures.supplementary not installed")
-
-    for study in ctx.plan.studies:
+    specs = [load_spec(s) for s in ctx.plan.studies]
+    for stem, names in figure_groups([s.name for s in specs]):
         t0 = time.perf_counter()
-        spec = load_spec(study)
-        table = pd.read_parquet(ctx.work["supplementary"].path / spec.name / "results.parquet")
-        try:
-            fig = supplementary_figure(spec.name, table)
-        except ValueError as exc:  # a study the figure module does not know how to draw
-            ctx.skip(f"supplementary_{spec.name}", str(exc))
+        tables = {name: _study_table(ctx, name) for name in names}
+        arena = names[0].removesuffix("_small") == "arena"
+        if arena and "arena_game" not in ctx.work:
+            ctx.skip(stem, "no learned arena game")
             continue
-        _save(ctx, fig, f"supplementary_{spec.name}", ["supplementary"],
-              {"root_seed": spec.root_seed, "replicates": spec.replicates}, t0,
-              f"study {spec.name} ({len(table)} tasks), parameters from the spec's [base], not --set")
+        game = load_arena_game(ctx.work["arena_game"].path) if arena else None
+        try:
+            fig = study_figure(tables, game)
+        except ValueError as exc:  # a study the figure modules do not know how to draw
+            ctx.skip(stem, str(exc))
+            continue
+        seeds = {name: {"root_seed": s.root_seed, "replicates": s.replicates} for s in specs for name in names
+                 if s.name == name}
+        note = (f"{' and '.join(f'study {n} ({len(t)} tasks)' for n, t in tables.items())}, parameters from "
+                "the spec's [base], not --set" + (f"; panel (c): {arena_game_label(game['info'])}" if game else ""))
+        _save(ctx, fig, stem, ["supplementary"] + (["arena_game"] if game else []), seeds, t0, note)
+
+
+def _study_table(ctx, name):
+    return pd.read_parquet(ctx.work["supplementary"].path / name / "results.parquet")
 
 
 def render_exploit(ctx):
@@ -253,6 +263,12 @@ GALLERY = (
     ("supplementary_noise_small", "Supplementary - rotational noise", "pursuers against rotational diffusion"),
     ("supplementary_speed_ratio_small", "Supplementary - speed ratio", "pursuers against v_p / v_e"),
     ("supplementary_dipole_small", "Supplementary - dipole strength", "pursuers against D (pushers, pullers)"),
+    ("supplementary_collective_small", "Beyond the paper - pack hunting and group escape",
+     "<T>/Tmax against the number of pursuers (one evader) and of evaders (one pursuer), with the paper's "
+     "dipoles (solid) and with D = 0 for all (dashed)"),
+    ("supplementary_arena_small", "Beyond the paper - the circular arena",
+     "(a) <T>/Tmax against the arena radius, the unbounded plane and the plane wall; (b) a pusher's flow "
+     "inside the arena with the strain cue; (c) a learned pursuer's game in the arena"),
 )
 
 
@@ -352,6 +368,30 @@ def _movies_section(ctx) -> list[str]:
     return lines
 
 
+def _studies_section(ctx) -> list[str]:
+    """Per study of the plan: its size, summed task time, tables and the full-size command."""
+    if "supplementary" not in ctx.work or not ctx.plan.studies:
+        return []
+    lines = ["", "## Studies beyond the paper", "",
+             "Sweeps of `hydrotheory/studies/` at the size `make figures` affords; each one's full size is one "
+             "command, whose outputs are committed under `studies/<name>/`. Errors: standard error over the "
+             "seeds, or over the games of a cell's one seed (then the spread between trainings is not in it).", ""]
+    for s in (load_spec(name) for name in ctx.plan.studies):
+        folder = ctx.work["supplementary"].path / s.name
+        lines += [f"### {s.name}", "", spec_title(s), "",
+                  f"Size: {spec_size(s)}. Summed task time {task_seconds(folder):.0f} s "
+                  f"(one single-threaded worker per task).", ""]
+        try:
+            kind = study_kind(s.name)
+        except ValueError:
+            continue
+        lines += study_tables(kind, _study_table(ctx, s.name))
+        kept = ctx.final_dir is not None and (ctx.final_dir / "studies" / kind / "README.md").is_file()
+        lines += [f"Full size: `{full_size_command(kind)}`"
+                  + (f" ([committed results](studies/{kind}/README.md))." if kept else " (not run here)."), ""]
+    return lines
+
+
 def readme_text(ctx) -> str:
     """The README of the output folder, from the cached data and the manifest entries so far."""
     p = ctx.plan
@@ -362,7 +402,8 @@ def readme_text(ctx) -> str:
              f"games; training {p.runs} runs x {p.phases} phases x {p.episodes_per_phase} episodes. "
              "Every file's command, seeds, data and wall time: [MANIFEST.json](MANIFEST.json).", "",
              "## The paper's numbers and ours", "", "| quantity | paper | here |", "|---|---|---|",
-             *_numbers(ctx), *_phase_table(ctx), *_tournament_section(ctx), "", "## Figures", ""]
+             *_numbers(ctx), *_phase_table(ctx), *_tournament_section(ctx), *_studies_section(ctx), "",
+             "## Figures", ""]
     stems = [g[0] for g in GALLERY]
     extra = sorted({Path(f).stem for f in ctx.files if f.endswith(".png")} - set(stems))
     for stem, title, what in GALLERY + tuple((s, s.replace("_", " "), "") for s in extra):

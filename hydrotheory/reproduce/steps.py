@@ -7,8 +7,11 @@ audit          :mod:`hydrotheory.symbolic.audit`                           ``equ
 scan           :func:`hydrotheory.analysis.baseline.pure_pursuit_scan`     Fig. 4, dashed line of Fig. 2a
 training       :mod:`hydrotheory.learning.training` runs (Sec. III.B)      Figs. 2a, 2(b)-(m), 3
 switching      a tailgating -> mirroring episode                           Fig. 3
-supplementary  :func:`hydrotheory.sweep.dask_sweep.run_studies` on the     supplementary figures
-               ``*_small`` studies
+supplementary  :func:`hydrotheory.sweep.dask_sweep.run_studies` on the     supplementary figures,
+               ``*_small`` studies: noise, speed ratio, dipole,            their README tables
+               collective, group escape, arena
+arena_game     a phase-1 pursuer trained in the arena of the arena study   arena figure, panel (c)
+               and one of its games (:mod:`hydrotheory.reproduce.studies`)
 reduced        reduced-model comparison and first-passage                  reduced-model figures
                survival (:mod:`hydrotheory.figures.reduced_model`)
 exploit        best-response value gaps of run 0's policies                exploitability figure
@@ -27,6 +30,7 @@ from __future__ import annotations
 
 import importlib
 import json
+from dataclasses import asdict
 
 from hydrotheory.core.io import atomic_write_text
 from hydrotheory.reproduce.cache import cached, code_fingerprint
@@ -44,11 +48,12 @@ from hydrotheory.learning.exploit import run_exploitability
 from hydrotheory.learning.runs import run_dir
 from hydrotheory.analysis.tournament import BASELINES, run_tournament
 from hydrotheory.learning.population import population_of_runs, run_directories
+from hydrotheory.reproduce.studies import ArenaGame, learned_arena_game, save_arena_game
 
 __all__ = ["STEPS", "available", "unflatten", "audit_spec"]
 
-_SIM = ("hydrotheory.sim.game", "hydrotheory.physics.dynamics", "hydrotheory.agents.policies", "hydrotheory.physics.sensing",
-        "hydrotheory.physics.dipole", "hydrotheory.physics.geometry")
+#: What every game runs: the packages of the step kernel, the flows and their walls, the policies.
+_SIM = ("hydrotheory.sim", "hydrotheory.physics", "hydrotheory.agents")
 
 
 def available(module: str) -> bool:
@@ -163,6 +168,28 @@ def step_supplementary(ctx):
     _run(ctx, "supplementary", supplementary_spec(ctx), compute, resumable=True)
 
 
+# -- the learned game of the arena figure ------------------------------------------------------
+def _arena_study(ctx):
+    """The first arena study of the plan (its [base] parameters play the drawn game), or None."""
+    for s in ctx.plan.studies:
+        spec = load_spec(s)
+        if spec.name.removesuffix("_small") == "arena":
+            return spec
+    return None
+
+
+def step_arena_game(ctx):
+    spec = _arena_study(ctx)
+    if spec is None:
+        return ctx.skip("arena_game", "no arena study in plan.studies")
+    game = ArenaGame(float(ctx.plan.arena_game_radius), ctx.plan.arena_game_episodes)
+    key = {"base": spec.base.to_dict(), "game": asdict(game), "seed": ctx.plan.seed,
+           "code": code_fingerprint("hydrotheory.reproduce.studies", "hydrotheory.figures.arena",
+                                    "hydrotheory.learning.training", "hydrotheory.learning.nac", *_SIM)}
+    _run(ctx, "arena_game", key,
+         lambda path, resume: save_arena_game(path, learned_arena_game(spec.base, game, ctx.plan.seed)))
+
+
 # -- reduced model (Eqs. 6-7) against the full simulator ----------------------------------------
 def _flatten(data: dict, prefix="") -> dict:
     """Nested dicts of arrays / DataFrames / scalars -> flat ``{"a::b": array}`` for npz (no pickle)."""
@@ -259,5 +286,6 @@ def step_tournament(ctx):
 
 
 STEPS = [("audit", step_audit), ("scan", step_scan), ("training", step_training),
-         ("switching", step_switching), ("supplementary", step_supplementary), ("reduced", step_reduced),
+         ("switching", step_switching), ("supplementary", step_supplementary), ("arena_game", step_arena_game),
+         ("reduced", step_reduced),
          ("exploit", step_exploit), ("tournament", step_tournament)]

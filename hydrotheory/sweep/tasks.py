@@ -19,7 +19,7 @@ import numpy as np
 
 from hydrotheory.core.errors import HydrotheoryError
 from hydrotheory.core.params import Params
-from hydrotheory.sim.game import play_episode, play_episodes
+from hydrotheory.sim.game import episode_rng, play_episode, play_episodes, team_start
 from hydrotheory.agents.policies import pure_pursuit_policy, random_policy
 from hydrotheory.learning.training import train_learner
 from hydrotheory.core.seeding import child_seed
@@ -46,14 +46,22 @@ def performance(T: np.ndarray, captured: np.ndarray, params: Params) -> dict:
 def team_performance(params: Params, pursuer, evader, episodes: int, seed: int) -> dict:
     """:func:`performance` of ``episodes`` games; with teams also the first capture and who it was.
 
-    Extra columns for teams: ``first_capture_over_Tmax`` (mean time of the first capture, Tmax if
-    none), ``first_caught_evader0`` (share of games whose first capture is evader 0, the one next
-    to pursuer 0 at the start) and ``all_caught_fraction`` (= capture_fraction)."""
+    Also ``first_capture_over_Tmax``: the mean time of the first capture (Tmax if none; ``_sem``
+    its standard error over the games).  Extra columns for teams: ``first_caught_evader0``, the
+    share of games whose first capture is evader 0 (the one next to pursuer 0 at the start);
+    ``capture_fraction`` is the share of games in which every evader was caught.  With several
+    evaders, among the ``games_with_capture``: ``first_caught_ahead``, the share whose first
+    capture is the evader most nearly ahead of a pursuer at the start (largest cosine between a
+    pursuer's heading and the direction from it to the evader), and with three or more
+    ``first_caught_isolated``, the share whose first capture is the evader farthest from its
+    nearest fellow at the start (chance: 1 / n_evaders for both)."""
     g = params.game
     if g.n_pursuers == 1 and g.n_evaders == 1:
         T, cap = play_episodes(params, pursuer, evader, episodes, seed=seed)
-        return performance(T, cap, params)
-    T, cap, first, first0 = [], [], [], []
+        out = performance(T, cap, params)   # the one capture is the first
+        return out | {"first_capture_over_Tmax": out["T_over_Tmax"],
+                      "first_capture_over_Tmax_sem": out["T_over_Tmax_sem"]}
+    T, cap, first, first0, picks = [], [], [], [], []
     for k in range(episodes):
         res = play_episode(params, pursuer, evader, seed=seed, episode=k)
         caught = res.capture_k[g.n_pursuers:]
@@ -62,9 +70,38 @@ def team_performance(params: Params, pursuer, evader, episodes: int, seed: int) 
         hit = caught[caught > 0]
         first.append(hit.min() if hit.size else params.max_decisions)
         first0.append(bool(hit.size) and caught[0] == hit.min())
+        if hit.size:
+            start = team_start(params, g.n_pursuers, g.n_evaders, episode_rng(seed, k))
+            picks.append((int(np.flatnonzero(caught == hit.min())[0]), *_singled_out(start, g.n_pursuers)))
     out = performance(np.array(T), np.array(cap), params)
-    out["first_capture_over_Tmax"] = float(np.mean(first)) / params.max_decisions
+    out["first_capture_over_Tmax"], out["first_capture_over_Tmax_sem"] = mean_sem(
+        np.array(first, dtype=np.float64) / params.max_decisions)
     out["first_caught_evader0"] = float(np.mean(first0))
+    return out | _first_caught_shares(picks, g.n_evaders)
+
+
+def _singled_out(start: np.ndarray, n_pursuers: int) -> tuple[int, int]:
+    """At the start (N, 3): the evader most nearly ahead of a pursuer, and the most isolated evader
+    (farthest from its nearest fellow; -1 with fewer than three evaders, where none stands out)."""
+    p, e = start[:n_pursuers], start[n_pursuers:]
+    bearing = np.arctan2(e[None, :, 1] - p[:, None, 1], e[None, :, 0] - p[:, None, 0]) - p[:, None, 2]
+    ahead = int(np.argmax(np.cos(bearing).max(axis=0)))
+    if len(e) < 3:
+        return ahead, -1
+    gaps = np.hypot(e[:, None, 0] - e[None, :, 0], e[:, None, 1] - e[None, :, 1])
+    np.fill_diagonal(gaps, np.inf)
+    return ahead, int(np.argmax(gaps.min(axis=1)))
+
+
+def _first_caught_shares(picks: list, n_evaders: int) -> dict:
+    """Shares of the first captures that took the evader ahead / the isolated one (NaN: no capture)."""
+    if n_evaders < 2:
+        return {}
+    first, ahead, isolated = np.array(picks, dtype=np.int64).reshape(-1, 3).T
+    out = {"games_with_capture": int(len(first)),
+           "first_caught_ahead": float(np.mean(first == ahead)) if len(first) else math.nan}
+    if n_evaders >= 3:
+        out["first_caught_isolated"] = float(np.mean(first == isolated)) if len(first) else math.nan
     return out
 
 
