@@ -255,3 +255,19 @@ def test_psro_resume_refuses_another_plan(tmp_path, capsys):
     assert main(["train", "--out", str(tmp_path / "r"), "--resume", "--psro-episodes", "3"]) != 0
     assert "psro.episodes" in capsys.readouterr().err
     assert _files(tmp_path / "r") == before
+
+
+def test_cli_mmd_resume_rebuilds_damaged_and_missing_files(tmp_path, capsys):
+    out = tmp_path / "r"
+    assert main(["train", "--scheme", "mmd", "--out", str(out), "--runs", "1", "--phases", "1",
+                 "--episodes-per-phase", "9", "--checkpoint-every", "3", "--seed", "8", *QUICK]) == 0
+    good = _files(out)
+    run = out / "run0"
+    (run / "episodes.parquet").unlink()
+    (run / "policies" / "evader.npz").write_bytes(b"damaged")
+    (run / "policies" / "0000003_pursuer.npz").write_bytes(good["run0/policies/0000003_pursuer.npz"][:-5])
+    capsys.readouterr()
+    assert main(["train", "--out", str(out), "--resume"]) == 0
+    err = capsys.readouterr().err
+    assert "rebuilt 3" in err and "replayed 3 games" in err
+    assert _files(out) == good

@@ -11,6 +11,7 @@ from __future__ import annotations
 import argparse
 import errno
 import re
+import sys
 from pathlib import Path
 
 import pandas as pd
@@ -47,7 +48,7 @@ def register(sub) -> None:
                     "ends identical to an uninterrupted one, and damaged or missing files of a run are "
                     "rebuilt; the plan and parameters default to the stored ones. --scheme mmd: both learners learn in the "
                     "same games by magnetic mirror descent (phases x episodes-per-phase games per run; checkpoints, "
-                    "and --resume continues a killed run identically, but damaged files are not rebuilt; "
+                    "and --resume continues a killed run identically and rebuilds damaged or missing files; "
                     "policies/pursuer.npz, evader.npz). --scheme psro: policy-space response "
                     "oracles (pursuers.json, evaders.json mixtures and their members; a checkpoint after every "
                     "iteration, and --resume continues a killed run identically and rebuilds its outputs).")
@@ -228,7 +229,8 @@ def run(args: argparse.Namespace) -> int:
                 train_mmd_run(params, d, options, run=run_, seed=plan["seed"], phases=plan["phases"],
                               episodes_per_phase=plan["episodes_per_phase"],
                               checkpoint_every=args.checkpoint_every, resume=args.resume,
-                              on_episode=lambda k, T, cap: bar.update(k + 1 - bar.n))
+                              on_episode=lambda k, T, cap: bar.update(k + 1 - bar.n),
+                              on_note=lambda msg: print(msg, file=sys.stderr))
             ep = pd.read_parquet(runs.episodes_path(d))
             last = min(500, len(ep))
             print(f"mmd run {run_}: {d}; mean T/Tmax over the last {last} games {ep.T_over_Tmax.tail(last).mean():.3f}; "

@@ -60,6 +60,7 @@ from __future__ import annotations
 import io
 import json
 import math
+import re
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
@@ -69,7 +70,7 @@ import pyarrow.parquet as pq
 
 from hydrotheory.agents.policies import N_ACTIONS, SOFTMAX, Policy, save_policy
 from hydrotheory.core.errors import HydrotheoryError, ParameterError
-from hydrotheory.core.io import atomic_savez, atomic_write_bytes, file_record
+from hydrotheory.core.io import atomic_savez, atomic_write_bytes, file_record, record_problem
 from hydrotheory.core.params import Params
 from hydrotheory.learning import runs
 from hydrotheory.learning.nac import ALPHA_ACTOR, XI_BOUND, hyper_array, mmd_actor_step
@@ -248,10 +249,11 @@ def episode_log_bytes(run: int, T, captured, max_decisions: int) -> bytes:
     return buf.getvalue()
 
 
-def _write_policies(d: Path, state: MmdState, c, plan, done: int) -> dict:
+def _write_policies(d: Path, state: MmdState, c, plan, done: int, latest: bool = True) -> dict:
+    """Both policies after ``done`` games, and (``latest``) as the run's current policies."""
     out = {}
     for s, role in enumerate(SIDES):
-        for path in (policy_path(d, role, done), policy_path(d, role)):
+        for path in (policy_path(d, role, done), policy_path(d, role))[:2 if latest else 1]:
             out[path.relative_to(d).as_posix()] = save_policy(
                 path, state.xi[s] * c, critic=state.v[s] * c, advantage=state.w[s] * c, feature_scale=c,
                 xi_scaled=state.xi[s], critic_scaled=state.v[s], advantage_scaled=state.w[s],
@@ -287,15 +289,49 @@ def _check_resumable(manifest: dict, params: Params, cfg: MmdConfig, plan: dict,
                                f"with {manifest['plan']['phases']} (phases can only grow)")
 
 
+def _repair(d: Path, params: Params, cfg: MmdConfig, plan: dict, files: dict, got, on_note) -> None:
+    """Rewrite the files of the games done whose bytes differ from the manifest's record.
+
+    The log and the policies after the checkpoint's ``done`` games come from the checkpoint; an
+    older snapshot ``policies/EEEEEEE_<role>.npz`` is replayed from the first game (the run is
+    deterministic), so it costs as many games as it lies from the start.  Files beyond the
+    checkpoint are rewritten by the games that follow anyway."""
+    done, state, T_all, cap_all = got
+    c = feature_scale(params)
+    bad = sorted(rel for rel, rec in files.items() if rel != "checkpoint.npz" and record_problem(d / rel, rec))
+    snapshots = {rel: int(Path(rel).name[:7]) for rel in bad if _SNAPSHOT.fullmatch(rel)}
+    if "episodes.parquet" in bad:
+        files["episodes.parquet"] = atomic_write_bytes(runs.episodes_path(d), episode_log_bytes(
+            plan["run"], T_all, cap_all, params.max_decisions))
+    if set(bad) & {f"policies/{r}.npz" for r in SIDES} or done in snapshots.values():
+        files.update(_write_policies(d, state, c, plan, done))
+    older = sorted({e for e in snapshots.values() if e < done})
+    replay, at = MmdState.uniform(), 0
+    for e in older:
+        mmd_episodes(params, cfg, replay, range(at, e), seed=plan["seed"], key=(plan["run"],))
+        files.update(_write_policies(d, replay, c, plan, e, latest=False))
+        at = e
+    rebuilt = [rel for rel in bad if rel in ("episodes.parquet", f"policies/{SIDES[0]}.npz", f"policies/{SIDES[1]}.npz")
+               or snapshots.get(rel, done + 1) <= done]
+    if rebuilt and on_note is not None:
+        on_note(f"{d}: rebuilt {len(rebuilt)} damaged or missing file(s): {', '.join(rebuilt)}"
+                + (f" (replayed {older[-1]} games)" if older else ""))
+
+
+_SNAPSHOT = re.compile(r"policies/\d{7}_(pursuer|evader)\.npz")
+
+
 def train_mmd_run(params: Params, out_dir, cfg: MmdConfig, *, run: int = 0, seed: int = 0, phases: int = 6,
                   episodes_per_phase: int = 5000, checkpoint_every: int = 250, resume: bool = False,
-                  on_episode=None) -> Path:
+                  on_episode=None, on_note=None) -> Path:
     """Train one MMD run (module docstring) of ``phases x episodes_per_phase`` games into ``out_dir``.
 
     The equal budget of the alternating scheme: as many games, each one training both learners
     (``phases`` only counts games here; nothing alternates).  Checkpoints every
     ``checkpoint_every`` games and at the end; ``resume=True`` continues from the last checkpoint
-    (``phases`` may grow).  ``on_episode(k, T, captured)`` after every game.  Returns the folder.
+    (``phases`` may grow) and first rebuilds every damaged or missing file of the games done
+    (:func:`_repair`), telling ``on_note(message)``.  ``on_episode(k, T, captured)`` after every
+    game.  Returns the folder.
     """
     for name, value, lo in (("run", run, 0), ("seed", seed, 0), ("phases", phases, 1),
                             ("episodes_per_phase", episodes_per_phase, 1), ("checkpoint_every", checkpoint_every, 1)):
@@ -327,8 +363,10 @@ def train_mmd_run(params: Params, out_dir, cfg: MmdConfig, *, run: int = 0, seed
             manifest["finished"] = None
         done, state, T_all, cap_all = got if got is not None else (0, MmdState.uniform(), np.zeros(0, np.int64),
                                                                    np.zeros(0, bool))
-        runs.write_manifest(d, manifest)
         c, files = feature_scale(params), manifest.setdefault("files", {})
+        if got is not None:
+            _repair(d, params, cfg, plan, files, got, on_note)
+        runs.write_manifest(d, manifest)
         while done < episodes:
             end = min(episodes, (done // checkpoint_every + 1) * checkpoint_every)
             T, cap = mmd_episodes(params, cfg, state, range(done, end), seed=seed, key=(run,), on_episode=on_episode)
