@@ -182,8 +182,9 @@ def test_arena_summary_and_figure():
 
 def test_the_arena_studies_expand_and_linked_points_must_differ():
     for name in ("arena", "arena_small"):
-        tasks = expand(load_spec(name))
-        assert len(tasks) == 3 * 6 * 3
+        spec = load_spec(name)
+        tasks = expand(spec)
+        assert len(tasks) == 3 * 6 * spec.replicates and spec.replicates == (3 if name == "arena" else 1)
         geoms = {(t.params.arena.radius, t.params.game.wall) for t in tasks}
         assert geoms == {(1.5, "none"), (2.0, "none"), (3.0, "none"), (5.0, "none"), (0.0, "none"), (0.0, "plane")}
     text = 'name = "x"\n[[linked]]\n"arena.radius" = [2.0, 2.0]\n"game.wall" = ["none", "none"]\n'

@@ -3,9 +3,13 @@ from __future__ import annotations
 
 import json
 
+import numpy as np
 import pytest
 
+from hydrotheory.agents.policies import pure_pursuit_policy, random_policy
 from hydrotheory.core.errors import HydrotheoryError
+from hydrotheory.sim.game import play_episode
+from hydrotheory.sweep.spec import expand, load_spec
 from hydrotheory.reproduce.pipeline import PAPER, Plan, plan_with, reproduce
 from hydrotheory.reproduce.cache import cached, work_key
 
@@ -21,19 +25,66 @@ episodes = 4
 N_p = 400
 """
 
+#: Tiny team and arena studies under the packaged names (their kinds pick the figures and tables).
+TEAM_STUDY = """
+name = "{name}"
+root_seed = 11
+replicates = 1
+tasks = ["random_pursuer_phase", "pure_pursuit_phase", "learned_pursuer_phase1"]
+[base]
+game = {{ Tmax_over_T0 = 2.0 }}
+[grid]
+"game.{axis}" = [1, 2]
+[[linked]]
+"pursuer.D" = [0.03, 0.0]
+"evader.D" = [0.03, 0.0]
+[args.random_pursuer_phase]
+episodes = 4
+[args.pure_pursuit_phase]
+episodes = 4
+[args.learned_pursuer_phase1]
+episodes = 2
+eval_episodes = 3
+last = 2
+"""
+ARENA_STUDY = """
+name = "arena_small"
+root_seed = 12
+replicates = 2
+tasks = ["pure_pursuit_phase", "learned_pursuer_phase1"]
+[base]
+game = { Tmax_over_T0 = 1.0 }
+[[linked]]
+"arena.radius" = [3.0, 0.0, 0.0]
+"game.wall" = ["none", "none", "plane"]
+[args.pure_pursuit_phase]
+episodes = 3
+[args.learned_pursuer_phase1]
+episodes = 2
+eval_episodes = 2
+last = 2
+"""
+
 FIGURES = ("fig1_model", "fig5_angles", "fig4_pure_pursuit", "fig2a_coevolution", "fig2_strategies",
            "fig3_switching", "reduced_model", "first_passage", "exploitability", "supplementary_noise_small",
-           "census", "crossplay")
+           "supplementary_collective_small", "supplementary_arena_small", "census", "crossplay")
 TABLES = ("table1.md", "table1.tex", "equation_audit.md", "README.md")
 
 
+def tiny_specs(tmp_path):
+    texts = {"tiny_noise": TINY_STUDY, "tiny_pack": TEAM_STUDY.format(name="collective_small", axis="n_pursuers"),
+             "tiny_escape": TEAM_STUDY.format(name="group_escape_small", axis="n_evaders"),
+             "tiny_arena": ARENA_STUDY}
+    for stem, text in texts.items():
+        (tmp_path / f"{stem}.toml").write_text(text)
+    return tuple(str(tmp_path / f"{stem}.toml") for stem in texts)
+
+
 def tiny_plan(tmp_path, **changes):
-    spec = tmp_path / "tiny_noise.toml"
-    spec.write_text(TINY_STUDY)
     plan = Plan(scan_np=(1, 400), scan_episodes=6, runs=2, phases=2, episodes_per_phase=12, switch_search=3,
                 first_passage=5, exploit_episodes=5, exploit_eval=5, audit_equations=("(4)", "(C2)"),
-                studies=(str(spec),), tournament_episodes=2, tournament_br_episodes=3,
-                tournament_targets=(("pursuer", "tailgating"),))
+                studies=tiny_specs(tmp_path), tournament_episodes=2, tournament_br_episodes=3,
+                tournament_targets=(("pursuer", "tailgating"),), arena_game_radius=3.0, arena_game_episodes=2)
     return plan_with(plan, **changes)
 
 
@@ -72,8 +123,8 @@ def test_manifest_entries_carry_command_hash_seeds_data_and_time(first):
     assert entry["command"] == "hydrotheory reproduce" and entry["param_hash"] == ctx.params.digest()
     assert entry["seeds"] == {"seed": plan.seed} and entry["wall_s"] >= 0
     assert any("scan-" in d for d in entry["data"]) and any("training-" in d for d in entry["data"])
-    assert set(manifest["work"]) == {"audit", "scan", "training", "switching", "supplementary", "reduced", "exploit",
-                                     "tournament"}
+    assert set(manifest["work"]) == {"audit", "scan", "training", "switching", "supplementary", "arena_game",
+                                     "reduced", "exploit", "tournament"}
     assert not any(w["reused"] for w in manifest["work"].values())
 
 
@@ -99,7 +150,50 @@ def test_second_call_reuses_and_a_change_recomputes_only_what_depends_on_it(firs
     changed = run(tmp, plan_with(plan, scan_episodes=7), out="out3")
     assert not changed.work["scan"].reused and changed.work["scan"].path != ctx.work["scan"].path
     assert all(changed.work[k].reused for k in ("audit", "training", "switching", "reduced", "exploit",
-                                                 "supplementary"))
+                                                 "supplementary", "arena_game"))
+
+
+def _section(text, heading):
+    """The README lines under ``### heading`` up to the next heading."""
+    lines = text.split(f"### {heading}\n", 1)[1].split("\n### ", 1)[0].split("## ", 1)[0]
+    return lines.splitlines()
+
+
+def _replayed(spec_path, task, replicate=0, **point):
+    """(T/Tmax of each game, mean, s.e.) of one task, its games played again here from its seed."""
+    t = next(t for t in expand(load_spec(spec_path))
+             if t.task == task and t.point == point and t.replicate == replicate)
+    pursuer = pure_pursuit_policy(400) if task == "pure_pursuit_phase" else random_policy()
+    x = np.array([play_episode(t.params, pursuer, random_policy(), seed=t.seed, episode=k).T_over_Tmax
+                  for k in range(t.args["episodes"])])
+    return x, x.mean(), x.std(ddof=1) / np.sqrt(len(x))
+
+
+def test_team_and_arena_studies_are_drawn_and_tabulated(first):
+    tmp, plan, ctx, manifest = first
+    text = (tmp / "out" / "README.md").read_text()
+    assert "## Studies beyond the paper" in text
+    # pack hunting, two pursuers with flows, the random pursuer: one seed, so the s.e. is over its games
+    _, mean, sem = _replayed(plan.studies[1], "random_pursuer_phase", **{"game.n_pursuers": 2, "pursuer.D": 0.03,
+                                                                          "evader.D": 0.03})
+    pack = _section(text, "collective_small")
+    assert "| pursuer | 1 pursuer | 2 pursuers |" in pack
+    row = next(line for line in pack if line.startswith("| random, flows |"))
+    assert row.split(" | ")[2].strip(" |") == f"{mean:.3f} +- {sem:.3f}"
+    assert any(line.startswith("| learned (phase 1), D = 0 |") for line in pack)
+    escape = _section(text, "group_escape_small")
+    assert any("first capture / Tmax" in line for line in escape) and "| pursuer | 1 evader | 2 evaders |" in escape
+    # the arena: two seeds, so the s.e. is over the seeds' means
+    arena = _section(text, "arena_small")
+    assert "| pursuer | R_a = 3 R0 | unbounded | plane wall |" in arena
+    assert "python -m hydrotheory.reproduce.studies arena --out paper_figures/studies/arena" in "\n".join(arena)
+    means = [_replayed(plan.studies[3], "pure_pursuit_phase", replicate=r, **{"arena.radius": 3.0,
+                                                                              "game.wall": "none"})[1] for r in (0, 1)]
+    row = next(line for line in arena if line.startswith("| pure pursuit N_p = 400 |"))
+    assert row.split(" | ")[1] == f"{np.mean(means):.3f} +- {np.std(means, ddof=1) / np.sqrt(2):.3f}"
+    entry = manifest["files"]["supplementary_arena_small.png"]
+    assert any("arena_game-" in d for d in entry["data"]) and "panel (c)" in entry["note"]
+    assert "![Beyond the paper - the circular arena](supplementary_arena_small.png)" in text
 
 
 def test_a_different_parameter_recomputes_the_simulations(tmp_path, first):

@@ -388,7 +388,8 @@ def _studies_section(ctx) -> list[str]:
         lines += study_tables(kind, _study_table(ctx, s.name))
         kept = ctx.final_dir is not None and (ctx.final_dir / "studies" / kind / "README.md").is_file()
         lines += [f"Full size: `{full_size_command(kind)}`"
-                  + (f" ([committed results](studies/{kind}/README.md))." if kept else " (not run here)."), ""]
+                  + (f"; its committed results: `studies/{kind}/README.md`." if kept else
+                     f" (no outputs of it in `studies/{kind}/`)."), ""]
     return lines
 
 
