@@ -11,7 +11,7 @@ supplementary  :func:`hydrotheory.sweep.dask_sweep.run_studies` on the     suppl
                ``*_small`` studies: noise, speed ratio, dipole,            their README tables
                collective, group escape, arena
 arena_game     a phase-1 pursuer trained in the arena of the arena study   arena figure, panel (c)
-               and one of its games (:mod:`hydrotheory.reproduce.studies`)
+               and a game of it (:mod:`hydrotheory.reproduce.studies`)
 reduced        reduced-model comparison and first-passage                  reduced-model figures
                survival (:mod:`hydrotheory.figures.reduced_model`)
 exploit        best-response value gaps of run 0's policies                exploitability figure
