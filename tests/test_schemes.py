@@ -169,26 +169,8 @@ def test_cli_mmd_killed_with_sigkill_then_resumed_gives_identical_files(tmp_path
     ref, hit = tmp_path / "ref", tmp_path / "hit"
     assert main(["train", "--out", str(ref), *common]) == 0
     cmd = [sys.executable, "-m", "hydrotheory.cli", "train", "--out", str(hit), *common]
-    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
-    ckpt, deadline, killed_at = hit / "run0" / "checkpoint.npz", time.time() + 120, None
-    try:
-        while time.time() < deadline and proc.poll() is None:
-            try:
-                with np.load(ckpt) as z:
-                    done = int(z["done"])
-            except Exception:                               # not there yet, or being replaced
-                done = -1
-            if 7 <= done < 40:
-                time.sleep(0.03)                            # somewhere between two checkpoints
-                os.killpg(proc.pid, signal.SIGKILL)
-                killed_at = done
-                break
-            time.sleep(0.005)
-    finally:
-        if proc.poll() is None and killed_at is None:
-            os.killpg(proc.pid, signal.SIGKILL)
-        proc.wait()
-    assert killed_at is not None, "the run finished or never checkpointed before it could be killed"
+    killed = _kill_after_checkpoint(cmd, hit / "run0" / "checkpoint.npz", lambda z: 7 <= int(z["done"]) < 40)
+    assert killed, "the run finished or never checkpointed before it could be killed"
     assert main(["train", "--out", str(hit), "--resume"]) == 0         # plan, params, MMD config from disk
     a, b = _files(ref), _files(hit)
     assert sorted(a) == sorted(b) and all(a[k] == b[k] for k in a)

@@ -38,6 +38,7 @@ import numpy as np
 
 from hydrotheory.core.jit import leaf_jit
 from hydrotheory.core.errors import PolicyFileError
+from hydrotheory.core.params import FEATURE_SETS
 from hydrotheory.physics.geometry import wrap_angle
 from hydrotheory.physics.sensing import N_FEATURES
 from hydrotheory.core.io import atomic_savez
@@ -56,7 +57,7 @@ __all__ = ["Policy", "RANDOM", "STRAIGHT", "SEQUENCE", "SOFTMAX", "PURE_PURSUIT"
            "choose_action", "softmax_probs", "needs_features"]
 
 
-#: Largest |xi| a policy file may hold: beyond it xi . F could overflow to inf inside the
+#: Largest ``|xi|`` a policy file may hold: beyond it xi . F could overflow to inf inside the
 #: softmax (features reach |D| / Rc^2 <= 1e25 within the parameter bounds); any meaningful
 #: policy is deterministic long before (a logit gap of 1e3 is a certainty).
 MAX_WEIGHT = 1e12
@@ -76,6 +77,7 @@ class Policy:
     Gammas: np.ndarray = field(default_factory=lambda: np.zeros((1, 1)))
     name: str = ""
     role: str = ""      # the seat a policy file was trained for ("pursuer", "evader"; "" if none)
+    features: str = ""  # the feature set (features.set) a policy file was trained with ("" if none)
 
     def schedule(self) -> np.ndarray:
         """The integer parameters compiled code reads: SEQUENCE's actions, ``[N_p]`` of pure pursuit."""
@@ -162,8 +164,8 @@ def save_policy(path, xi, **extra) -> dict:
     return atomic_savez(path, format=np.array(POLICY_FORMAT), kind=np.array("softmax-linear"), xi=xi, **arrays)
 
 
-def _read_policy_arrays(path: Path) -> tuple[np.ndarray, str]:
-    """(xi, recorded role) of a policy file; anything but a hydrotheory policy .npz is refused."""
+def _read_policy_arrays(path: Path) -> tuple[np.ndarray, str, str]:
+    """(xi, recorded role, feature set) of a policy file; anything but a hydrotheory policy .npz is refused."""
     try:
         data = np.load(path, allow_pickle=False)
         if not isinstance(data, np.lib.npyio.NpzFile):
@@ -176,6 +178,8 @@ def _read_policy_arrays(path: Path) -> tuple[np.ndarray, str]:
                 raise PolicyFileError(f"{path}: policy file has no 'xi' weights")
             xi = np.array(data["xi"], dtype=np.float64)
             role = str(data["role"]) if "role" in keys and data["role"].ndim == 0 else ""
+            # files from before feature sets were all trained on Table I
+            features = str(data["feature_set"]) if "feature_set" in keys and data["feature_set"].ndim == 0 else "table1"
     except PolicyFileError:
         raise
     except FileNotFoundError:
@@ -186,7 +190,7 @@ def _read_policy_arrays(path: Path) -> tuple[np.ndarray, str]:
         raise PolicyFileError(f"{path}: refused, it needs pickle or is malformed ({exc})") from None
     except (OSError, zipfile.BadZipFile, EOFError, KeyError, TypeError) as exc:
         raise PolicyFileError(f"{path}: unreadable policy file ({exc})") from None
-    return xi, role
+    return xi, role, features
 
 
 def load_policy(path, seat: str | None = None, allow_swap: bool = False) -> Policy:
@@ -196,7 +200,7 @@ def load_policy(path, seat: str | None = None, allow_swap: bool = False) -> Poli
     unless ``allow_swap``.
     """
     path = Path(path)
-    xi, role = _read_policy_arrays(path)
+    xi, role, features = _read_policy_arrays(path)
     try:
         pol = softmax_policy(xi)
     except PolicyFileError as exc:
@@ -206,7 +210,10 @@ def load_policy(path, seat: str | None = None, allow_swap: bool = False) -> Poli
                               f"{MAX_WEIGHT:g} (they would overflow the softmax)")
     if role not in ("", *ROLES):
         raise PolicyFileError(f"{path}: unknown recorded role {role!r}; allowed: {', '.join(ROLES)}")
-    return check_seat(Policy(SOFTMAX, xi=pol.xi, name=path.name, role=role), seat, allow_swap, path)
+    if features not in FEATURE_SETS:
+        raise PolicyFileError(f"{path}: unknown feature set {features!r}; allowed: {', '.join(FEATURE_SETS)}")
+    return check_seat(Policy(SOFTMAX, xi=pol.xi, name=path.name, role=role, features=features), seat, allow_swap,
+                      path)
 
 
 def check_seat(policy: Policy, seat: str | None, allow_swap: bool = False, where=None) -> Policy:

@@ -39,6 +39,7 @@ __all__ = [
     "SwimmerParams",
     "GameParams",
     "FeatureParams",
+    "FEATURE_SETS",
     "LearnerParams",
     "ArenaParams",
     "Params",
@@ -153,14 +154,31 @@ class GameParams:
                 "allowed at most 1e7")
 
 
+#: The feature sets a learner may read, by the Table I numbers of the features kept (F_1..F_13:
+#: F1 Rhat, F2-F3 sin/cos gamma, F4-F5 sin/cos 2 gamma, F6 omega, F7-F12 their memories, F13 = 1).
+#: Appendix B's ablations: without memory (F7-F12 dropped) mirroring and tailgating survive;
+#: without the strain harmonics (F4-F5 and their memories F10-F11) they are lost.  A dropped
+#: feature keeps its column, always zero for the learner (its scale is 0), so every array keeps
+#: the 13 columns of Table I.
+FEATURE_SETS = {
+    "table1": tuple(range(1, 14)),
+    "no_memory": (1, 2, 3, 4, 5, 6, 13),
+    "no_strain_harmonics": (1, 2, 3, 6, 7, 8, 9, 12, 13),
+}
+
+
 @dataclass(frozen=True)
 class FeatureParams:
-    """Memory of the features of Table I: F_i <- (1 - mu) F_i + mu F_{i-6}."""
+    """What the learners sense: the memory of the features of Table I, F_i <- (1 - mu) F_i + mu F_{i-6},
+    and the feature ``set`` (:data:`FEATURE_SETS`)."""
 
     mu: float = 0.3
+    set: str = "table1"
 
     def validate(self, section: str = "features") -> None:
         _check(f"{section}.mu", self.mu, lo=0.0, hi=1.0)
+        if self.set not in FEATURE_SETS:
+            raise ParameterError(f"{section}.set must be one of {', '.join(FEATURE_SETS)}, got {self.set!r}")
 
 
 @dataclass(frozen=True)
@@ -180,28 +198,37 @@ class LearnerParams:
 
     Attributes
     ----------
-    alpha_critic : step of the linear critic v (TD(lambda)); stable for
+    alpha_critic : float
+        Step of the linear critic v (TD(lambda)); stable for
         alpha_critic |X|^2 / (1 - gamma lam) below about one.
-    alpha_advantage : step of the compatible advantage weights w (Bhatnagar et
+    alpha_advantage : float
+        Step of the compatible advantage weights w (Bhatnagar et
         al. 2009, algorithm 4).
-    alpha_actor : step of the actor xi along w (the natural gradient).  Larger
+    alpha_actor : float
+        Step of the actor xi along w (the natural gradient).  Larger
         steps make the softmax deterministic before the advantage estimate is
         reliable and lock in poor policies (circling).
-    lam : eligibility-trace decay lambda of both traces (critic and advantage).
-    ridge : Tikhonov damping eps of the Fisher matrix in the advantage fit
+    lam : float
+        Eligibility-trace decay lambda of both traces (critic and advantage).
+    ridge : float
+        Tikhonov damping eps of the Fisher matrix in the advantage fit
         (w solves (F + eps I) w = grad J instead of F w = grad J).  Rhat and
         its memory, omega and its memory are nearly collinear and Rhat is
         nearly constant far from contact, so F has near-null directions in
         which undamped w random-walks and the actor drifts into circling.
-    gamma : discount per decision.  Must be < 1: Tmax is a truncation (the
+    gamma : float
+        Discount per decision.  Must be < 1: Tmax is a truncation (the
         observation has no clock), so with gamma = 1 an evader that is never
         caught has an unbounded value.  0.99 is a horizon of 100 decisions = T0.
-    scale_Rhat : scale c applied to F1 = Rhat and its memory F7 inside the
+    scale_Rhat : float
+        Scale c applied to F1 = Rhat and its memory F7 inside the
         learner (Rhat = |D|/R^2 reaches 12 at contact).
-    scale_omega : scale c applied to F6 = omega and its memory F12 (omega
+    scale_omega : float
+        Scale c applied to F6 = omega and its memory F12 (omega
         reaches +-24 at contact).  Powers of two make the fold of the scales
         into the saved raw-feature weights exact in both directions.
-    xi_bound : half-width B of the box |xi[b, j]| <= B (scaled features) onto
+    xi_bound : float
+        Half-width B of the box |xi[b, j]| <= B (scaled features) onto
         which every actor step is projected: the projection Gamma of
         Bhatnagar et al.'s algorithm 4.  It keeps the softmax stochastic; without
         it (B = 0, off) policies turn deterministic within a phase and a pursuer

@@ -58,7 +58,6 @@ between games and hold every array the next game reads, so a run killed at any m
 from __future__ import annotations
 
 import io
-import json
 import math
 import re
 from dataclasses import asdict, dataclass
@@ -249,7 +248,7 @@ def episode_log_bytes(run: int, T, captured, max_decisions: int) -> bytes:
     return buf.getvalue()
 
 
-def _write_policies(d: Path, state: MmdState, c, plan, done: int, latest: bool = True) -> dict:
+def _write_policies(d: Path, state: MmdState, c, plan, done: int, feature_set: str, latest: bool = True) -> dict:
     """Both policies after ``done`` games, and (``latest``) as the run's current policies."""
     out = {}
     for s, role in enumerate(SIDES):
@@ -259,7 +258,7 @@ def _write_policies(d: Path, state: MmdState, c, plan, done: int, latest: bool =
                 xi_scaled=state.xi[s], critic_scaled=state.v[s], advantage_scaled=state.w[s],
                 magnet_scaled=state.magnet[s], role=np.array(role), scheme=np.array("mmd"),
                 episodes=np.array(done, dtype=np.int64), run=np.array(plan["run"]),
-                seed=np.array(plan["seed"], dtype=np.uint64))
+                seed=np.array(plan["seed"], dtype=np.uint64), feature_set=np.array(feature_set))
     return out
 
 
@@ -304,12 +303,12 @@ def _repair(d: Path, params: Params, cfg: MmdConfig, plan: dict, files: dict, go
         files["episodes.parquet"] = atomic_write_bytes(runs.episodes_path(d), episode_log_bytes(
             plan["run"], T_all, cap_all, params.max_decisions))
     if set(bad) & {f"policies/{r}.npz" for r in SIDES} or done in snapshots.values():
-        files.update(_write_policies(d, state, c, plan, done))
+        files.update(_write_policies(d, state, c, plan, done, params.features.set))
     older = sorted({e for e in snapshots.values() if e < done})
     replay, at = MmdState.uniform(), 0
     for e in older:
         mmd_episodes(params, cfg, replay, range(at, e), seed=plan["seed"], key=(plan["run"],))
-        files.update(_write_policies(d, replay, c, plan, e, latest=False))
+        files.update(_write_policies(d, replay, c, plan, e, params.features.set, latest=False))
         at = e
     rebuilt = [rel for rel in bad if rel in ("episodes.parquet", f"policies/{SIDES[0]}.npz", f"policies/{SIDES[1]}.npz")
                or snapshots.get(rel, done + 1) <= done]
@@ -373,7 +372,7 @@ def train_mmd_run(params: Params, out_dir, cfg: MmdConfig, *, run: int = 0, seed
             T_all, cap_all, done = np.concatenate([T_all, T]), np.concatenate([cap_all, cap]), end
             files["episodes.parquet"] = atomic_write_bytes(runs.episodes_path(d), episode_log_bytes(
                 run, T_all, cap_all, params.max_decisions))
-            files.update(_write_policies(d, state, c, plan, done))
+            files.update(_write_policies(d, state, c, plan, done, params.features.set))
             runs.write_manifest(d, manifest)
             _write_checkpoint(d, done, state, T_all, cap_all, params, cfg, plan)
         files["checkpoint.npz"] = file_record(_checkpoint_path(d))
@@ -384,15 +383,7 @@ def train_mmd_run(params: Params, out_dir, cfg: MmdConfig, *, run: int = 0, seed
 
 def read_mmd_manifest(d) -> dict:
     """The manifest of an MMD run directory, refused in one line if it is not one."""
-    path = runs.manifest_path(d)
-    try:
-        manifest = json.loads(path.read_text())
-    except (OSError, UnicodeDecodeError, ValueError) as exc:
-        raise HydrotheoryError(f"{path}: unreadable manifest ({exc})") from None
-    if not isinstance(manifest, dict) or manifest.get("format") != MMD_FORMAT or not isinstance(
-            manifest.get("plan"), dict):
-        raise HydrotheoryError(f"{path}: not an MMD run manifest (format != {MMD_FORMAT!r})")
-    return manifest
+    return runs.read_scheme_manifest(d, MMD_FORMAT, "plan", "an MMD")
 
 
 def load_mmd_policies(d, episodes: int | None = None) -> dict:

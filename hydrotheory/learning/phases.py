@@ -164,7 +164,7 @@ def _save(params, d, plan, manifest, at, states, T_log, cap_log, trajs, c) -> No
         d, runs.episode_table(plan.run, M, T_all, cap_all, params.max_decisions))
     as_dicts = {r: s.as_dict() for r, s in states.items()}
     if done % M == 0:
-        files.update(runs.write_phase_policies(d, phase, as_dicts, c, plan))
+        files.update(runs.write_phase_policies(d, phase, as_dicts, c, plan, params.features.set))
     runs.write_manifest(d, manifest)
     runs.write_checkpoint(d, runs.Checkpoint(done, as_dicts, T_all, cap_all), params, plan)
     T_log[:] = [T_all]

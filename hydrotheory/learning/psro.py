@@ -231,14 +231,14 @@ def write_psro_run(params: Params, out_dir, plan: PsroPlan, *, run: int = 0, roo
                 on_iteration(i, st)
 
         state = psro_iterations(params, plan, checkpoint, state)
-        _write_outputs(d, state, plan, run, manifest["files"])
+        _write_outputs(d, state, plan, run, manifest["files"], params.features.set)
         manifest["files"]["checkpoint.npz"] = file_record(checkpoint_path(d))
         manifest["finished"] = runs._now()
         runs.write_manifest(d, manifest)
     return d
 
 
-def _write_outputs(d: Path, state: PsroState, plan: PsroPlan, run: int, files: dict) -> None:
+def _write_outputs(d: Path, state: PsroState, plan: PsroPlan, run: int, files: dict, feature_set: str) -> None:
     sol = solve_zero_sum(state.matrix)
     for role, members, weights in (("pursuer", state.pursuers, sol.row_mixture),
                                    ("evader", state.evaders, sol.col_mixture)):
@@ -246,7 +246,8 @@ def _write_outputs(d: Path, state: PsroState, plan: PsroPlan, run: int, files: d
         for i, pol in enumerate(members):
             rel = f"policies/{role}_{i:02d}.npz"
             files[rel] = save_policy(d / rel, pol.xi, role=np.array(role), scheme=np.array("psro"),
-                                     member=np.array(i), run=np.array(run), seed=np.array(plan.seed, dtype=np.uint64))
+                                     member=np.array(i), run=np.array(run), seed=np.array(plan.seed, dtype=np.uint64),
+                                     feature_set=np.array(feature_set))
             specs.append(rel)
         save_mixture(d / f"{role}s.json", specs, weights)
         files[f"{role}s.json"] = file_record(d / f"{role}s.json")
@@ -256,12 +257,4 @@ def _write_outputs(d: Path, state: PsroState, plan: PsroPlan, run: int, files: d
 
 def read_psro_manifest(d) -> dict:
     """The manifest of a PSRO run directory, refused in one line if it is not one."""
-    path = runs.manifest_path(d)
-    try:
-        manifest = json.loads(path.read_text())
-    except (OSError, UnicodeDecodeError, ValueError) as exc:
-        raise HydrotheoryError(f"{path}: unreadable manifest ({exc})") from None
-    if not isinstance(manifest, dict) or manifest.get("format") != PSRO_FORMAT or not isinstance(
-            manifest.get("psro"), dict):
-        raise HydrotheoryError(f"{path}: not a PSRO run manifest (format != {PSRO_FORMAT!r})")
-    return manifest
+    return runs.read_scheme_manifest(d, PSRO_FORMAT, "psro", "a PSRO")

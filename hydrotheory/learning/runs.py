@@ -193,6 +193,19 @@ def read_manifest(d) -> dict:
     return manifest
 
 
+def read_scheme_manifest(d, fmt: str, table: str, scheme: str) -> dict:
+    """The manifest of a run directory of another scheme (format ``fmt``, holding the table
+    ``table``), refused in one line if it is not one."""
+    path = manifest_path(d)
+    try:
+        manifest = json.loads(path.read_text())
+    except (OSError, UnicodeDecodeError, ValueError) as exc:
+        raise HydrotheoryError(f"{path}: unreadable manifest ({exc})") from None
+    if not isinstance(manifest, dict) or manifest.get("format") != fmt or not isinstance(manifest.get(table), dict):
+        raise HydrotheoryError(f"{path}: not {scheme} run manifest (format != {fmt!r})")
+    return manifest
+
+
 def _param_diff(old: dict, new: dict) -> list[str]:
     """Fields whose stored and requested values differ (compared as JSON, so 4 and 4.0 differ)."""
     names = {f"{s}.{k}" for tree in (old, new) for s, sub in tree.items() if isinstance(sub, dict) for k in sub}
@@ -338,7 +351,7 @@ def write_episode_log(d, table) -> dict:
     return atomic_write_bytes(episodes_path(d), episode_log_bytes(table))
 
 
-def write_phase_policies(d, phase: int, states: dict, scale: np.ndarray, plan: RunPlan) -> dict:
+def write_phase_policies(d, phase: int, states: dict, scale: np.ndarray, plan: RunPlan, feature_set: str) -> dict:
     """Both agents at the end of ``phase``: raw-feature xi and critic, plus the learner's own arrays.
 
     Returns ``{relative path: file record}``.
@@ -351,7 +364,7 @@ def write_phase_policies(d, phase: int, states: dict, scale: np.ndarray, plan: R
             path, st["xi"] * scale, critic=st["v"] * scale, advantage=st["w"] * scale, feature_scale=scale,
             xi_scaled=st["xi"], critic_scaled=st["v"], advantage_scaled=st["w"], role=np.array(role),
             phase=np.array(phase), run=np.array(plan.run), seed=np.array(plan.seed, dtype=np.uint64),
-            learner=np.array(role_of_phase(phase)))
+            learner=np.array(role_of_phase(phase)), feature_set=np.array(feature_set))
     return out
 
 

@@ -49,7 +49,7 @@ from hydrotheory.core.params import Params
 from hydrotheory.core.seeding import stream
 from hydrotheory.learning.nac import DISCOUNT, compatible_features, hyper_array, mmd_actor_step, nac_update, td_error
 from hydrotheory.physics.dynamics import PURSUER, TEAM, WORK_COLUMNS
-from hydrotheory.physics.sensing import N_FEATURES, sense
+from hydrotheory.physics.sensing import N_FEATURES, feature_mask, sense
 from hydrotheory.sim.game import game_of, team_start
 from hydrotheory.sim.step import advance, begin_decision, count_captures, nearest_opponents, record_last, row_width
 
@@ -195,10 +195,14 @@ class LearnerState:
     def from_raw(cls, xi, critic=None, advantage=None, *, scale) -> "LearnerState":
         """From weights on the raw features (what policy files hold); exact for power-of-two scales."""
         c = np.asarray(scale)
-        xi = softmax_policy(xi).xi / c
-        v = np.zeros(N_FEATURES) if critic is None else np.array(critic, dtype=np.float64).reshape(N_FEATURES) / c
+
+        def scaled(a):                  # a / c, and weight 0 on a dropped feature (c = 0)
+            return np.divide(a, c, out=np.zeros(np.shape(a)), where=np.broadcast_to(c != 0, np.shape(a)))
+
+        xi = scaled(softmax_policy(xi).xi)
+        v = np.zeros(N_FEATURES) if critic is None else scaled(np.array(critic, dtype=np.float64).reshape(N_FEATURES))
         w = (np.zeros((N_ACTIONS, N_FEATURES)) if advantage is None
-             else np.array(advantage, dtype=np.float64).reshape(N_ACTIONS, N_FEATURES) / c)
+             else scaled(np.array(advantage, dtype=np.float64).reshape(N_ACTIONS, N_FEATURES)))
         return cls(np.ascontiguousarray(xi), v, w)
 
     def copy(self) -> "LearnerState":
@@ -213,11 +217,13 @@ class LearnerState:
 
 
 def feature_scale(params: Params) -> np.ndarray:
-    """Scales c of the 13 features inside the learner (module docstring): Rhat, omega and memories."""
+    """Scales c of the 13 features inside the learner (module docstring): Rhat, omega and memories,
+    and 0 for the features outside ``features.set``: the learner sees them as zero, so their
+    weights never leave 0 and the saved policy ignores them."""
     c = np.ones(N_FEATURES)
     c[[0, 6]] = params.learner.scale_Rhat
     c[[5, 11]] = params.learner.scale_omega
-    return c
+    return c * feature_mask(params.features.set)
 
 
 def episode_stream(seed: int, key: tuple) -> np.random.Generator:

@@ -32,14 +32,23 @@ import math
 import numpy as np
 
 from hydrotheory.core.jit import leaf_jit
+from hydrotheory.core.params import FEATURE_SETS
 from hydrotheory.physics.dipole import dipole_gradient
 from hydrotheory.physics.dynamics import D, FLOW
 from hydrotheory.physics.flows import FREE, flow_gradient, image_gradient
 
-__all__ = ["N_FEATURES", "project_gradient", "frame_cues", "total_cues", "sense", "observables", "update_features", "new_features",
+__all__ = ["N_FEATURES", "feature_mask", "project_gradient", "frame_cues", "total_cues", "sense", "observables", "update_features", "new_features",
            "FEATURE_NAMES"]
 
 N_FEATURES = 13
+
+
+def feature_mask(name: str) -> np.ndarray:
+    """1.0 for the features of the set ``name`` (:data:`hydrotheory.core.params.FEATURE_SETS`), 0.0 for
+    the dropped ones, in the order of F[0..12]."""
+    mask = np.zeros(N_FEATURES)
+    mask[[i - 1 for i in FEATURE_SETS[name]]] = 1.0
+    return mask
 
 #: Table I, in the code's order (LaTeX strings used by the Table I generator).
 FEATURE_NAMES = (

@@ -26,8 +26,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from hydrotheory.agents.policies import N_ACTIONS, Policy
+from hydrotheory.agents.policies import N_ACTIONS, Policy, needs_features
 from hydrotheory.core.batch import run_batch
+from hydrotheory.core.errors import HydrotheoryError
 from hydrotheory.core.jit import jit
 from hydrotheory.core.params import Params
 from hydrotheory.core.seeding import stream
@@ -77,7 +78,15 @@ class Game:
 
 
 def game_of(params: Params, policies, n_pursuers: int = 1) -> Game:
-    """A game with one policy per swimmer, pursuers first: the paper's ``[pursuer, evader]`` by default."""
+    """A game with one policy per swimmer, pursuers first: the paper's ``[pursuer, evader]`` by default.
+
+    A policy file trained with another feature set than ``features.set`` is refused: its weights
+    on the features that set drops were never learned."""
+    for p in policies:
+        if p.features and needs_features(p.kind) and p.features != params.features.set:
+            raise HydrotheoryError(f"policy {p.name or 'softmax-linear'} was trained with features.set = "
+                                   f"{p.features!r}, but this game has features.set = {params.features.set!r}; "
+                                   f"pass --set features.set={p.features}")
     table = swimmer_table(params, n_pursuers, len(policies) - n_pursuers)
     return Game(table, step_constants(params), seats_of(policies), sensing_swimmers(policies),
                 params.features.mu, params.max_decisions)
