@@ -22,6 +22,13 @@ uncorrelated random walk of 0.44 rad per decision and the longest run of
 qualifying window centres was 49 decisions (0.49 T0), so the defaults label no
 random game.
 
+The pursuer labels test a geometric relation only, not whether it brings the pursuer closer: a
+pursuer that does not pursue at all holds a band by chance in some long games, most often against
+a straight evader (Sigma then diffuses with the pursuer's heading alone).  This is kept, by choice,
+so that the labels mean what Eq. (C1) says; what a label tells about a learned pursuer is read
+against the uniform-random pursuer's share under the same evader, which the cross-play tournament
+reports beside it (``hydrotheory tournament``: the ``random`` row of the census), not against zero.
+
 Evader (Sec. IV.B-C):
 
 * ``hydrodynamic_defense``: the pursuer gains by swimming, closing speed
