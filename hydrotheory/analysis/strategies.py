@@ -26,8 +26,9 @@ The pursuer labels test a geometric relation only, not whether it brings the pur
 pursuer that does not pursue at all holds a band by chance in some long games, most often against
 a straight evader (Sigma then diffuses with the pursuer's heading alone).  This is kept, by choice,
 so that the labels mean what Eq. (C1) says; what a label tells about a learned pursuer is read
-against the uniform-random pursuer's share under the same evader, which the cross-play tournament
-reports beside it (``hydrotheory tournament``: the ``random`` row of the census), not against zero.
+against the uniform-random pursuer's share under the same evader, not against zero: the cross-play
+table of ``hydrotheory tournament`` (``crossplay.csv``) gives every label's share for every pair,
+the ``random`` pursuer's among them.
 
 Evader (Sec. IV.B-C):
 
