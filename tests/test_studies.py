@@ -94,6 +94,13 @@ def test_tables_give_every_cell_its_mean_and_error():
     assert "| learned (phase 1), flows | 0.230 +- 0.100 | 0.430 +- 0.100 |" in lines
     assert "| random, D = 0 | 0.200 +- 0.100 | 0.400 +- 0.100 |" in lines
     assert any("standard error over 2 seeds" in line for line in lines)
+    escape = _team_table("game.n_evaders").assign(first_caught_ahead=lambda t: np.where(t["game.n_evaders"] > 1,
+                                                                                         0.5 + 0.1 * t["replicate"],
+                                                                                         np.nan))
+    shares = study_tables("group_escape", escape)
+    title = next(line for line in shares if "most nearly ahead" in line)
+    assert "over 2 seeds:" in title                      # the undefined one-evader cells do not count
+    assert "| random, flows | - | 0.550 +- 0.050 |" in shares
     rows = [{"task": "pure_pursuit_phase", "replicate": 0, "arena.radius": r, "game.wall": w, "T_over_Tmax": 0.5,
              "T_over_Tmax_sem": 0.05, "capture_fraction": 0.5, "episodes": 4}
             for r, w in ((5.0, "none"), (0.0, "plane"), (1.5, "none"), (0.0, "none"))]

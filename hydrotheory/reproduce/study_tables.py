@@ -44,8 +44,9 @@ def _cell(mean, sem) -> str:
 
 
 def _errors_note(summary: pd.DataFrame) -> str:
-    over = set(summary["sem_over"])
-    seeds = int(summary["seeds"].max())
+    filled = summary[summary["seeds"] > 0]          # cells where the column is defined
+    over = set(filled["sem_over"])
+    seeds = int(filled["seeds"].max()) if len(filled) else 0
     if over == {"seeds"}:
         return f"mean +- standard error over {seeds} seeds"
     if over == {"games"}:
