@@ -184,7 +184,8 @@ def _stored_run(dest: Path) -> None:
     states = {r: {"xi": rng.normal(size=(3, 13)), "v": np.zeros(13), "w": np.zeros((3, 13))} for r in runs.ROLES}
     manifest = runs.new_manifest(params, plan)
     for phase in (1, 2):
-        manifest["files"].update(runs.write_phase_policies(d, phase, states, np.ones(13), plan))
+        manifest["files"].update(runs.write_phase_policies(d, phase, states, np.ones(13), plan,
+                                                           params.features.set))
     T, cap = np.full(12, params.max_decisions), np.zeros(12, bool)
     manifest["files"]["episodes.parquet"] = runs.write_episode_log(
         d, runs.episode_table(0, 6, T, cap, params.max_decisions))
