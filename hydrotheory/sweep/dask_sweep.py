@@ -133,7 +133,10 @@ def local_cluster(workers: int | None = None):
     _start_forkserver_ignoring_interrupts()
     with dask.config.set({"distributed.worker.multiprocessing-method": "forkserver"}):
         cluster = LocalCluster(n_workers=workers or _usable_cores(), threads_per_worker=1, processes=True,
-                               dashboard_address=None, silence_logs=logging.ERROR)
+                               # no dashboard, and the scheduler's HTTP routes on a free port: a
+                               # second sweep on the machine must not warn that 8787 is taken
+                               dashboard_address=":0", scheduler_kwargs={"dashboard": False},
+                               silence_logs=logging.ERROR)
     try:
         yield cluster
     except KeyboardInterrupt:
