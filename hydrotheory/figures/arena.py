@@ -88,18 +88,20 @@ def arena_flow_grid(D, x0, y0, theta, radius, n=121):
 
 def arena_game(params, pursuer=None, seed=0, candidates=20, min_fraction=0.05):
     """A game for panel (c): ``pursuer`` (default pure pursuit, N_p = 400) against the random evader
-    in the arena of ``params``; the first of ``candidates`` episodes lasting at least
-    ``min_fraction`` Tmax (so that the rim shows), else the longest.  Returns (episode, EpisodeResult)."""
+    in the arena of ``params``; the first of ``candidates`` episodes that ends in a capture after at
+    least ``min_fraction`` Tmax (so that the rim shows), else the best by (that long, captured,
+    duration).  Returns (episode, EpisodeResult)."""
     if not params.arena.enabled:
         raise ValueError("arena_game needs parameters with arena.radius set")
     pursuer = pure_pursuit_policy(400) if pursuer is None else pursuer
-    best = None
+    best, best_rank = None, None
     for k in range(candidates):
         res = play_episode(params, pursuer, random_policy(), seed=seed, episode=k, trajectory=True)
-        if res.T_over_Tmax >= min_fraction:
+        rank = (res.T_over_Tmax >= min_fraction, bool(res.captured), res.T)
+        if rank[0] and rank[1]:
             return k, res
-        if best is None or res.T > best[1].T:
-            best = (k, res)
+        if best is None or rank > best_rank:
+            best, best_rank = (k, res), rank
     return best
 
 
