@@ -170,8 +170,7 @@ def render_supplementary(ctx):
         except ValueError as exc:  # a study the figure modules do not know how to draw
             ctx.skip(stem, str(exc))
             continue
-        seeds = {name: {"root_seed": s.root_seed, "replicates": s.replicates} for s in specs for name in names
-                 if s.name == name}
+        seeds = {s.name: {"root_seed": s.root_seed, "replicates": s.replicates} for s in specs if s.name in names}
         note = (f"{' and '.join(f'study {n} ({len(t)} tasks)' for n, t in tables.items())}, parameters from "
                 "the spec's [base], not --set" + (f"; panel (c): {arena_game_label(game['info'])}" if game else ""))
         _save(ctx, fig, stem, ["supplementary"] + (["arena_game"] if game else []), seeds, t0, note)
