@@ -65,15 +65,18 @@ KINDS = (*STUDIES, *TEAM_AXES, "arena")
 @dataclass(frozen=True)
 class ArenaGame:
     """Panel (c) of the arena figure: a phase-1 pursuer trained in an arena of ``radius``
-    (``episodes`` games against the random evader, the spec's [base] otherwise), then one game."""
+    (``episodes`` games against the random evader, the spec's [base] otherwise), then the first of
+    ``candidates`` games that ends in a capture after ``min_fraction`` Tmax (a game long enough to
+    meet the rim)."""
 
     radius: float = 2.0
     episodes: int = 200
     candidates: int = 20
+    min_fraction: float = 0.3
 
 
 #: The drawn game of the full-size arena study.
-FULL_ARENA_GAME = ArenaGame(radius=2.0, episodes=400, candidates=20)
+FULL_ARENA_GAME = ArenaGame(radius=2.0, episodes=400)
 
 
 def study_kind(name: str) -> str:
@@ -97,9 +100,11 @@ def learned_arena_game(base: Params, game: ArenaGame, seed: int) -> dict:
     JSON-able description (episode, T/Tmax, the last training games' <T>/Tmax)."""
     params = base.with_overrides([f"arena.radius={game.radius!r}"])
     learned = train_learner(params, "pursuer", random_policy(), game.episodes, seed=seed, key=(0,))
-    k, res = arena_game(params, learned.policy, seed=child_seed(seed, 1), candidates=game.candidates)
+    k, res = arena_game(params, learned.policy, seed=child_seed(seed, 1), candidates=game.candidates,
+                        min_fraction=game.min_fraction)
     tail = np.asarray(learned.T[-min(100, game.episodes):], dtype=float) / params.max_decisions
-    info = {"radius": game.radius, "train_episodes": game.episodes, "seed": seed, "episode": int(k),
+    info = {"radius": game.radius, "train_episodes": game.episodes, "candidates": game.candidates,
+            "min_fraction": game.min_fraction, "seed": seed, "episode": int(k),
             "T_over_Tmax": float(res.T_over_Tmax), "captured": bool(res.captured),
             "train_last_T_over_Tmax": float(tail.mean()), "params": params.to_dict()}
     return {"xi": learned.xi, "trajectory": res.trajectory, "info": info}
@@ -258,7 +263,8 @@ def _arena_game_of(spec, out_dir: Path, game: ArenaGame) -> dict:
     try:
         stored = load_arena_game(out_dir)
         info = stored["info"]
-        if (info["radius"], info["train_episodes"], info["seed"]) == (game.radius, game.episodes, seed) and \
+        made = (info["radius"], info["train_episodes"], info.get("candidates"), info.get("min_fraction"), info["seed"])
+        if made == (game.radius, game.episodes, game.candidates, game.min_fraction, seed) and \
                 info["params"] == spec.base.with_overrides([f"arena.radius={game.radius!r}"]).to_dict():
             return stored
     except (OSError, KeyError, ValueError):
