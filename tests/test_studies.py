@@ -1,6 +1,7 @@
 """The team and arena studies: who is caught first, the errors of every cell, the tables, the
 figures' grouping, the full-size command's refusals, and the packaged specs' sizes."""
 import math
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -176,3 +177,13 @@ def test_the_small_studies_stay_small():
     arena = [t for t in tasks if t.params.arena.enabled]
     assert len(tasks) <= 50 and max(games.values()) <= 120
     assert all(games[t.key] <= 60 for t in arena)
+
+
+@pytest.mark.parametrize("name", ["collective", "group_escape", "arena"])
+def test_the_committed_full_studies_were_run_from_the_packaged_spec(name):
+    """paper_figures/studies/NAME is what the packaged spec makes: same tasks, keys carrying every
+    parameter and argument, so a spec changed without rerunning the study fails here."""
+    out = Path(__file__).resolve().parents[1] / "paper_figures" / "studies" / name
+    packaged = {t.key for t in expand(load_spec(name))}
+    assert {t.key for t in expand(load_spec(out / "spec.toml"))} == packaged
+    assert {p.stem for p in (out / "tasks").glob("*.json")} == packaged
