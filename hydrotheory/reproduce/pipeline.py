@@ -70,7 +70,7 @@ class Plan:
     episodes_per_phase: int = 5000
     switch_search: int = 400
     studies: tuple = ("noise_small", "speed_ratio_small", "dipole_small", "collective_small", "group_escape_small",
-                      "arena_small")
+                      "arena_small", "ablation_small")
     arena_game_radius: float = 3.0
     arena_game_episodes: int = 150
     first_passage: int = 300

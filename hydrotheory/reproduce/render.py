@@ -268,6 +268,10 @@ GALLERY = (
     ("supplementary_arena_small", "Beyond the paper - the circular arena",
      "(a) <T>/Tmax against the arena radius, the unbounded plane and the plane wall; (b) a pusher's flow "
      "inside the arena with the strain cue; (c) a learned pursuer's game in the arena"),
+    ("supplementary_ablation_small", "Appendix B - feature ablation",
+     "(a) <T>/Tmax of a phase-1 pursuer per feature set (Table I, without memory F7-F12, without the strain "
+     "harmonics F4-F5); (b) the share of its captures by mirroring, tailgating or a switch, against the random "
+     "pursuer's false-positive level (dashed); the verdicts on the paper's claims are in the studies section"),
 )
 
 

@@ -152,7 +152,9 @@ def supplementary_spec(ctx) -> dict:
     specs = [load_spec(s) for s in ctx.plan.studies]
     return {"studies": {s.name: s.source for s in specs},
             "code": code_fingerprint("hydrotheory.sweep.dask_sweep", "hydrotheory.sweep.spec", "hydrotheory.sweep.tasks",
-                                     "hydrotheory.learning.training", "hydrotheory.learning.nac", "hydrotheory.analysis.baseline", *_SIM)}
+                                     "hydrotheory.learning.training", "hydrotheory.learning.nac", "hydrotheory.analysis.baseline",
+                                     "hydrotheory.analysis.strategies", "hydrotheory.analysis.census",
+                                     "hydrotheory.analysis.tournament", *_SIM)}
 
 
 def step_supplementary(ctx):

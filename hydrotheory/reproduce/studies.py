@@ -11,6 +11,9 @@ collective, group_escape        :func:`hydrotheory.figures.collective.collective
 arena                           :func:`hydrotheory.figures.arena.arena_figure`, whose panel (c)
                                 is a game of a pursuer trained in the arena
                                 (:func:`learned_arena_game`)
+ablation                        :func:`hydrotheory.figures.ablation.ablation_figure` (the
+                                feature ablation of Appendix B; its README gives a verdict on
+                                each of the paper's three claims, computed from the results)
 ==============================  ==============================================================
 
 ``make figures`` runs the ``_small`` specs (:mod:`hydrotheory.reproduce.steps`).  The full size
@@ -46,6 +49,7 @@ from hydrotheory.core.io import atomic_savez, atomic_write_text
 from hydrotheory.core.params import Params
 from hydrotheory.core.seeding import child_seed
 from hydrotheory.figures import style
+from hydrotheory.figures.ablation import ablation_figure
 from hydrotheory.figures.arena import arena_figure, arena_game
 from hydrotheory.figures.collective import collective_figure
 from hydrotheory.figures.supplementary import STUDIES, supplementary_figure
@@ -59,7 +63,7 @@ __all__ = ["study_kind", "ArenaGame", "learned_arena_game", "save_arena_game", "
            "spec_title",
            "main", "FULL_ARENA_GAME", "KINDS"]
 
-KINDS = (*STUDIES, *TEAM_AXES, "arena")
+KINDS = (*STUDIES, *TEAM_AXES, "arena", "ablation")
 
 
 @dataclass(frozen=True)
@@ -154,6 +158,8 @@ def study_figure(tables: dict, game: dict | None = None):
     if len(tables) != 1:
         raise ValueError(f"one figure draws one study, or a collective and a group-escape one; got {sorted(tables)}")
     (name, table), = tables.items()
+    if kinds[name] == "ablation":
+        return ablation_figure(table)
     if kinds[name] == "arena":
         if game is None:
             raise ValueError("the arena figure needs its learned game (panel c)")

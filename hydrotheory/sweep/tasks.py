@@ -9,6 +9,16 @@ episodes against the uniform-random evader (the phase-1 opponent, Sec. III.B):
 ``T_over_Tmax``        mean normalised duration <T>/Tmax (lower: better pursuer)
 ``T_over_Tmax_sem``    its standard error over episodes
 ``capture_fraction``   fraction of episodes ending in capture
+
+The ``*_labels`` tasks (one pursuer against one evader) add the strategy census of their
+evaluation games for the feature ablation of Appendix B (mirroring and tailgating of Sec. IV.A
+and Appendix C, recognised by :mod:`hydrotheory.analysis.strategies`; each game counted once, in
+the pursuer category of :func:`hydrotheory.analysis.census.categories`: ``switch`` = a switch or
+both relations held, else ``mirroring``, else ``tailgating``):
+
+``<category>_of_captures``  share of the captured games in that category (NaN: no capture)
+``<category>_of_games``     share of all games in that category
+``games_with_capture``      the number of captured games
 """
 from __future__ import annotations
 
@@ -17,6 +27,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from hydrotheory.analysis.census import categories
+from hydrotheory.analysis.tournament import play_labelled
 from hydrotheory.core.errors import HydrotheoryError
 from hydrotheory.core.params import Params
 from hydrotheory.sim.game import episode_rng, play_episode, play_episodes, team_start
@@ -26,7 +38,11 @@ from hydrotheory.core.seeding import child_seed
 from hydrotheory.core.stats import mean_sem
 
 __all__ = ["TASKS", "check_task_args", "pure_pursuit_phase", "random_pursuer_phase", "learned_pursuer_phase1",
-           "performance", "team_performance"]
+           "random_pursuer_labels", "learned_pursuer_labels", "performance", "team_performance",
+           "labelled_performance", "strategy_shares", "STRATEGY_CATEGORIES"]
+
+#: The pursuer census categories the ``*_labels`` tasks report (``other`` is the rest).
+STRATEGY_CATEGORIES = ("mirroring", "tailgating", "switch")
 
 
 @dataclass(frozen=True)
@@ -115,6 +131,13 @@ def random_pursuer_phase(params: Params, seed: int, *, episodes: int = 1000) -> 
     return team_performance(params, random_policy(), random_policy(), episodes, seed)
 
 
+def _phase1_learner(params: Params, seed: int, episodes: int, last: int):
+    """The phase-1 learner of stream ``seed`` (key (0,)) and its training columns."""
+    learned = train_learner(params, "pursuer", random_policy(), episodes, seed=seed, key=(0,))
+    tail = np.asarray(learned.T[-min(last, episodes):], dtype=np.float64) / params.max_decisions
+    return learned, {"train_last_T_over_Tmax": float(tail.mean()), "train_episodes": int(episodes)}
+
+
 def learned_pursuer_phase1(params: Params, seed: int, *, episodes: int = 5000, eval_episodes: int = 1000,
                            last: int = 500) -> dict:
     """Phase 1 of the training scheme (Sec. III.B): the pursuer learns against the random evader.
@@ -126,19 +149,65 @@ def learned_pursuer_phase1(params: Params, seed: int, *, episodes: int = 5000, e
     draws from ``SeedSequence(seed, spawn_key=(0, k))``); the evaluation games
     use the independent seed ``child_seed(seed, 1)``.
     """
-
-    learned = train_learner(params, "pursuer", random_policy(), episodes, seed=seed, key=(0,))
+    learned, train = _phase1_learner(params, seed, episodes, last)
     out = team_performance(params, learned.policy, random_policy(), eval_episodes, child_seed(seed, 1))
-    tail = np.asarray(learned.T[-min(last, episodes):], dtype=np.float64) / params.max_decisions
-    out["train_last_T_over_Tmax"] = float(tail.mean())
-    out["train_episodes"] = int(episodes)
+    return out | train
+
+
+# -- the strategy census of the feature ablation (Appendix B) ----------------------------------
+def strategy_shares(games) -> dict:
+    """The census columns of the module docstring from labelled games (``PairGames``)."""
+    cat, captured = categories(games, "pursuer"), np.asarray(games.captured, dtype=bool)
+    n = int(captured.sum())
+    out = {"games_with_capture": n}
+    for c in STRATEGY_CATEGORIES:
+        out[f"{c}_of_captures"] = float(np.mean(cat[captured] == c)) if n else math.nan
+        out[f"{c}_of_games"] = float(np.mean(cat == c))
     return out
+
+
+def _check_one_against_one(params: Params, task: str) -> None:
+    g = params.game
+    if g.n_pursuers != 1 or g.n_evaders != 1:
+        raise HydrotheoryError(f"{task}: the strategy labels need one pursuer and one evader; got "
+                               f"game.n_pursuers = {g.n_pursuers}, game.n_evaders = {g.n_evaders} (allowed: 1)")
+
+
+def labelled_performance(params: Params, pursuer, evader, episodes: int, seed: int) -> dict:
+    """:func:`team_performance` of one pursuer against one evader (the same games: recording a
+    trajectory changes no random draw) plus :func:`strategy_shares` of those games."""
+    games = play_labelled(params, pursuer, evader, 0, episodes, seed)
+    out = performance(games.T, games.captured, params)
+    out |= {"first_capture_over_Tmax": out["T_over_Tmax"], "first_capture_over_Tmax_sem": out["T_over_Tmax_sem"]}
+    return out | strategy_shares(games)
+
+
+def random_pursuer_labels(params: Params, seed: int, *, episodes: int = 1000) -> dict:
+    """:func:`random_pursuer_phase` with the strategy census: the labels' false-positive level
+    (a pursuer with no strategy), the reference of the ablation of Appendix B."""
+    _check_one_against_one(params, "random_pursuer_labels")
+    return labelled_performance(params, random_policy(), random_policy(), episodes, seed)
+
+
+def learned_pursuer_labels(params: Params, seed: int, *, episodes: int = 5000, eval_episodes: int = 1000,
+                           last: int = 500) -> dict:
+    """:func:`learned_pursuer_phase1` (same learner, same evaluation games, same columns) with the
+    strategy census of its evaluation games: which strategies a phase-1 pursuer learns with the
+    feature set ``features.set`` (Appendix B)."""
+    _check_one_against_one(params, "learned_pursuer_labels")
+    learned, train = _phase1_learner(params, seed, episodes, last)
+    out = labelled_performance(params, learned.policy, random_policy(), eval_episodes, child_seed(seed, 1))
+    return out | train
 
 
 TASKS = {
     "random_pursuer_phase": (random_pursuer_phase, {"episodes": Arg(1000, 1, 10**7)}),
     "pure_pursuit_phase": (pure_pursuit_phase, {"episodes": Arg(1000, 1, 10**7), "N_p": Arg(400, 1, 10**7)}),
     "learned_pursuer_phase1": (learned_pursuer_phase1, {"episodes": Arg(5000, 1, 10**7),
+                                                        "eval_episodes": Arg(1000, 1, 10**7),
+                                                        "last": Arg(500, 1, 10**7)}),
+    "random_pursuer_labels": (random_pursuer_labels, {"episodes": Arg(1000, 1, 10**7)}),
+    "learned_pursuer_labels": (learned_pursuer_labels, {"episodes": Arg(5000, 1, 10**7),
                                                         "eval_episodes": Arg(1000, 1, 10**7),
                                                         "last": Arg(500, 1, 10**7)}),
 }
