@@ -8,7 +8,7 @@ kind             fields used
 RANDOM           none
 STRAIGHT         none (always action 0)
 SEQUENCE         ``actions``, the last one repeated
-SOFTMAX          ``xi``, the weights of Eq. (8), shape (3, 13)
+SOFTMAX          ``xi``, the weights of Eq. (8), shape (3, n): n = 13 (Table I) or 31 (extended)
 PURE_PURSUIT     ``N_p``, the persistency of the randomized target (Sec. IV.A.1)
 CONTROLLER       ``law`` (:mod:`.controllers`) and ``Gammas``, Gamma per decision, (1, n)
 ===============  ==============================================================
@@ -40,7 +40,7 @@ from hydrotheory.core.jit import leaf_jit
 from hydrotheory.core.errors import PolicyFileError
 from hydrotheory.core.params import FEATURE_SETS
 from hydrotheory.physics.geometry import wrap_angle
-from hydrotheory.physics.sensing import N_FEATURES
+from hydrotheory.physics.sensing import N_FEATURES, feature_width
 from hydrotheory.core.io import atomic_savez
 
 RANDOM, STRAIGHT, SEQUENCE, SOFTMAX, PURE_PURSUIT, CONTROLLER = range(6)
@@ -53,7 +53,7 @@ _ACTION_CODES = {"0": 0, "+": 1, "-": 2}
 __all__ = ["Policy", "RANDOM", "STRAIGHT", "SEQUENCE", "SOFTMAX", "PURE_PURSUIT", "N_ACTIONS",
            "random_policy", "straight_policy", "sequence_policy", "softmax_policy",
            "pure_pursuit_policy", "controller_policy", "CONTROLLER", "NO_ACTION", "parse_policy", "save_policy", "load_policy",
-           "check_seat", "MAX_WEIGHT", "MAX_PERSISTENCY",
+           "check_seat", "MAX_WEIGHT", "MAX_PERSISTENCY", "FEATURE_WIDTHS",
            "choose_action", "softmax_probs", "needs_features"]
 
 
@@ -65,6 +65,9 @@ MAX_WEIGHT = 1e12
 #: plays alike.
 MAX_PERSISTENCY = 10**7
 ROLES = ("pursuer", "evader")
+#: Widths a softmax policy's xi may have: those of the feature sets (13 for Table I's, 31 for
+#: ``extended``, Appendix B).
+FEATURE_WIDTHS = tuple(sorted({feature_width(name) for name in FEATURE_SETS}))
 
 
 @dataclass(frozen=True)
@@ -103,8 +106,9 @@ def sequence_policy(actions) -> Policy:
 
 def softmax_policy(xi) -> Policy:
     xi = np.ascontiguousarray(xi, dtype=np.float64)
-    if xi.shape != (N_ACTIONS, N_FEATURES) or not np.all(np.isfinite(xi)):
-        raise PolicyFileError(f"softmax weights xi must be finite with shape (3, 13), got {xi.shape}")
+    if xi.ndim != 2 or xi.shape[0] != N_ACTIONS or xi.shape[1] not in FEATURE_WIDTHS or not np.all(np.isfinite(xi)):
+        shapes = " or ".join(f"(3, {n})" for n in FEATURE_WIDTHS)
+        raise PolicyFileError(f"softmax weights xi must be finite with shape {shapes}, got {xi.shape}")
     return Policy(SOFTMAX, xi=xi, name="softmax-linear")
 
 
@@ -212,6 +216,9 @@ def load_policy(path, seat: str | None = None, allow_swap: bool = False) -> Poli
         raise PolicyFileError(f"{path}: unknown recorded role {role!r}; allowed: {', '.join(ROLES)}")
     if features not in FEATURE_SETS:
         raise PolicyFileError(f"{path}: unknown feature set {features!r}; allowed: {', '.join(FEATURE_SETS)}")
+    if pol.xi.shape[1] != feature_width(features):
+        raise PolicyFileError(f"{path}: xi has {pol.xi.shape[1]} feature columns, but feature set {features!r} "
+                              f"has {feature_width(features)}")
     return check_seat(Policy(SOFTMAX, xi=pol.xi, name=path.name, role=role, features=features), seat, allow_swap,
                       path)
 

@@ -158,12 +158,16 @@ class GameParams:
 #: F1 Rhat, F2-F3 sin/cos gamma, F4-F5 sin/cos 2 gamma, F6 omega, F7-F12 their memories, F13 = 1).
 #: Appendix B's ablations: without memory (F7-F12 dropped) mirroring and tailgating survive;
 #: without the strain harmonics (F4-F5 and their memories F10-F11) they are lost.  A dropped
-#: feature keeps its column, always zero for the learner (its scale is 0), so every array keeps
-#: the 13 columns of Table I.
+#: feature keeps its column, always zero for the learner (its scale is 0), so the arrays of these
+#: sets keep the 13 columns of Table I.  ``extended``: Table I plus the 18 features Appendix B adds
+#: in its robustness tests (higher harmonics of gamma, products of the percepts, |omega|,
+#: Rhat^2, log Rhat), F14-F31, defined and numbered in
+#: :data:`hydrotheory.physics.sensing.EXTENDED_FEATURES`; its arrays are 31 wide.
 FEATURE_SETS = {
     "table1": tuple(range(1, 14)),
     "no_memory": (1, 2, 3, 4, 5, 6, 13),
     "no_strain_harmonics": (1, 2, 3, 6, 7, 8, 9, 12, 13),
+    "extended": tuple(range(1, 32)),
 }
 
 

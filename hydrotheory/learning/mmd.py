@@ -74,7 +74,7 @@ from hydrotheory.core.params import Params
 from hydrotheory.learning import runs
 from hydrotheory.learning.nac import ALPHA_ACTOR, XI_BOUND, hyper_array, mmd_actor_step
 from hydrotheory.learning.training import Sides, episode_stream, feature_scale, learn_episode, learners_of
-from hydrotheory.physics.sensing import N_FEATURES
+from hydrotheory.physics.sensing import N_FEATURES, feature_width
 from hydrotheory.sim.game import game_of, team_start
 from hydrotheory.sim.step import row_width
 
@@ -135,16 +135,16 @@ class MmdConfig:
 class MmdState:
     """Stacked arrays, side 0 the pursuer team, side 1 the evader team, on the scaled features."""
 
-    xi: np.ndarray          # (2, 3, 13)
-    v: np.ndarray           # (2, 13)
-    w: np.ndarray           # (2, 3, 13)
-    magnet: np.ndarray      # (2, 3, 13)
+    xi: np.ndarray          # (2, 3, n): n = 13, or 31 for features.set = "extended"
+    v: np.ndarray           # (2, n)
+    w: np.ndarray           # (2, 3, n)
+    magnet: np.ndarray      # (2, 3, n)
 
     @classmethod
-    def uniform(cls) -> "MmdState":
+    def uniform(cls, width: int = N_FEATURES) -> "MmdState":
         """Both policies uniform (xi = 0, Sec. III.B), critics and advantages zero, the uniform magnet."""
-        return cls(np.zeros((2, N_ACTIONS, N_FEATURES)), np.zeros((2, N_FEATURES)),
-                   np.zeros((2, N_ACTIONS, N_FEATURES)), np.zeros((2, N_ACTIONS, N_FEATURES)))
+        return cls(np.zeros((2, N_ACTIONS, width)), np.zeros((2, width)),
+                   np.zeros((2, N_ACTIONS, width)), np.zeros((2, N_ACTIONS, width)))
 
     def arrays(self) -> dict:
         return {"xi": self.xi, "v": self.v, "w": self.w, "magnet": self.magnet}
@@ -173,7 +173,7 @@ def mmd_episodes(params: Params, cfg: MmdConfig, state: MmdState, episodes, *, s
     ``cfg.magnet_rate``; ``on_episode(k, T, captured)`` follows.  Returns (T, captured) arrays.
     """
     n_p, n_e = params.game.n_pursuers, params.game.n_evaders
-    seat = Policy(SOFTMAX, name="learner")
+    seat = Policy(SOFTMAX, xi=np.zeros((N_ACTIONS, feature_width(params.features.set))), name="learner")
     game = game_of(params, [seat] * (n_p + n_e), n_p)
     learners = np.arange(n_p + n_e)
     side = np.array([0] * n_p + [1] * n_e, dtype=np.int64)
@@ -305,7 +305,7 @@ def _repair(d: Path, params: Params, cfg: MmdConfig, plan: dict, files: dict, go
     if set(bad) & {f"policies/{r}.npz" for r in SIDES} or done in snapshots.values():
         files.update(_write_policies(d, state, c, plan, done, params.features.set))
     older = sorted({e for e in snapshots.values() if e < done})
-    replay, at = MmdState.uniform(), 0
+    replay, at = MmdState.uniform(c.shape[0]), 0
     for e in older:
         mmd_episodes(params, cfg, replay, range(at, e), seed=plan["seed"], key=(plan["run"],))
         files.update(_write_policies(d, replay, c, plan, e, params.features.set, latest=False))
@@ -360,8 +360,8 @@ def train_mmd_run(params: Params, out_dir, cfg: MmdConfig, *, run: int = 0, seed
             manifest["resumed"].append({"time": runs._now(), "git": runs._git_state(), "phases": int(phases)})
             manifest["plan"].update(phases=int(phases), episodes=episodes, checkpoint_every=int(checkpoint_every))
             manifest["finished"] = None
-        done, state, T_all, cap_all = got if got is not None else (0, MmdState.uniform(), np.zeros(0, np.int64),
-                                                                   np.zeros(0, bool))
+        done, state, T_all, cap_all = got if got is not None else (
+            0, MmdState.uniform(feature_width(params.features.set)), np.zeros(0, np.int64), np.zeros(0, bool))
         c, files = feature_scale(params), manifest.setdefault("files", {})
         if got is not None:
             _repair(d, params, cfg, plan, files, got, on_note)

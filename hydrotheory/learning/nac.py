@@ -4,15 +4,16 @@ The learner is algorithm 4 of Bhatnagar, Sutton, Ghavamzadeh & Lee,
 "Natural actor-critic algorithms", Automatica 45, 2471 (2009) ("natural-gradient
 actor-critic with advantage parameters"), adapted to the episodic game of the
 paper and given eligibility traces.  Notation: o_t the observation at decision t,
-a_t the action, r_{t+1} the reward, X_t = c * F(o_t) the 13 features of Table I
-multiplied elementwise by fixed positive scales c (``feature_scale``; see
-:mod:`hydrotheory.learning.training` for why), xi the (3, 13) actor weights acting on X.
+a_t the action, r_{t+1} the reward, X_t = c * F(o_t) the n features (the 13 of Table I,
+or 31 for ``features.set = "extended"``, Appendix B) multiplied elementwise by fixed scales c
+(``feature_scale``; see :mod:`hydrotheory.learning.training` for why), xi the (3, n) actor
+weights acting on X; every kernel reads n from the arrays it is given.
 
 Policy (Sec. III.A)::
 
     pi(a|o) = exp(X(o) . xi_a) / sum_b exp(X(o) . xi_b)
 
-Compatible features (Bhatnagar et al., Sec. 3, psi = grad_xi log pi), shape (3, 13)::
+Compatible features (Bhatnagar et al., Sec. 3, psi = grad_xi log pi), shape (3, n)::
 
     psi_t[b, j] = (1[b == a_t] - pi(b|o_t)) X_t[j]
 
@@ -26,8 +27,8 @@ chain is -1 for every policy and carries no signal)::
 Eligibility traces (Sutton & Barto 2018, Sec. 12.2, backward view of TD(lambda));
 both reset to zero at the start of an episode::
 
-    e_t = gamma * lam * e_{t-1} + X_t               (critic trace, shape (13,))
-    z_t = gamma * lam * z_{t-1} + psi_t             (actor trace,  shape (3, 13))
+    e_t = gamma * lam * e_{t-1} + X_t               (critic trace, shape (n,))
+    z_t = gamma * lam * z_{t-1} + psi_t             (actor trace,  shape (3, n))
 
 Critic (Bhatnagar et al., algorithms 1-4, step "v_{t+1} = v_t + alpha_t delta_t f(s_t)",
 with the trace e_t in place of f(s_t))::
@@ -81,7 +82,6 @@ import numpy as np
 
 from hydrotheory.core.jit import leaf_jit
 from hydrotheory.agents.policies import N_ACTIONS
-from hydrotheory.physics.sensing import N_FEATURES
 
 __all__ = ["ALPHA_CRITIC", "ALPHA_ADVANTAGE", "ALPHA_ACTOR", "LAM", "DISCOUNT", "RIDGE", "XI_BOUND", "hyper_array",
            "compatible_features", "critic_value", "td_error", "nac_update", "mmd_actor_step"]
@@ -100,7 +100,7 @@ def compatible_features(X, probs, a, psi):
     """psi[b, j] = (1[b == a] - pi(b|o)) X[j] = d log pi(a|o) / d xi[b, j], into ``psi``."""
     for b in range(N_ACTIONS):
         g = (1.0 if b == a else 0.0) - probs[b]
-        for j in range(N_FEATURES):
+        for j in range(X.shape[0]):
             psi[b, j] = g * X[j]
 
 
@@ -108,7 +108,7 @@ def compatible_features(X, probs, a, psi):
 def critic_value(v, X):
     """Linear critic V(o) = v . X(o)."""
     tot = 0.0
-    for j in range(N_FEATURES):
+    for j in range(X.shape[0]):
         tot += v[j] * X[j]
     return tot
 
@@ -130,16 +130,16 @@ def nac_update(xi, v, w, e, z, X, psi, delta, hp):
     """
     gl = hp[DISCOUNT] * hp[LAM]
     a_c, a_w, a_a, eps, bound = hp[ALPHA_CRITIC], hp[ALPHA_ADVANTAGE], hp[ALPHA_ACTOR], hp[RIDGE], hp[XI_BOUND]
-    for j in range(N_FEATURES):
+    for j in range(X.shape[0]):
         e[j] = gl * e[j] + X[j]
         v[j] += a_c * delta * e[j]
     psi_w = 0.0
     for b in range(N_ACTIONS):
-        for j in range(N_FEATURES):
+        for j in range(X.shape[0]):
             z[b, j] = gl * z[b, j] + psi[b, j]
             psi_w += psi[b, j] * w[b, j]
     for b in range(N_ACTIONS):
-        for j in range(N_FEATURES):
+        for j in range(X.shape[0]):
             w[b, j] += a_w * (delta * z[b, j] - psi[b, j] * psi_w - eps * w[b, j])
             xi[b, j] += a_a * w[b, j]
             if bound > 0.0:                 # the projection Gamma onto the box |xi| <= B

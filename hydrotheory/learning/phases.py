@@ -37,6 +37,7 @@ from hydrotheory.core.params import Params
 from hydrotheory.agents.policies import Policy
 from hydrotheory.learning.runs import RunPlan
 from hydrotheory.learning.training import LearnerState, feature_scale, train_episodes
+from hydrotheory.physics.sensing import feature_width
 import multiprocessing as mp
 import queue as queue_module
 from tqdm import tqdm
@@ -112,7 +113,7 @@ def train_run(params: Params, out_dir, *, run: int = 0, seed: int = 0, phases: i
 def _train_locked(params, d, plan, manifest, progress) -> Path:
     runs.remove_stale(d)
     if manifest is None:
-        manifest, ckpt = runs.new_manifest(params, plan), runs.Checkpoint.start()
+        manifest, ckpt = runs.new_manifest(params, plan), runs.Checkpoint.start(feature_width(params.features.set))
     else:
         ckpt = _repaired(params, d, plan, manifest)
         manifest["resumed"].append({"time": runs._now(), "git": runs._git_state(), "phases": plan.phases})
@@ -200,7 +201,7 @@ def _rebuild_by_replay(params, d: Path, plan: RunPlan, state, files: dict) -> No
     first, last = phases[0], phases[-1]
     for rel, problem in sorted(state.damaged.items()):
         say(f"{d}: {rel} {problem}; rebuilding it by replaying phase {runs.file_phase(rel)}")
-    start = runs.Checkpoint.start()
+    start = runs.Checkpoint.start(feature_width(params.features.set))
     if first > 1:   # the previous phase end is intact: the damage found starts at `first`
         n = (first - 1) * M
         start = runs.Checkpoint(n, runs.read_phase_states(d, first - 1), ckpt.T[:n], ckpt.captured[:n])

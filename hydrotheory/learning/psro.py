@@ -52,6 +52,7 @@ from hydrotheory.core.seeding import child_seed
 from hydrotheory.learning.gap import mixed_value
 from hydrotheory.learning import runs
 from hydrotheory.learning.training import train_learner
+from hydrotheory.physics.sensing import feature_width
 
 __all__ = ["PsroPlan", "PsroState", "psro_iterations", "write_psro_run", "read_checkpoint", "read_psro_manifest",
            "checkpoint_path", "PSRO_FORMAT", "PSRO_CHECKPOINT_FORMAT"]
@@ -93,8 +94,9 @@ class PsroState:
                 Mixture(tuple(self.evaders), sol.col_mixture, name="psro-evaders"))
 
 
-def _uniform() -> Policy:
-    return softmax_policy(np.zeros((3, 13)))
+def _uniform(params: Params) -> Policy:
+    """The uniform policy xi = 0 on the features of ``features.set`` (13 wide, or 31 for ``extended``)."""
+    return softmax_policy(np.zeros((3, feature_width(params.features.set))))
 
 
 def _extend(params: Params, state: PsroState, plan: PsroPlan) -> None:
@@ -123,7 +125,7 @@ def psro_iterations(params: Params, plan: PsroPlan, on_iteration=None, state: Ps
     ``state``: a checkpointed state after iteration ``len(state.history) - 1``, continued exactly.
     """
     if state is None:
-        state = PsroState([_uniform()], [_uniform()])
+        state = PsroState([_uniform(params)], [_uniform(params)])
         _extend(params, state, plan)
         _meta_solve(state, 0, plan)
         if on_iteration is not None:
@@ -186,8 +188,8 @@ def read_checkpoint(d, params: Params, plan: PsroPlan) -> PsroState:
     if len(history) - 1 > plan.iterations:
         raise HydrotheoryError(f"{path}: the run has done {len(history) - 1} iterations, more than the "
                                f"{plan.iterations} asked (iterations can only grow)")
-    pursuers = [_uniform()] + [_member("p", i, x) for i, x in enumerate(arrays["pursuers"][1:], 1)]
-    evaders = [_uniform()] + [_member("e", i, x) for i, x in enumerate(arrays["evaders"][1:], 1)]
+    pursuers = [_uniform(params)] + [_member("p", i, x) for i, x in enumerate(arrays["pursuers"][1:], 1)]
+    evaders = [_uniform(params)] + [_member("e", i, x) for i, x in enumerate(arrays["evaders"][1:], 1)]
     return PsroState(pursuers, evaders, np.array(arrays["matrix"], dtype=np.float64), history)
 
 

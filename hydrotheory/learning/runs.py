@@ -56,7 +56,7 @@ import numpy as np
 from hydrotheory.core.errors import HydrotheoryError
 from hydrotheory.sim.game import TRAJECTORY_COLUMNS
 from hydrotheory.core.io import atomic_savez, atomic_write_bytes, atomic_write_text, record_problem, remove_stale_temps
-from hydrotheory.physics.sensing import N_FEATURES
+from hydrotheory.physics.sensing import N_FEATURES, feature_width
 import numba
 import pyarrow
 import hydrotheory
@@ -247,9 +247,10 @@ class Checkpoint:
     captured: np.ndarray                        # (done,) bool
 
     @classmethod
-    def start(cls) -> "Checkpoint":
-        """Nothing done yet: both learners uniform (xi = 0, critic and advantage 0)."""
-        zero = {"xi": np.zeros((3, N_FEATURES)), "v": np.zeros(N_FEATURES), "w": np.zeros((3, N_FEATURES))}
+    def start(cls, width: int = N_FEATURES) -> "Checkpoint":
+        """Nothing done yet: both learners uniform (xi = 0, critic and advantage 0), on features
+        ``width`` wide (13, or 31 for ``features.set = "extended"``)."""
+        zero = {"xi": np.zeros((3, width)), "v": np.zeros(width), "w": np.zeros((3, width))}
         return cls(0, {r: {k: a.copy() for k, a in zero.items()} for r in ROLES}, np.zeros(0, np.int64),
                    np.zeros(0, bool))
 
@@ -503,7 +504,7 @@ def _parquet_log(d, table: dict, M: int):
     return _read_log(path, M)
 
 
-def _phase_end(d, table: dict, plan: RunPlan, phases: int, log) -> tuple[Checkpoint, str]:
+def _phase_end(d, table: dict, plan: RunPlan, phases: int, log, width: int) -> tuple[Checkpoint, str]:
     """The latest phase end whose policies are intact and whose log is known, else the start."""
     M = plan.episodes_per_phase
     for p in range(min(phases, len(log[0]) // M) if log is not None else 0, 0, -1):
@@ -515,7 +516,7 @@ def _phase_end(d, table: dict, plan: RunPlan, phases: int, log) -> tuple[Checkpo
             continue
         return (Checkpoint(p * M, states, log[0][:p * M], log[1][:p * M]),
                 f"rebuilt from the end of phase {p} (policies/phase{p:02d}_*.npz, episodes.parquet)")
-    return Checkpoint.start(), "no intact phase end to rebuild it from; the run restarts from episode 0"
+    return Checkpoint.start(width), "no intact phase end to rebuild it from; the run restarts from episode 0"
 
 
 def _log_ok(d, ckpt: Checkpoint, params, plan: RunPlan) -> bool:
@@ -538,7 +539,7 @@ def inspect_run(d, manifest: dict, params, plan: RunPlan) -> RunState:
         ckpt, ckpt_ok = read_checkpoint(d, params, plan), True
     except CheckpointDamaged as exc:
         log = _parquet_log(d, table, plan.episodes_per_phase)
-        ckpt, how = _phase_end(d, table, plan, manifest["plan"]["phases"], log)
+        ckpt, how = _phase_end(d, table, plan, manifest["plan"]["phases"], log, feature_width(params.features.set))
         ckpt_ok = False
         if checkpoint_path(d).exists():
             notes.append(f"{d}: checkpoint.npz damaged ({exc.problem}); {how}")

@@ -49,7 +49,8 @@ from hydrotheory.core.params import Params
 from hydrotheory.core.seeding import stream
 from hydrotheory.learning.nac import DISCOUNT, compatible_features, hyper_array, mmd_actor_step, nac_update, td_error
 from hydrotheory.physics.dynamics import PURSUER, TEAM, WORK_COLUMNS
-from hydrotheory.physics.sensing import N_FEATURES, feature_mask, sense
+from hydrotheory.physics.sensing import (ABS_OMEGA, EXTENDED_FEATURES, LOG_RHAT, N_FEATURES, OMEGA_OVER_RHAT, RHAT,
+                                         RHAT_SQUARED, feature_mask, feature_width, sense)
 from hydrotheory.sim.game import game_of, team_start
 from hydrotheory.sim.step import advance, begin_decision, count_captures, nearest_opponents, record_last, row_width
 
@@ -59,7 +60,7 @@ __all__ = ["learn_episode", "Learners", "Sides", "learners_of", "one_side", "Lea
 
 @leaf_jit
 def _scaled(F, c, X):
-    for j in range(N_FEATURES):
+    for j in range(F.shape[0]):
         X[j] = c[j] * F[j]
 
 
@@ -70,8 +71,9 @@ def _scaled(F, c, X):
 #: actor-critic's own actor step.
 Learners = namedtuple("Learners", "index side c hp mmd")
 #: The learners' arrays by team, stacked (2, ...) with side 0 the pursuers' and 1 the evaders':
-#: actor ``xi`` (2, 3, 13), critic ``v`` (2, 13), advantage weights ``w`` (2, 3, 13) and ``magnet``
-#: (2, 3, 13), all on the scaled features.  A side without learners is left untouched.
+#: actor ``xi`` (2, 3, n), critic ``v`` (2, n), advantage weights ``w`` (2, 3, n) and ``magnet``
+#: (2, 3, n), all on the scaled features (n = 13, or 31 for ``features.set = "extended"``).  A side
+#: without learners is left untouched.
 Sides = namedtuple("Sides", "xi v w magnet")
 #: Scratch of each learner (own traces): raw features with memory, next scaled features, critic
 #: trace ``e``, actor trace ``z``, compatible features ``psi`` and whether its game is over.
@@ -86,8 +88,8 @@ def learners_of(index, side, c, hp, mmd=(0.0, 0.0)) -> Learners:
 
 def one_side(side: int, xi, v, w) -> Sides:
     """:data:`Sides` whose side ``side`` holds (xi, v, w) (copies; read them back with ``[side]``)."""
-    out = Sides(np.zeros((2, N_ACTIONS, N_FEATURES)), np.zeros((2, N_FEATURES)), np.zeros((2, N_ACTIONS, N_FEATURES)),
-                np.zeros((2, N_ACTIONS, N_FEATURES)))
+    n = np.shape(v)[0]
+    out = Sides(np.zeros((2, N_ACTIONS, n)), np.zeros((2, n)), np.zeros((2, N_ACTIONS, n)), np.zeros((2, N_ACTIONS, n)))
     out.xi[side], out.v[side], out.w[side] = xi, v, w
     return out
 
@@ -108,11 +110,11 @@ def learn_episode(st, table, consts, seats, needs, mu, max_decisions, lr, sides,
     """
     n = st.shape[0]
     n_l = lr.index.shape[0]
+    nf = lr.c.shape[0]                 # the width of the feature set
     alive = np.ones(n, dtype=np.int64)
-    F = np.zeros((n, N_FEATURES))      # features as the policies read them (scaled for learners)
-    tr = _Traces(np.zeros((n_l, N_FEATURES)), np.zeros((n_l, N_FEATURES)), np.zeros((n_l, N_FEATURES)),
-                 np.zeros((n_l, N_ACTIONS, N_FEATURES)), np.zeros((N_ACTIONS, N_FEATURES)),
-                 np.zeros(n_l, dtype=np.bool_))
+    F = np.zeros((n, nf))              # features as the policies read them (scaled for learners)
+    tr = _Traces(np.zeros((n_l, nf)), np.zeros((n_l, nf)), np.zeros((n_l, nf)), np.zeros((n_l, N_ACTIONS, nf)),
+                 np.zeros((N_ACTIONS, nf)), np.zeros(n_l, dtype=np.bool_))
     probs = np.zeros((n, N_ACTIONS))
     pstate = np.zeros((n, 1))
     actions = np.zeros(n, dtype=np.int64)
@@ -164,7 +166,7 @@ def _learn_decision(st, alive, table, consts, mu, seats, F, probs, actions, over
                 _copy_actor(sides.xi[s], seats.xi[lr.index[q]])
         tr.done[m] = terminal
         if not terminal:
-            for j in range(N_FEATURES):
+            for j in range(F.shape[1]):
                 F[i, j] = tr.X_next[m, j]
 
 
@@ -173,36 +175,41 @@ def _copy_actor(src, dst):
     """dst[:, :] = src by hand: a slice assignment may allocate a temporary, which the kernels
     without reference counting cannot."""
     for b in range(N_ACTIONS):
-        for j in range(N_FEATURES):
+        for j in range(src.shape[1]):
             dst[b, j] = src[b, j]
 
 
 # -- the learner's state and one learner against a frozen opponent ----------------------------
 @dataclass
 class LearnerState:
-    """Actor ``xi`` (3, 13), critic ``v`` (13,), advantage weights ``w`` (3, 13), on scaled features."""
+    """Actor ``xi`` (3, n), critic ``v`` (n,), advantage weights ``w`` (3, n), on scaled features
+    (n = 13, or 31 for ``features.set = "extended"``)."""
 
     xi: np.ndarray
     v: np.ndarray
     w: np.ndarray
 
     @classmethod
-    def uniform(cls) -> "LearnerState":
+    def uniform(cls, width: int = N_FEATURES) -> "LearnerState":
         """xi = 0: pi(a|o) = 1/3 for every observation (Sec. III.B), critic and w zero."""
-        return cls(np.zeros((N_ACTIONS, N_FEATURES)), np.zeros(N_FEATURES), np.zeros((N_ACTIONS, N_FEATURES)))
+        return cls(np.zeros((N_ACTIONS, width)), np.zeros(width), np.zeros((N_ACTIONS, width)))
 
     @classmethod
     def from_raw(cls, xi, critic=None, advantage=None, *, scale) -> "LearnerState":
         """From weights on the raw features (what policy files hold); exact for power-of-two scales."""
         c = np.asarray(scale)
+        n = c.shape[0]
 
         def scaled(a):                  # a / c, and weight 0 on a dropped feature (c = 0)
             return np.divide(a, c, out=np.zeros(np.shape(a)), where=np.broadcast_to(c != 0, np.shape(a)))
 
-        xi = scaled(softmax_policy(xi).xi)
-        v = np.zeros(N_FEATURES) if critic is None else scaled(np.array(critic, dtype=np.float64).reshape(N_FEATURES))
-        w = (np.zeros((N_ACTIONS, N_FEATURES)) if advantage is None
-             else scaled(np.array(advantage, dtype=np.float64).reshape(N_ACTIONS, N_FEATURES)))
+        xi = softmax_policy(xi).xi
+        if xi.shape[1] != n:
+            raise HydrotheoryError(f"xi weighs {xi.shape[1]} features, but the feature scales have {n}")
+        xi = scaled(xi)
+        v = np.zeros(n) if critic is None else scaled(np.array(critic, dtype=np.float64).reshape(n))
+        w = (np.zeros((N_ACTIONS, n)) if advantage is None
+             else scaled(np.array(advantage, dtype=np.float64).reshape(N_ACTIONS, n)))
         return cls(np.ascontiguousarray(xi), v, w)
 
     def copy(self) -> "LearnerState":
@@ -217,13 +224,24 @@ class LearnerState:
 
 
 def feature_scale(params: Params) -> np.ndarray:
-    """Scales c of the 13 features inside the learner (module docstring): Rhat, omega and memories,
+    """Scales c of the features inside the learner (module docstring): Rhat, omega and memories,
     and 0 for the features outside ``features.set``: the learner sees them as zero, so their
-    weights never leave 0 and the saved policy ignores them."""
-    c = np.ones(N_FEATURES)
+    weights never leave 0 and the saved policy ignores them.  The extended features F14..F31
+    (Appendix B) are scaled by their cue (:data:`hydrotheory.physics.sensing.EXTENDED_FEATURES`):
+    Rhat and |omega| as F1 and F6, Rhat^2 by scale_Rhat^2, omega / Rhat (within [-2, 2] for one
+    source) by 1/2, log Rhat (within about [-8, 2.5] in the paper's game) by 1/8, the harmonics
+    by 1; powers of two, so that :meth:`LearnerState.from_raw` is exact."""
+    c = np.ones(feature_width(params.features.set))
     c[[0, 6]] = params.learner.scale_Rhat
     c[[5, 11]] = params.learner.scale_omega
+    if c.shape[0] > N_FEATURES:
+        c[N_FEATURES:] = [_extended_scale(f.cue, params.learner) for f in EXTENDED_FEATURES]
     return c * feature_mask(params.features.set)
+
+
+def _extended_scale(cue: int, learner) -> float:
+    return {RHAT: learner.scale_Rhat, ABS_OMEGA: learner.scale_omega, RHAT_SQUARED: learner.scale_Rhat ** 2,
+            OMEGA_OVER_RHAT: 0.5, LOG_RHAT: 0.125}.get(cue, 1.0)
 
 
 def episode_stream(seed: int, key: tuple) -> np.random.Generator:
@@ -251,7 +269,7 @@ def train_episodes(params: Params, role: str, state: LearnerState, opponent: Pol
     """
     is_p = _check_role(role)
     n_p, n_e = params.game.n_pursuers, params.game.n_evaders
-    seat = Policy(SOFTMAX, name="learner")
+    seat = Policy(SOFTMAX, xi=np.zeros((N_ACTIONS, feature_width(params.features.set))), name="learner")
     mixture = as_mixture(opponent)
     games = [game_of(params, [seat] * n_p + [o] * n_e if is_p else [o] * n_p + [seat] * n_e, n_p)
              for o in mixture.policies]
@@ -289,9 +307,9 @@ def train_episodes(params: Params, role: str, state: LearnerState, opponent: Pol
 class LearnerResult:
     """What :func:`train_learner` returns: weights on the raw features and the episode log."""
 
-    xi: np.ndarray           # (3, 13) actor on raw features: softmax_policy(xi) plays it
-    critic: np.ndarray       # (13,) V(o) = critic . F(o)
-    advantage: np.ndarray    # (3, 13) last natural-gradient estimate, raw coordinates
+    xi: np.ndarray           # (3, n) actor on raw features: softmax_policy(xi) plays it
+    critic: np.ndarray       # (n,) V(o) = critic . F(o)
+    advantage: np.ndarray    # (3, n) last natural-gradient estimate, raw coordinates
     state: LearnerState      # the learner's own arrays (exact continuation)
     T: np.ndarray            # (episodes,) durations in decisions
     captured: np.ndarray     # (episodes,) bool
@@ -319,7 +337,7 @@ def train_learner(params: Params, role: str, opponent: Policy, episodes: int, *,
     elif xi is not None:
         st = LearnerState.from_raw(xi, critic, scale=c)
     else:
-        st = LearnerState.uniform()
+        st = LearnerState.uniform(c.shape[0])
     bar = None
     if progress:
         bar = tqdm(total=int(episodes), unit="ep", desc=f"{role} vs {getattr(opponent, 'name', '') or 'opponent'}")

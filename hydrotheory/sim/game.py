@@ -33,7 +33,7 @@ from hydrotheory.core.jit import jit
 from hydrotheory.core.params import Params
 from hydrotheory.core.seeding import stream
 from hydrotheory.physics.dynamics import WORK_COLUMNS, swimmer_table
-from hydrotheory.physics.sensing import N_FEATURES
+from hydrotheory.physics.sensing import feature_width
 from hydrotheory.sim.step import (Seats, advance, begin_decision, count_captures, nearest_opponents, record_last,
                                   row_width, seats_of, sensing_swimmers, step_constants)
 
@@ -81,14 +81,19 @@ def game_of(params: Params, policies, n_pursuers: int = 1) -> Game:
     """A game with one policy per swimmer, pursuers first: the paper's ``[pursuer, evader]`` by default.
 
     A policy file trained with another feature set than ``features.set`` is refused: its weights
-    on the features that set drops were never learned."""
+    on the features that set drops were never learned; so is a softmax policy whose xi is not as
+    wide as the set's features (13, or 31 for ``extended``)."""
+    width = feature_width(params.features.set)
     for p in policies:
         if p.features and needs_features(p.kind) and p.features != params.features.set:
             raise HydrotheoryError(f"policy {p.name or 'softmax-linear'} was trained with features.set = "
                                    f"{p.features!r}, but this game has features.set = {params.features.set!r}; "
                                    f"pass --set features.set={p.features}")
+        if needs_features(p.kind) and p.xi.shape[1] != width:
+            raise HydrotheoryError(f"policy {p.name or 'softmax-linear'} weighs {p.xi.shape[1]} features, but "
+                                   f"features.set = {params.features.set!r} has {width}")
     table = swimmer_table(params, n_pursuers, len(policies) - n_pursuers)
-    return Game(table, step_constants(params), seats_of(policies), sensing_swimmers(policies),
+    return Game(table, step_constants(params), seats_of(policies, width), sensing_swimmers(policies),
                 params.features.mu, params.max_decisions)
 
 
@@ -142,7 +147,7 @@ def run_episode(st, table, consts, seats, needs, mu, max_decisions, rng, traj, c
     """
     n = st.shape[0]
     alive = np.ones(n, dtype=np.int64)
-    F = np.zeros((n, N_FEATURES))
+    F = np.zeros((n, seats.xi.shape[2]))      # the width of the game's feature set
     probs = np.zeros((n, N_ACTIONS))
     pstate = np.zeros((n, 1))
     actions = np.zeros(n, dtype=np.int64)

@@ -62,7 +62,8 @@ StepConstants = namedtuple("StepConstants", "Rc tau D_r substeps adaptive bounda
 
 #: Policies of all swimmers as arrays for compiled code: ``kinds`` (N,), ``schedule`` (N, L) with
 #: ``n_schedule`` (N,) used entries (:meth:`~hydrotheory.agents.policies.Policy.schedule`), softmax
-#: weights ``xi`` (N, 3, 13), and for controllers ``laws`` (N,) and ``Gammas`` (N, G) with
+#: weights ``xi`` (N, 3, n) with n the width of the game's feature set (13, or 31 for
+#: ``extended``), and for controllers ``laws`` (N,) and ``Gammas`` (N, G) with
 #: ``n_Gammas`` (N,) used entries.
 Seats = namedtuple("Seats", "kinds schedule n_schedule xi laws Gammas n_Gammas")
 
@@ -74,14 +75,15 @@ def step_constants(params) -> StepConstants:
                          1.0 if g.adaptive else 0.0, boundary)
 
 
-def seats_of(policies) -> Seats:
-    """Pack a list of :class:`hydrotheory.agents.policies.Policy`, one per swimmer."""
+def seats_of(policies, n_features: int = N_FEATURES) -> Seats:
+    """Pack a list of :class:`hydrotheory.agents.policies.Policy`, one per swimmer, for features
+    ``n_features`` wide (a softmax policy's xi must be that wide; the other kinds read no xi)."""
     n = len(policies)
     schedules = [p.schedule() for p in policies]
     width = max([1] + [s.shape[0] for s in schedules])
     gwidth = max([1] + [p.Gammas.shape[1] for p in policies if p.kind == CONTROLLER])
     schedule = np.zeros((n, width), dtype=np.int64)
-    xi = np.zeros((n, N_ACTIONS, N_FEATURES))
+    xi = np.zeros((n, N_ACTIONS, n_features))
     Gammas = np.zeros((n, gwidth))
     laws = np.full(n, NO_LAW, dtype=np.int64)
     n_schedule, n_Gammas = np.zeros(n, dtype=np.int64), np.ones(n, dtype=np.int64)
@@ -92,7 +94,7 @@ def seats_of(policies) -> Seats:
             laws[i] = p.law
             Gammas[i, :p.Gammas.shape[1]] = p.Gammas[0]
             n_Gammas[i] = p.Gammas.shape[1]
-        else:
+        elif needs_features(p.kind):
             xi[i] = p.xi
     kinds = np.array([p.kind for p in policies], dtype=np.int64)
     return Seats(kinds, schedule, n_schedule, xi, laws, Gammas, n_Gammas)

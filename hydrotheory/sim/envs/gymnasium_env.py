@@ -6,7 +6,9 @@ plays a frozen :class:`hydrotheory.agents.policies.Policy` (or a command-line KI
 ``random``, ``straight``, ``pure-pursuit:N_P``, ``FILE.npz``).
 
 * Observation: ``Box(16,)`` float64, the raw cues (omega, L, S) and the 13
-  features of Table I (:data:`hydrotheory.sim.envs.swimmers.OBSERVATION_NAMES`).
+  features of Table I (:data:`hydrotheory.sim.envs.swimmers.OBSERVATION_NAMES`); ``Box(34,)``
+  with ``features.set = "extended"``, F14..F31 of Appendix B following
+  (:func:`hydrotheory.sim.envs.swimmers.observation_names`).
 * Action: ``Discrete(3)``: 0 straight, 1 '+' (counterclockwise), 2 '-'.
 * Reward per decision: -1 for the pursuer, +1 for the evader (return -T / +T).
 * ``terminated`` at capture (R <= Rc); ``truncated`` at Tmax: the cap is a

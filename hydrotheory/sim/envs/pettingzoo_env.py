@@ -2,7 +2,8 @@
 
 Agents ``pursuer`` and ``evader`` for the paper's game, ``pursuer_0, ..., evader_0, ...`` for teams
 (``n_pursuers``, ``n_evaders``); each observes the raw cues (omega, L, S) of Eqs. (3)-(5) of the
-total flow gradient and the 13 features of Table I (``Box(16,)`` float64 with the finite bounds
+total flow gradient and the 13 features of Table I (``Box(16,)`` float64, ``Box(34,)`` with the 18
+extended features of Appendix B for ``features.set = "extended"``, with the finite bounds
 of :meth:`hydrotheory.sim.envs.swimmers.Swimmers.observation_bounds`,
 :data:`hydrotheory.sim.envs.swimmers.OBSERVATION_NAMES`) and chooses one of ``Discrete(3)``:
 0 straight, 1 '+', 2 '-'.  Rewards per decision: -1 to each pursuer, +1 to each live evader

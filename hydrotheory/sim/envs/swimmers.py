@@ -10,13 +10,25 @@ environment episode reproduces ``play_episode`` with a ``sequence_policy`` exact
 Agents: ``pursuer`` and ``evader`` for the paper's pair; ``pursuer_0 ...`` and ``evader_0 ...`` for
 teams (start: :func:`hydrotheory.sim.game.team_start`).  Observation of one agent, 16 float64
 values (``OBSERVATION_NAMES``): the raw cues (omega, L, S) of Eqs. (3)-(5) of the total flow
-gradient in its own frame, then the 13 features of Table I (with memory mu).
+gradient in its own frame, then the 13 features of Table I (with memory mu); with
+``features.set = "extended"`` 34 values, the 18 features F14..F31 of Appendix B following
+(:func:`observation_names`, :data:`hydrotheory.physics.sensing.EXTENDED_FEATURES`).
 
 Bounds (:meth:`Swimmers.observation_bounds`): a source j at distance R >= Rc contributes at most
 |D_j|/Rc^2 to |L| and |S| and 2|D_j|/Rc^2 to |omega| (Eqs. 3-5), so the cues of agent i are
 bounded by the sums over the others; the harmonics lie in [-1, 1], the memories (convex
 combinations) within the same bounds, the bias is 1.  Teammates are not captured and may come
 closer than Rc: their cues, and those of the capture substep itself, are clipped to the bounds.
+
+The extended features need two more bounds (:func:`hydrotheory.physics.sensing.extended_bounds`).
+One source in the unbounded plane gives Rhat = |D_j|/R^2 and |omega| = 2 Rhat |sin(2 phi - 2 theta)|
+(Eq. A7), so |omega|/Rhat <= 2; and R grows at most at v_i + v_j + (|D_i| + |D_j|)/Rc (the dipole
+velocity |D|/R of Eq. A5 is at most |D|/Rc), so from the start at R0 R <= R_max = R0 + Tmax
+(v_i + v_j + (|D_i| + |D_j|)/Rc) and Rhat >= |D_j|/R_max^2 bounds log Rhat.  These hold exactly
+for the paper's pair (an ``init`` farther apart than R0 is clipped); with teams, a wall or the
+arena the strains of several sources (images included) can cancel while their
+vorticities do not, so nothing bounds omega/Rhat or log Rhat there, and those features are
+clipped to the same bounds (with the sums over all swimmers in R_max).
 """
 from __future__ import annotations
 
@@ -26,19 +38,28 @@ import numpy as np
 
 from hydrotheory.agents.policies import N_ACTIONS, Policy, choose_action, random_policy
 from hydrotheory.core.params import Params
-from hydrotheory.physics.dynamics import D, EVADER, TEAM, VARPI, WORK_COLUMNS
+from hydrotheory.physics.dynamics import D, EVADER, TEAM, V, VARPI, WORK_COLUMNS
 from hydrotheory.physics.geometry import bearing_angle
-from hydrotheory.physics.sensing import N_FEATURES, total_cues
+from hydrotheory.physics.sensing import EXTENDED_FEATURES, N_FEATURES, extended_bounds, feature_width, total_cues
 from hydrotheory.sim.game import game_of, team_start
 from hydrotheory.sim.step import advance, count_captures, min_distance, nearest_opponents, sense_all
 
-__all__ = ["Swimmers", "SwimmerPair", "OBSERVATION_NAMES", "AGENTS", "REWARD", "agent_names"]
+__all__ = ["Swimmers", "SwimmerPair", "OBSERVATION_NAMES", "AGENTS", "REWARD", "agent_names", "observation_names"]
 
 AGENTS = ("pursuer", "evader")
 _F = ("Rhat", "sin_gamma", "cos_gamma", "sin_2gamma", "cos_2gamma", "omega")
 OBSERVATION_NAMES = (("omega", "L", "S") + tuple(f"F{i + 1}_{n}" for i, n in enumerate(_F))
                      + tuple(f"F{i + 7}_memory_{n}" for i, n in enumerate(_F)) + ("F13_bias",))
 REWARD = {"pursuer": -1.0, "evader": 1.0}   # per decision (Sec. III): returns -T and +T
+#: |omega| / Rhat <= 2 for one dipole (Eq. A7 over Rhat = |D|/R^2; module docstring).
+RATIO_BOUND = 2.0
+
+
+def observation_names(feature_set: str = "table1") -> tuple:
+    """Names of the observation's values: :data:`OBSERVATION_NAMES`, then ``F14_sin_3gamma ...`` for
+    the extended set."""
+    extra = tuple(f"F{f.number}_{f.name}" for f in EXTENDED_FEATURES) if feature_width(feature_set) > N_FEATURES else ()
+    return OBSERVATION_NAMES + extra
 
 
 def agent_names(n_pursuers: int, n_evaders: int) -> tuple:
@@ -67,7 +88,7 @@ class Swimmers:
         self.capture_k = np.full(n, -1, dtype=np.int64)
         self.work = np.zeros((WORK_COLUMNS, n))
         self.k = 0
-        self.F = np.zeros((n, N_FEATURES))
+        self.F = np.zeros((n, feature_width(self.params.features.set)))
         self._probs = np.zeros(N_ACTIONS)
         self._pstate = np.zeros((n, 1))
         self.rng = None
@@ -121,7 +142,15 @@ class Swimmers:
         feats_lo = [0.0, -1, -1, -1, -1, -2 * c]
         hi = np.array([2 * c, c, c] + feats_hi + feats_hi + [1.0])
         lo = np.array([-2 * c, -c, -c] + feats_lo + feats_lo + [0.0])
-        return lo, hi
+        if self.F.shape[1] == N_FEATURES:
+            return lo, hi
+        x_lo, x_hi = extended_bounds(dsum / self._max_separation() ** 2, c, 2 * c, RATIO_BOUND)
+        return np.concatenate([lo, x_lo]), np.concatenate([hi, x_hi])
+
+    def _max_separation(self) -> float:
+        """R_max = R0 + Tmax (sum of speeds + sum of |D| / Rc) (module docstring)."""
+        t, p = self.game.table, self.params
+        return p.game.R0 + p.Tmax * (float(np.sum(t[:, V])) + float(np.sum(np.abs(t[:, D]))) / p.Rc)
 
     def observation(self, agent: str) -> np.ndarray:
         i = self.index[agent]
