@@ -10,7 +10,8 @@ against.  :func:`pick_gallery` fills the panels with distinct episodes, the
 panels with fewest candidates first, each taking its best-scoring candidate;
 ties go to the earliest (run, phase, episode), so the choice is deterministic.
 A panel without any candidate stays empty (``None``) rather than showing a
-wrong strategy.
+wrong strategy; :func:`fill_gallery` then offers the empty panels to other games (the designed
+controllers of :mod:`hydrotheory.analysis.designed_games`), whose ``source`` names them.
 """
 from __future__ import annotations
 
@@ -19,7 +20,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from hydrotheory.analysis.strategies import find_switch, label_segments
 
-__all__ = ["EpisodeSummary", "PanelRule", "PANELS", "describe_episode", "candidates", "pick_gallery"]
+__all__ = ["EpisodeSummary", "PanelRule", "PANELS", "describe_episode", "candidates", "pick_gallery", "fill_gallery"]
 
 MIR, TAIL, SWITCH = "mirroring", "tailgating", "switching"
 DEF, LIN, TWIRL = "hydrodynamic_defense", "linear_escape", "twirling"
@@ -37,6 +38,7 @@ class EpisodeSummary:
     T_over_Tmax: float
     coverage: dict = field(default_factory=dict)   # label -> fraction of the episode's rows
     switches: int = 0
+    source: str = ""          # where a game not of a training run comes from (its caption)
 
     @property
     def labels(self) -> set:
@@ -48,7 +50,7 @@ class EpisodeSummary:
         return (self.run, self.phase, self.episode)
 
     def caption(self) -> str:
-        return f"run{self.run + 1} ph{self.phase} ep{self.episode}"
+        return self.source or f"run{self.run + 1} ph{self.phase} ep{self.episode}"
 
 
 @dataclass(frozen=True)
@@ -125,3 +127,12 @@ def pick_gallery(summaries, panels=PANELS) -> dict:
                 used.add(s.key)
                 break
     return chosen
+
+
+def fill_gallery(chosen: dict, summaries, panels=PANELS) -> dict:
+    """``chosen`` with its empty panels filled by :func:`pick_gallery` over ``summaries``
+    (distinct from each other and from the episodes already chosen); filled panels are kept."""
+    empty = [rule for rule in panels if chosen.get(rule.letter) is None]
+    used = {s.key for s in chosen.values() if s is not None}
+    extra = pick_gallery([s for s in summaries if s.key not in used], empty)
+    return {rule.letter: chosen.get(rule.letter) or extra.get(rule.letter) for rule in panels}

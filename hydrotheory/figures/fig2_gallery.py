@@ -3,12 +3,15 @@
 Each panel shows one episode chosen by :mod:`hydrotheory.analysis.gallery_picker`
 (strategy recognition, not by eye): pursuer red, evader blue, time running
 from lighter to darker colour, run/phase/episode written on the panel and a
-bar of unit length (R0 = 1) at the bottom right, as in the caption of Fig. 2.
+bar of unit length (R0 = 1) at the bottom right, as in the caption of Fig. 2.  A panel that no
+learned game fills shows a game of designed controllers
+(:mod:`hydrotheory.analysis.designed_games`), its caption in brown starting "designed:".
 (b)-(g) are games the pursuer wins, (h)-(m) games the evader wins.
 """
 from __future__ import annotations
 
 from hydrotheory.figures import style
+from hydrotheory.analysis.designed_games import DESIGNED
 from hydrotheory.analysis.gallery_picker import PANELS
 from hydrotheory.figures.tracks import draw_game, unit_bar
 
@@ -28,8 +31,12 @@ def _panel(ax, rule, pick, unit):
         return
     summary, traj = pick
     draw_game(ax, traj, lw=0.7)
-    ax.text(0.03, 0.97, summary.caption(), transform=ax.transAxes, ha="left", va="top", fontsize=5,
-            gid="caption")
+    caption = summary.caption()
+    designed = caption.startswith(DESIGNED)
+    if designed:      # a designed-controller game, not a learned one: said on the panel, in colour
+        caption = caption.replace(": ", ":\n", 1).replace(" vs ", "\nvs ")
+    ax.text(0.03, 0.97, caption, transform=ax.transAxes, ha="left", va="top", fontsize=5,
+            color="tab:brown" if designed else "black", gid="caption designed" if designed else "caption")
     ax.margins(0.08)
     unit_bar(ax, unit, f"{unit:g}")
 

@@ -110,8 +110,9 @@ def render_gallery(ctx):
     t0 = time.perf_counter()
     picks, n = reproduce_runs.gallery_picks(ctx)
     empty = sorted(k for k, v in picks.items() if v is None)
-    note = f"{n} stored trajectories labelled" + (f"; no episode recognised for panels {','.join(empty)}"
-                                                  if empty else "")
+    sources = "; ".join(f"({k}) {v[0].caption()}" for k, v in sorted(picks.items()) if v is not None)
+    note = (f"{n} stored trajectories labelled" + (f"; no episode recognised for panels {','.join(empty)}"
+                                                   if empty else "") + f". Panel sources: {sources}")
     if empty:
         ctx.log(f"[fig2_strategies] {note}")
     _save(ctx, fig2_gallery(picks, unit=ctx.params.game.R0), "fig2_strategies", ["training"],

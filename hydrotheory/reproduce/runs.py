@@ -6,7 +6,8 @@
   of phase 1 (the red dashed line of Fig. 4, paper ~0.19);
 * :func:`fig4`, :func:`fig2a`: the figures of the baseline and learner helpers
   fed from the cached data;
-* :func:`gallery_picks`: Fig. 2(b)-(m) episodes chosen by strategy recognition;
+* :func:`gallery_picks`: Fig. 2(b)-(m) episodes chosen by strategy recognition, from the
+  training runs first, panels left empty from designed controllers (named on the panel);
 * :func:`find_switching`: a tailgating -> mirroring episode for Fig. 3, from the
   stored trajectories or else from fresh games of a phase-1 pursuer.
 """
@@ -26,7 +27,8 @@ import pandas as pd
 from hydrotheory.figures.fig4_pure_pursuit import fig4_pure_pursuit_scan
 from hydrotheory.analysis.baseline import best_persistency
 from hydrotheory.figures.fig2_coevolution import fig2a_coevolution
-from hydrotheory.analysis.gallery_picker import describe_episode, pick_gallery
+from hydrotheory.analysis.designed_games import designed_games
+from hydrotheory.analysis.gallery_picker import describe_episode, fill_gallery, pick_gallery
 from hydrotheory.analysis.strategies import MIRRORING, TAILGATING, find_switch, label_segments
 from hydrotheory.figures.fig3_switching import tail_to_mirror_switch
 from tqdm import tqdm
@@ -123,8 +125,16 @@ def fig2a(ctx):
                              baseline=baseline, window=window)
 
 
-def gallery_from_runs(runs, params):
-    """Fig. 2(b)-(m) from loaded runs: ({letter: (EpisodeSummary, trajectory) or None}, n labelled)."""
+#: Games per designed pair offered to the panels no learned game fills (Fig. 2 fallback).
+DESIGNED_GAMES = 12
+
+
+def gallery_from_runs(runs, params, designed: int = DESIGNED_GAMES, seed: int = 0):
+    """Fig. 2(b)-(m) from loaded runs: ({letter: (EpisodeSummary, trajectory) or None}, n labelled).
+
+    Panels no stored trajectory fills are offered ``designed`` games of each designed pair
+    (:func:`hydrotheory.analysis.designed_games.designed_games`, seed ``seed``; 0: none), whose
+    captions say ``designed:``; n counts the stored trajectories only."""
 
     trajs = {}
     summaries = []
@@ -134,13 +144,17 @@ def gallery_from_runs(runs, params):
             summaries.append(s)
             trajs[s.key] = t.data
     chosen = pick_gallery(summaries)
+    if designed and any(s is None for s in chosen.values()):
+        games = designed_games(params, designed, seed)
+        trajs |= {s.key: traj for s, traj in games}
+        chosen = fill_gallery(chosen, [s for s, _ in games])
     return {k: (None if s is None else (s, trajs[s.key])) for k, s in chosen.items()}, len(summaries)
 
 
 def gallery_picks(ctx):
     """:func:`gallery_from_runs` on the cached runs (labelled once per reproduce call)."""
     if "_gallery" not in ctx.__dict__:
-        ctx.__dict__["_gallery"] = gallery_from_runs(load(ctx), ctx.params)
+        ctx.__dict__["_gallery"] = gallery_from_runs(load(ctx), ctx.params, seed=ctx.plan.seed)
     return ctx.__dict__["_gallery"]
 
 

@@ -1,0 +1,90 @@
+r"""Games of designed controllers for the panels of Fig. 2 that no learned game here shows.
+
+The gallery (:mod:`hydrotheory.analysis.gallery_picker`) is filled from learned games first;
+a panel left empty is filled from one of these pairs, and the panel says so (its caption
+starts with ``designed:``).  Each pair is a full-information controller of Appendix C
+(:mod:`hydrotheory.agents.controllers`: heading law ``LAW_CONSTRAINT`` with a Gamma per
+decision, Gamma = 0 tailgating and pi mirroring, Eq. C3) or a blind evader, built to show the
+strategy the paper describes; its games are labelled by the same recognisers as learned ones,
+so a designed game enters a panel only if the recognisers see the panel's strategy in it.
+
+==================================  =====================================  ================
+pair                                shows (Sec. IV.B-C)                    panels it fits
+==================================  =====================================  ================
+tailgating vs straight              hydrodynamic defense: the tailgater    (h)
+                                    stalls at R = (D_p + D_e)/(v_p - v_e)
+tailgate 4 T0, then Gamma = 2 rad   a countermove to the defense: leaving  (e), (f)
+vs straight                         the swimming axis, where the pusher's
+                                    flow pushes back, and closing in
+mirroring vs straight               rendezvous with a linear escape        (d), (j)
+mirroring vs always turning         the twirling trap                      (l), (m)
+==================================  =====================================  ================
+
+The countermove's Gamma = 2 rad was found by a scan of Gamma in (-pi, pi] after a 4 T0 stall
+(``tests/test_designed_games.py`` checks that it captures and that staying at Gamma = 0 never
+does).  Panel (i), a linear escape with turns at close encounters, needs an evader that reacts to
+the distance; no blind evader here shows it, so it has no designed pair.
+"""
+from __future__ import annotations
+
+from dataclasses import replace
+from typing import Callable, NamedTuple
+
+import numpy as np
+
+from hydrotheory.agents.controllers import LAW_CONSTRAINT, strategy_gamma
+from hydrotheory.agents.policies import Policy, controller_policy, parse_policy, straight_policy
+from hydrotheory.analysis.gallery_picker import EpisodeSummary, describe_episode
+from hydrotheory.sim.game import play_episode
+
+__all__ = ["DESIGNED", "DesignedPair", "DESIGNED_PAIRS", "designed_games", "COUNTER_GAMMA", "COUNTER_STALL_T0"]
+
+#: How the caption of a designed game begins.
+DESIGNED = "designed:"
+#: The countermove to the defense: tailgate for COUNTER_STALL_T0, then hold Sigma at COUNTER_GAMMA.
+COUNTER_GAMMA = 2.0
+COUNTER_STALL_T0 = 4.0
+
+
+class DesignedPair(NamedTuple):
+    name: str                                        # written on the panel after "designed:"
+    pursuer: Callable[[object], Policy]              # params -> policy
+    evader: Callable[[object], Policy]
+
+
+def _law(gammas) -> Policy:
+    return controller_policy(LAW_CONSTRAINT, np.asarray(gammas, dtype=np.float64))
+
+
+def _countermove(params) -> Policy:
+    stall = round(COUNTER_STALL_T0 * params.T0 / params.tau)
+    return _law(np.r_[np.full(stall, strategy_gamma("tailgating")), np.full(params.max_decisions, COUNTER_GAMMA)])
+
+
+DESIGNED_PAIRS = (
+    DesignedPair("tailgating vs straight", lambda p: _law([strategy_gamma("tailgating")]),
+                 lambda p: straight_policy()),
+    DesignedPair(f"tailgate {COUNTER_STALL_T0:g} T0, then Gamma = {COUNTER_GAMMA:g} vs straight", _countermove,
+                 lambda p: straight_policy()),
+    DesignedPair("mirroring vs straight", lambda p: _law([strategy_gamma("mirroring")]), lambda p: straight_policy()),
+    DesignedPair("mirroring vs always turning", lambda p: _law([strategy_gamma("mirroring")]),
+                 lambda p: parse_policy("actions:+")),
+)
+
+
+def designed_games(params, games: int, seed: int) -> list[tuple[EpisodeSummary, np.ndarray]]:
+    """``games`` labelled games of every designed pair: ``(summary, trajectory)``.
+
+    A summary's key is ``(-1 - pair index, 0, game)``, apart from every learned game's, and its
+    caption names the pair and the game (``designed: <pair>, game k``).
+    """
+    if isinstance(games, bool) or not isinstance(games, int) or games < 1:
+        raise ValueError(f"designed games must be an integer >= 1, got {games!r}")
+    out = []
+    for i, pair in enumerate(DESIGNED_PAIRS):
+        pursuer, evader = pair.pursuer(params), pair.evader(params)
+        for k in range(games):
+            res = play_episode(params, pursuer, evader, seed=seed, episode=k, trajectory=True)
+            s = describe_episode(res.trajectory, params, -1 - i, 0, k, res.captured)
+            out.append((replace(s, source=f"{DESIGNED} {pair.name}, game {k}"), res.trajectory))
+    return out
