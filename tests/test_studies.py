@@ -13,7 +13,7 @@ from hydrotheory.core.params import Params
 from hydrotheory.figures.collective import cell_summary, collective_figure
 from hydrotheory.reproduce.pipeline import PAPER, plan_with
 from hydrotheory.reproduce.studies import figure_groups, main, study_kind
-from hydrotheory.reproduce.study_tables import study_tables
+from hydrotheory.reproduce.study_tables import flow_verdicts, study_tables
 from hydrotheory.sim.game import episode_rng, play_episode, team_start
 from hydrotheory.sweep.spec import expand, load_spec
 from hydrotheory.sweep.tasks import _singled_out, team_performance
@@ -187,3 +187,28 @@ def test_the_committed_full_studies_were_run_from_the_packaged_spec(name):
     packaged = {t.key for t in expand(load_spec(name))}
     assert {t.key for t in expand(load_spec(out / "spec.toml"))} == packaged
     assert {p.stem for p in (out / "tasks").glob("*.json")} == packaged
+
+
+def _team_results(name):
+    return pd.read_parquet(Path(__file__).resolve().parents[1] / "paper_figures" / "studies" / name / "results.parquet")
+
+
+def test_the_flow_verdicts_follow_the_ratios_of_team_to_one_on_one():
+    """A pack whose flows halve every team time against D = 0 is helped; the same numbers with and
+    without flows show no effect; a group whose first capture comes later with flows is shielded."""
+    pack = _team_results("collective")
+    team, flows = pack["game.n_pursuers"] > 1, pack["pursuer.D"] != 0
+    same = pack.copy()
+    same.loc[flows, "T_over_Tmax"] = same.loc[~flows, "T_over_Tmax"].to_numpy()
+    assert all("no measurable effect" in line for line in flow_verdicts("collective", same, ["pure_pursuit_phase"])[3:])
+    helped = same.copy()
+    helped.loc[flows & team, "T_over_Tmax"] *= 0.5
+    lines = flow_verdicts("collective", helped, ["pure_pursuit_phase"])[3:]
+    assert len(lines) == 3 and all("the flows help the pack" in line for line in lines)
+    escape = _team_results("group_escape")
+    flows, team = escape["pursuer.D"] != 0, escape["game.n_evaders"] > 1
+    shielded = escape.copy()
+    shielded.loc[~flows, "first_capture_over_Tmax"] = shielded.loc[flows, "first_capture_over_Tmax"].to_numpy()
+    shielded.loc[flows & team, "first_capture_over_Tmax"] *= 2.0
+    lines = flow_verdicts("group_escape", shielded, ["pure_pursuit_phase"])[3:]
+    assert len(lines) == 2 and all("the flows help the group" in line for line in lines)

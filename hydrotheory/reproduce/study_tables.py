@@ -25,7 +25,7 @@ from hydrotheory.figures.collective import SERIES, collective_summary
 from hydrotheory.figures.supplementary import study_summary
 
 __all__ = ["study_tables", "spec_size", "TEAM_AXES", "Verdict", "ablation_verdicts", "larger_sets", "ABLATION_SETS",
-           "SIGNIFICANCE"]
+           "SIGNIFICANCE", "flow_verdicts"]
 
 #: Team study kind -> the team size it varies.
 TEAM_AXES = {"collective": "game.n_pursuers", "group_escape": "game.n_evaders"}
@@ -119,7 +119,7 @@ def study_tables(kind: str, table: pd.DataFrame) -> list[str]:
                 continue
             s = collective_summary(table, axis, column)
             lines += _block(_QUANTITIES[column], s, _team_rows(tasks), "n", lambda v: f"{int(v)} {who if v != 1 else who[:-1]}")
-        return lines
+        return lines + flow_verdicts(kind, table, tasks)
     if kind == "arena":
         return [line for column, title in (("T_over_Tmax", "<T>/Tmax"), ("capture_fraction", "capture fraction"))
                 for line in _block(title, arena_summary(table, column), _task_rows(tasks), "geometry",
@@ -130,6 +130,52 @@ def study_tables(kind: str, table: pd.DataFrame) -> list[str]:
     if kind == "ablation":
         return ablation_tables(table)
     raise ValueError(f"no tables for study kind {kind!r}")
+
+
+#: Team study kind -> (quantity compared, question the flows verdict answers).
+_FLOW_QUESTIONS = {
+    "collective": ("T_over_Tmax", "Do the pursuers' flows help or hinder a pack? <T>/Tmax with n pursuers over "
+                                  "that with one, with flows against D = 0"),
+    "group_escape": ("first_capture_over_Tmax", "Does the group's flow shield it? The first capture with n "
+                                                "evaders over that of one evader, with flows against D = 0"),
+}
+
+
+def _ratio(num, den):
+    """num / den with the standard error propagated (independent cells)."""
+    r = num.mean / den.mean
+    return r, abs(r) * math.hypot(num.sem / num.mean, den.sem / den.mean)
+
+
+def flow_verdicts(kind: str, table: pd.DataFrame, tasks) -> list[str]:
+    """For each pursuer kind and team size n > 1: the ratio of the team's result to the one-on-one
+    result with flows and with D = 0, and a verdict from their difference (beyond
+    :data:`SIGNIFICANCE` combined standard errors: the flows help or hinder; else no measurable
+    effect).  Empty where the study lacks D = 0 or one-on-one cells."""
+    column, question = _FLOW_QUESTIONS[kind]
+    if column not in table or table[column].isna().all():
+        return []
+    s = collective_summary(table, TEAM_AXES[kind], column)
+    cell = {(r.task, int(r.n), bool(r.flows)): r for r in s.itertuples()}
+    lines = []
+    for task in tasks:
+        for n in sorted({k[1] for k in cell if k[0] == task and k[1] > 1}):
+            keys = [(task, n, True), (task, 1, True), (task, n, False), (task, 1, False)]
+            if not all(k in cell for k in keys) or any(cell[k].mean <= 0 for k in keys[1::2]):
+                continue
+            (rf, ef), (r0, e0) = _ratio(cell[keys[0]], cell[keys[1]]), _ratio(cell[keys[2]], cell[keys[3]])
+            err = math.hypot(ef, e0)
+            who = "pursuers" if kind == "collective" else "evaders"
+            if err == err and abs(rf - r0) > SIGNIFICANCE * err:
+                helps = (rf < r0) == (kind == "collective")
+                effect = (f"the flows help the {'pack' if kind == 'collective' else 'group'}" if helps else
+                          f"the flows hinder the {'pack' if kind == 'collective' else 'group'}")
+            else:
+                effect = "no measurable effect of the flows"
+            lines.append(f"- {_NAMES.get(task, task)}, {n} {who}: {rf:.2f} +- {ef:.2f} with flows, "
+                         f"{r0:.2f} +- {e0:.2f} at D = 0: {effect}")
+    return ["", f"**{question}** (ratios; a verdict needs a difference beyond {SIGNIFICANCE:g} standard errors):",
+            ""] + lines if lines else []
 
 
 def _geometry_label(value) -> str:
