@@ -200,15 +200,15 @@ def test_the_flow_verdicts_follow_the_ratios_of_team_to_one_on_one():
     team, flows = pack["game.n_pursuers"] > 1, pack["pursuer.D"] != 0
     same = pack.copy()
     same.loc[flows, "T_over_Tmax"] = same.loc[~flows, "T_over_Tmax"].to_numpy()
-    assert all("no measurable effect" in line for line in flow_verdicts("collective", same, ["pure_pursuit_phase"])[3:])
+    assert all("no measurable effect" in line for line in flow_verdicts("collective", same, ["pure_pursuit_phase"])[2:])
     helped = same.copy()
     helped.loc[flows & team, "T_over_Tmax"] *= 0.5
-    lines = flow_verdicts("collective", helped, ["pure_pursuit_phase"])[3:]
+    lines = flow_verdicts("collective", helped, ["pure_pursuit_phase"])[2:]
     assert len(lines) == 3 and all("the flows help the pack" in line for line in lines)
     escape = _team_results("group_escape")
     flows, team = escape["pursuer.D"] != 0, escape["game.n_evaders"] > 1
     shielded = escape.copy()
     shielded.loc[~flows, "first_capture_over_Tmax"] = shielded.loc[flows, "first_capture_over_Tmax"].to_numpy()
     shielded.loc[flows & team, "first_capture_over_Tmax"] *= 2.0
-    lines = flow_verdicts("group_escape", shielded, ["pure_pursuit_phase"])[3:]
+    lines = flow_verdicts("group_escape", shielded, ["pure_pursuit_phase"])[2:]
     assert len(lines) == 2 and all("the flows help the group" in line for line in lines)

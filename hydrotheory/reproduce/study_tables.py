@@ -174,8 +174,8 @@ def flow_verdicts(kind: str, table: pd.DataFrame, tasks) -> list[str]:
                 effect = "no measurable effect of the flows"
             lines.append(f"- {_NAMES.get(task, task)}, {n} {who}: {rf:.2f} +- {ef:.2f} with flows, "
                          f"{r0:.2f} +- {e0:.2f} at D = 0: {effect}")
-    return ["", f"**{question}** (ratios; a verdict needs a difference beyond {SIGNIFICANCE:g} standard errors):",
-            ""] + lines if lines else []
+    return [f"**{question}** (ratios; a verdict needs a difference beyond {SIGNIFICANCE:g} standard errors):",
+            ""] + lines + [""] if lines else []
 
 
 def _geometry_label(value) -> str:
