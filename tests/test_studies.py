@@ -193,6 +193,10 @@ def _team_results(name):
     return pd.read_parquet(Path(__file__).resolve().parents[1] / "paper_figures" / "studies" / name / "results.parquet")
 
 
+def _verdicts(kind, table):
+    return [line for line in flow_verdicts(kind, table, ["pure_pursuit_phase"]) if line.startswith("- ")]
+
+
 def test_the_flow_verdicts_follow_the_ratios_of_team_to_one_on_one():
     """A pack whose flows halve every team time against D = 0 is helped; the same numbers with and
     without flows show no effect; a group whose first capture comes later with flows is shielded."""
@@ -200,15 +204,15 @@ def test_the_flow_verdicts_follow_the_ratios_of_team_to_one_on_one():
     team, flows = pack["game.n_pursuers"] > 1, pack["pursuer.D"] != 0
     same = pack.copy()
     same.loc[flows, "T_over_Tmax"] = same.loc[~flows, "T_over_Tmax"].to_numpy()
-    assert all("no measurable effect" in line for line in flow_verdicts("collective", same, ["pure_pursuit_phase"])[2:])
+    assert all("no measurable effect" in line for line in _verdicts("collective", same))
     helped = same.copy()
     helped.loc[flows & team, "T_over_Tmax"] *= 0.5
-    lines = flow_verdicts("collective", helped, ["pure_pursuit_phase"])[2:]
+    lines = _verdicts("collective", helped)
     assert len(lines) == 3 and all("the flows help the pack" in line for line in lines)
     escape = _team_results("group_escape")
     flows, team = escape["pursuer.D"] != 0, escape["game.n_evaders"] > 1
     shielded = escape.copy()
     shielded.loc[~flows, "first_capture_over_Tmax"] = shielded.loc[flows, "first_capture_over_Tmax"].to_numpy()
     shielded.loc[flows & team, "first_capture_over_Tmax"] *= 2.0
-    lines = flow_verdicts("group_escape", shielded, ["pure_pursuit_phase"])[2:]
+    lines = _verdicts("group_escape", shielded)
     assert len(lines) == 2 and all("the flows help the group" in line for line in lines)
