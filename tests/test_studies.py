@@ -179,7 +179,7 @@ def test_the_small_studies_stay_small():
     assert all(games[t.key] <= 60 for t in arena)
 
 
-@pytest.mark.parametrize("name", ["collective", "group_escape", "arena"])
+@pytest.mark.parametrize("name", ["collective", "group_escape", "arena", "ablation"])
 def test_the_committed_full_studies_were_run_from_the_packaged_spec(name):
     """paper_figures/studies/NAME is what the packaged spec makes: same tasks, keys carrying every
     parameter and argument, so a spec changed without rerunning the study fails here."""
