@@ -7,9 +7,9 @@ feature set ``features.set`` of :data:`hydrotheory.core.params.FEATURE_SETS`) an
 ``random_pursuer_labels`` (the uniform-random pursuer, the labels' false-positive level), both
 against the random evader, with the census columns of :mod:`hydrotheory.sweep.tasks`.
 
-(a) <T>/Tmax of the learned pursuer per feature set; the dashed line is the random pursuer's.
-(b) The share of the learned pursuer's captures won by mirroring, tailgating or a switch between
-them (Sec. IV.A, Fig. 3; stacked, each game counted once), per feature set; the dashed line and
+Panel (a): <T>/Tmax of the learned pursuer per feature set; the dashed line is the random
+pursuer's.  Panel (b): the share of the learned pursuer's captures won by mirroring, tailgating
+or a switch between them (Sec. IV.A, Fig. 3; stacked, each game counted once), per feature set; the dashed line and
 its band are the labels' false-positive level: the random pursuer's share of games carrying
 either label (mean +- s.e., pooled over every row of the random task: it senses nothing, so the
 feature set does not change it).  Of its games, not of its captures, which are mostly short lucky
