@@ -20,7 +20,8 @@ mirroring vs straight               rendezvous with a linear escape        (d), 
 mirroring vs always turning         the twirling trap                      (l), (m)
 ==================================  =====================================  ================
 
-The countermove's Gamma = 2 rad was found by a scan of Gamma in (-pi, pi] after a 4 T0 stall
+The countermove's Gamma = 2 rad was found by a scan of Gamma over -1.5, -0.6, 0.3, 0.6, 1.0, 1.5,
+2.0 and 2.5 rad after a 4 T0 stall (12 games each: only 2.0 and 2.5 captured)
 (``tests/test_designed_games.py`` checks that it captures and that staying at Gamma = 0 never
 does).  Panel (i), a linear escape with turns at close encounters, needs an evader that reacts to
 the distance; no blind evader here shows it, so it has no designed pair.
