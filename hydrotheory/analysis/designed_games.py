@@ -33,10 +33,11 @@ from typing import Callable, NamedTuple
 
 import numpy as np
 
-from hydrotheory.agents.controllers import LAW_CONSTRAINT, strategy_gamma
-from hydrotheory.agents.policies import Policy, controller_policy, parse_policy, straight_policy
+from hydrotheory.agents.controllers import strategy_gamma
+from hydrotheory.agents.policies import Policy, parse_policy, straight_policy
 from hydrotheory.analysis.gallery_picker import EpisodeSummary, describe_episode
 from hydrotheory.sim.game import play_episode
+from hydrotheory.sim.kinematic import controller
 
 __all__ = ["DESIGNED", "DesignedPair", "DESIGNED_PAIRS", "designed_games", "COUNTER_GAMMA", "COUNTER_STALL_T0"]
 
@@ -53,23 +54,17 @@ class DesignedPair(NamedTuple):
     evader: Callable[[object], Policy]
 
 
-def _law(gammas) -> Policy:
-    return controller_policy(LAW_CONSTRAINT, np.asarray(gammas, dtype=np.float64))
-
-
 def _countermove(params) -> Policy:
     stall = round(COUNTER_STALL_T0 * params.T0 / params.tau)
-    return _law(np.r_[np.full(stall, strategy_gamma("tailgating")), np.full(params.max_decisions, COUNTER_GAMMA)])
+    return controller(np.r_[np.full(stall, strategy_gamma("tailgating")), np.full(params.max_decisions, COUNTER_GAMMA)])
 
 
 DESIGNED_PAIRS = (
-    DesignedPair("tailgating vs straight", lambda p: _law([strategy_gamma("tailgating")]),
-                 lambda p: straight_policy()),
+    DesignedPair("tailgating vs straight", lambda p: controller("tailgating"), lambda p: straight_policy()),
     DesignedPair(f"tailgate {COUNTER_STALL_T0:g} T0, then Gamma = {COUNTER_GAMMA:g} vs straight", _countermove,
                  lambda p: straight_policy()),
-    DesignedPair("mirroring vs straight", lambda p: _law([strategy_gamma("mirroring")]), lambda p: straight_policy()),
-    DesignedPair("mirroring vs always turning", lambda p: _law([strategy_gamma("mirroring")]),
-                 lambda p: parse_policy("actions:+")),
+    DesignedPair("mirroring vs straight", lambda p: controller("mirroring"), lambda p: straight_policy()),
+    DesignedPair("mirroring vs always turning", lambda p: controller("mirroring"), lambda p: parse_policy("actions:+")),
 )
 
 
