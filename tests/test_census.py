@@ -8,10 +8,11 @@ from hydrotheory.analysis import strategies as st
 from hydrotheory.analysis import tournament as tour
 from hydrotheory.core.params import Params
 from hydrotheory.sim.game import play_episodes
+from hydrotheory.sim.recognisers import label_bits
 
 
 def _games(label_sets, captured):
-    masks = np.array([tour.label_mask(s) for s in label_sets], dtype=np.uint8)
+    masks = np.array([label_bits(s) for s in label_sets], dtype=np.uint8)
     return tour.PairGames(np.full(len(masks), 10), np.array(captured, dtype=bool), masks)
 
 

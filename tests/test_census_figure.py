@@ -3,7 +3,9 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from hydrotheory.analysis.census import CENSUS_COLUMNS, EVADER_CATEGORIES, PURSUER_CATEGORIES
+from hydrotheory.analysis.census import CENSUS_COLUMNS, EVADER_CATEGORIES, PURSUER_CATEGORIES, training_census
+from hydrotheory.learning.runs import EPISODE_COLUMNS
+from hydrotheory.sim.recognisers import LABELS
 from hydrotheory.figures import census as fc
 
 
@@ -50,3 +52,51 @@ def test_bad_input_is_refused():
     matrix = pd.DataFrame([[0.1, 0.9]], index=["a"], columns=["x", "y"])
     with pytest.raises(ValueError, match="do not fit"):
         fc.crossplay_heatmap(matrix, [1.0, 0.0], [1.0, 0.0])
+
+
+def _log():
+    """Two runs, two phases, labels set by hand: run 0 phase 1 has 3 mirroring games (2 captured)
+    and 1 other; phase 2 (evader) has 2 twirling wins and 2 linear escapes (1 won)."""
+    rows = []
+    spec = {(1, 1): [("mirroring", True), ("mirroring", True), ("mirroring", False), (None, False)],
+            (1, 2): [("twirling", False), ("twirling", False), ("linear_escape", True), ("linear_escape", False)]}
+    for run in (0, 1):
+        for (_, phase), games in spec.items():
+            for k, (label, cap) in enumerate(games):
+                bits = 0 if label is None else 1 << LABELS.index(label)
+                row = dict(run=run, phase=phase, learner="pursuer" if phase == 1 else "evader", episode=k,
+                           T=10, T_over_Tmax=0.1, captured=cap, labels=bits)
+                row.update({name: bool(bits >> b & 1) for b, name in enumerate(LABELS)})
+                rows.append(row)
+    return pd.DataFrame(rows, columns=list(EPISODE_COLUMNS))
+
+
+def test_training_census_counts_the_learner_categories_of_every_game():
+    table = training_census(_log())
+    one = table[(table.run == 0) & (table.phase == 1)].set_index("category")
+    assert one.loc["mirroring", "share"] == 0.75 and one.loc["mirroring", "won_share"] == 0.5
+    assert one.loc["other", "share"] == 0.25 and one.loc["other", "won_share"] == 0.0
+    two = table[(table.run == 1) & (table.phase == 2)].set_index("category")
+    assert two.loc["twirling", "won_share"] == 0.5 and two.loc["linear escape", "share"] == 0.5
+    assert two.loc["linear escape", "won_share"] == 0.25
+    last = training_census(_log(), last=1)
+    assert last[(last.run == 0) & (last.phase == 1)].set_index("category").loc["other", "share"] == 1.0
+
+
+def test_unlabelled_phases_are_left_out_of_the_training_census():
+    log = _log()
+    log.loc[(log.run == 1) & (log.phase == 2), "labels"] = -1
+    table = training_census(log)
+    assert set(zip(table.run, table.phase)) == {(0, 1), (0, 2), (1, 1)}
+
+
+def test_training_census_bars_stack_each_phase_to_one():
+    fig = fc.training_census_bars(training_census(_log()))
+    assert len(fig.axes) == 2
+    tops = {}
+    for b in fig.axes[0].patches:
+        x = round(b.get_x() + b.get_width() / 2)
+        tops[x] = max(tops.get(x, 0.0), b.get_y() + b.get_height())
+    assert tops == {1: pytest.approx(1.0), 2: pytest.approx(1.0)}
+    with pytest.raises(ValueError, match="training census"):
+        fc.training_census_bars(pd.DataFrame())

@@ -8,6 +8,7 @@ import pytest
 
 from hydrotheory.cli import main
 from hydrotheory.sim.game import TRAJECTORY_COLUMNS
+from hydrotheory.sim.recognisers import LABELS
 
 QUICK = ["--set", "game.Tmax_over_T0=2"]
 
@@ -24,7 +25,7 @@ def test_many_games_csv_is_byte_identical_for_a_seed(tmp_path):
                      "--seed", str(seed), "--out", str(path), "--workers", "1", *QUICK]) == 0
     assert a.read_bytes() == b.read_bytes() != c.read_bytes()
     df = pd.read_csv(a)
-    assert list(df.columns) == ["episode", "seed", "T", "T_over_Tmax", "captured"]
+    assert list(df.columns) == ["episode", "seed", "T", "T_over_Tmax", "captured", "labels", *LABELS]
     assert np.allclose(df.T_over_Tmax, df["T"] / 200)
 
 

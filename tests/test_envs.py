@@ -145,8 +145,9 @@ def test_team_environment_is_the_game_loop():
         k += 1
     rng = episode_rng(9, 0)
     game = game_of(NOISY, [sequence_policy(acts[a]) for a in env.possible_agents], n_pursuers=2)
-    T, cap, st, capture_k, _ = play_game(game, team_start(NOISY, 2, 2, rng), rng)
-    assert k == T and np.array_equal(env.pair.st, st)
+    r = play_game(game, team_start(NOISY, 2, 2, rng), rng)
+    T, capture_k = r.T, r.capture_k
+    assert k == T and np.array_equal(env.pair.st.reshape(-1), r.final_state)
     assert returns["pursuer_0"] == returns["pursuer_1"] == -T
     for j, a in enumerate(("evader_0", "evader_1")):
         assert returns[a] == (capture_k[2 + j] if capture_k[2 + j] > 0 else T)

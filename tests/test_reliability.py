@@ -187,9 +187,9 @@ def _stored_run(dest: Path) -> None:
         manifest["files"].update(runs.write_phase_policies(d, phase, states, np.ones(13), plan,
                                                            params.features.set))
     T, cap = np.full(12, params.max_decisions), np.zeros(12, bool)
-    manifest["files"]["episodes.parquet"] = runs.write_episode_log(
-        d, runs.episode_table(0, 6, T, cap, params.max_decisions))
-    runs.write_checkpoint(d, runs.Checkpoint(12, states, T, cap), params, plan)
+    ckpt = runs.Checkpoint(12, states, T, cap)
+    manifest["files"]["episodes.parquet"] = runs.write_episode_log(d, runs.episode_table(0, 6, ckpt, params.max_decisions))
+    runs.write_checkpoint(d, ckpt, params, plan)
     manifest["finished"] = runs._now()
     runs.write_manifest(d, manifest)
 

@@ -140,7 +140,7 @@ def test_phase_summary_against_a_direct_computation():
         for phase in (1, 2):
             x = rng.random(30)
             rows += [(run, phase, runs.role_of_phase(phase), k, 0, x[k], False) for k in range(30)]
-    df = pd.DataFrame(rows, columns=list(runs.EPISODE_COLUMNS)).sample(frac=1, random_state=1)   # shuffled
+    df = pd.DataFrame(rows, columns=list(runs.EPISODE_COLUMNS[:7])).sample(frac=1, random_state=1)   # shuffled
     table = runs.phase_summary(df, last=7)
     assert list(table.columns) == ["run", "phase", "learner", "episodes", "mean_T_over_Tmax", "sem"]
     for row in table.itertuples():
@@ -170,7 +170,7 @@ def test_fig2a_running_mean_and_markings():
     np.testing.assert_allclose(running_mean(x, 10), direct, rtol=1e-12)
     rows = [(run, p, runs.role_of_phase(p), k, 0, 0.1 * p + 0.01 * run, False)
             for run in range(3) for p in (1, 2, 3) for k in range(40)]
-    df = pd.DataFrame(rows, columns=list(runs.EPISODE_COLUMNS))
+    df = pd.DataFrame(rows, columns=list(runs.EPISODE_COLUMNS[:7]))
     fig = fig2a_coevolution(df, episodes_per_phase=40, baseline=0.4, window=10)
     ax = fig.axes[0]
     curves = [ln for ln in ax.get_lines() if ln.get_label().startswith("run")]

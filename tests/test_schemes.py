@@ -94,8 +94,8 @@ def test_simultaneous_kernel_gives_the_pursuer_the_alternating_critic_when_actor
     pursuer's critic and advantage weights come out bit-identical."""
     params = QUICK_PARAMS.with_overrides(["learner.alpha_actor=0"])
     ref = LearnerState.uniform()
-    T_ref, _, _ = train_episodes(params, "pursuer", ref, softmax_policy(np.zeros((3, 13))), range(4), seed=7,
-                                 key=(0,))
+    T_ref = train_episodes(params, "pursuer", ref, softmax_policy(np.zeros((3, 13))), range(4), seed=7,
+                           key=(0,)).T
     st = MmdState.uniform()
     T, _ = mmd_episodes(params, MmdConfig(eta=1e-300), st, range(4), seed=7, key=(0,))
     np.testing.assert_array_equal(T, T_ref)

@@ -26,7 +26,8 @@ def test_three_swimmers_match_solve_ivp():
     acts = [_actions(s, n_dec) for s in (1, 2, 3)]
     game = game_of(p, [sequence_policy(a) for a in acts], n_pursuers=2)
     start = np.array([[0.0, 0.0, 0.3], [1.2, -0.4, 2.0], [0.5, 0.6, -1.0]])
-    T, cap, _, _, traj = play_game(game, start, np.random.default_rng(0), trajectory=True)
+    r = play_game(game, start, np.random.default_rng(0), trajectory=True)
+    T, cap, traj = r.T, r.captured, r.trajectory
     assert not cap
     syms = motion.swimmer_symbols(3)
     f = sp.lambdify([s for row in syms for s in row], [e for r in motion.swimmer_rates(3, syms) for e in r], "math")
@@ -52,8 +53,8 @@ def test_exchanging_two_identical_pursuers_permutes_the_trajectory():
     g2 = game_of(p, [sequence_policy(b), sequence_policy(a), sequence_policy(e)], n_pursuers=2)
     r1 = play_game(g1, start, np.random.default_rng(0), trajectory=True)
     r2 = play_game(g2, start[[1, 0, 2]], np.random.default_rng(0), trajectory=True)
-    assert r1[0] == r2[0]
-    t1, t2 = r1[4], r2[4]
+    assert r1.T == r2.T
+    t1, t2 = r1.trajectory, r2.trajectory
     assert np.array_equal(t1[:, 1:4], t2[:, 4:7]) and np.array_equal(t1[:, 4:7], t2[:, 1:4])
     assert np.array_equal(t1[:, 7:10], t2[:, 7:10])
 
@@ -62,7 +63,8 @@ def test_without_flows_straight_swimmers_go_straight():
     p = UNEQUAL.with_overrides(["pursuer.D=0", "evader.D=0"])
     start = team_start(p, 2, 3, episode_rng(1, 0))
     game = game_of(p, [straight_policy()] * 5, n_pursuers=2)
-    T, _, _, _, traj = play_game(game, start, np.random.default_rng(0), trajectory=True)
+    r = play_game(game, start, np.random.default_rng(0), trajectory=True)
+    T, traj = r.T, r.trajectory
     t = traj[:, 0]
     for i in range(5):
         v = game.table[i, 0]
@@ -79,13 +81,15 @@ def test_a_captured_evader_stops_and_its_flow_is_gone():
     acts = [_actions(7, 200), _actions(8, 200)]
     start3 = np.array([[0.0, 0.0, 0.0], [0.0, 0.1, 0.0], [0.9, 0.5, 2.0]])   # side by side: flows attract
     g3 = game_of(p, [sequence_policy(acts[0]), straight_policy(), sequence_policy(acts[1])], n_pursuers=1)
-    T3, _, _, cap3, t3 = play_game(g3, start3, np.random.default_rng(0), trajectory=True)
+    r3 = play_game(g3, start3, np.random.default_rng(0), trajectory=True)
+    T3, cap3, t3 = r3.T, r3.capture_k, r3.trajectory
     c = int(cap3[1])
     assert 0 < c < T3 and cap3[2] in (-1, T3)
     assert np.all(t3[c:, 4:7] == t3[c, 4:7])
     g2 = game_of(p.with_overrides([f"game.Tmax_over_T0={(T3 - c) * p.game.tau_over_T0}"]),
                  [sequence_policy(acts[0][c:]), sequence_policy(acts[1][c:])], n_pursuers=1)
-    T2, _, _, _, t2 = play_game(g2, t3[c, [1, 2, 3, 7, 8, 9]], np.random.default_rng(0), trajectory=True)
+    r2 = play_game(g2, t3[c, [1, 2, 3, 7, 8, 9]], np.random.default_rng(0), trajectory=True)
+    T2, t2 = r2.T, r2.trajectory
     assert T2 == T3 - c
     assert np.array_equal(t3[c:, [1, 2, 3, 7, 8, 9]], t2[:, 1:7])
 
@@ -97,7 +101,8 @@ def test_teammates_heading_into_each_other_stay_a_body_length_apart():
     p = UNEQUAL.with_overrides(["game.Tmax_over_T0=3", "pursuer.D=-0.05"])
     game = game_of(p, [straight_policy(), straight_policy(), straight_policy()], n_pursuers=2)
     start = np.array([[-0.3, 0.0, 0.0], [0.3, 0.0, math.pi], [0.0, 2.0, 0.5]])
-    T, cap, _, _, traj = play_game(game, start, np.random.default_rng(0), trajectory=True)
+    r = play_game(game, start, np.random.default_rng(0), trajectory=True)
+    T, cap, traj = r.T, r.captured, r.trajectory
     gap = np.hypot(traj[:, 4] - traj[:, 1], traj[:, 5] - traj[:, 2])
     assert gap.min() >= p.Rc * (1 - 1e-9)
     assert gap.min() <= 1.01 * p.Rc                 # they did meet: the rule was exercised
@@ -109,7 +114,8 @@ def test_free_swimmers_of_one_team_never_overlap_in_random_games():
     p = UNEQUAL.with_overrides(["game.Tmax_over_T0=10", "game.n_pursuers=4"])
     rng = episode_rng(5, 0)
     game = game_of(p, [random_policy()] * 5, n_pursuers=4)
-    T, cap, _, _, traj = play_game(game, team_start(p, 4, 1, rng), rng, trajectory=True)
+    r = play_game(game, team_start(p, 4, 1, rng), rng, trajectory=True)
+    T, cap, traj = r.T, r.captured, r.trajectory
     xy = traj[:, 1:13].reshape(len(traj), 4, 3)[:, :, :2]
     gaps = [np.hypot(*(xy[:, i] - xy[:, j]).T).min() for i in range(4) for j in range(i + 1, 4)]
     assert min(gaps) >= p.Rc * (1 - 1e-9)

@@ -9,7 +9,12 @@ for a census every game counts once, in one category per side:
   ``linear escape`` (a straight flight also happens inside a defense or before a loop), else
   ``other``.
 
-A member's census is taken over its games against the opponent it learned against
+The census of a training run (:func:`training_census`) reads the labels that every game of its
+episode log carries (``episodes.parquet``, labelled as it was played): per run and phase, the
+phase learner's categories over its games against the frozen opponent of the phase (Sec. III.B),
+all of them or the last ``last``.
+
+In a tournament, a member's census is taken over its games against the opponent it learned against
 (:attr:`hydrotheory.analysis.tournament.Member.opponent`): a phase's learner against the
 frozen opponent of its phase (Sec. III.B), a best response against its target.  A game is *won*
 by the pursuer on capture and by the evader otherwise.
@@ -21,12 +26,13 @@ import pandas as pd
 
 from hydrotheory.analysis.strategies import DEFENSE, LINEAR_ESCAPE, MIRRORING, SWITCHING, TAILGATING, TWIRLING
 
-__all__ = ["PURSUER_CATEGORIES", "EVADER_CATEGORIES", "CENSUS_COLUMNS", "categories", "census_of",
-           "census_table", "census_text"]
+__all__ = ["PURSUER_CATEGORIES", "EVADER_CATEGORIES", "CENSUS_COLUMNS", "TRAINING_CENSUS_COLUMNS", "categories",
+           "census_of", "census_table", "census_text", "LoggedGames", "training_census", "training_census_text"]
 
 PURSUER_CATEGORIES = ("mirroring", "tailgating", "switch", "other")
 EVADER_CATEGORIES = ("defense", "linear escape", "twirling", "other")
 CENSUS_COLUMNS = ("member", "role", "group", "opponent", "episodes", "category", "share", "won_share")
+TRAINING_CENSUS_COLUMNS = ("run", "phase", "role", "episodes", "category", "share", "won_share")
 
 
 def categories(games, role: str) -> np.ndarray:
@@ -83,3 +89,45 @@ def census_text(table: pd.DataFrame) -> str:
         cells = "  ".join(f"{r.category} {r.share:.2f} ({r.won_share:.2f})" for r in rows.itertuples())
         lines.append(f"  {member} ({first.role} vs {first.opponent}, {first.episodes} games): {cells}")
     return "\n".join(["census: share of games by strategy (won share)"] + lines) if lines else ""
+
+
+class LoggedGames:
+    """Games of an episode log (rows of ``episodes.parquet``) seen as :func:`categories` reads them."""
+
+    def __init__(self, log: pd.DataFrame):
+        self.captured = log["captured"].to_numpy(bool)
+        self._log = log
+
+    def has(self, label: str) -> np.ndarray:
+        return self._log[label].to_numpy(bool)
+
+
+def training_census(log: pd.DataFrame, last: int | None = None) -> pd.DataFrame:
+    """Per run and phase, the census of the phase learner's games (rows :data:`TRAINING_CENSUS_COLUMNS`).
+
+    ``log``: an episode log with its label columns (:data:`hydrotheory.learning.runs.EPISODE_COLUMNS`),
+    one or several runs; ``last``: only the last games of each phase (None: all).  Phases with an
+    unlabelled game (a log written before labels existed, or teams) are left out.
+    """
+    frames = []
+    for (run, phase), games in log.sort_values(["run", "phase", "episode"]).groupby(["run", "phase"], sort=True):
+        games = games.tail(last) if last else games
+        if (games["labels"] < 0).any():
+            continue
+        role = str(games["learner"].iloc[0])
+        frames.append(census_of(LoggedGames(games), role).assign(run=int(run), phase=int(phase), role=role,
+                                                                  episodes=len(games)))
+    if not frames:
+        return pd.DataFrame(columns=list(TRAINING_CENSUS_COLUMNS))
+    return pd.concat(frames, ignore_index=True)[list(TRAINING_CENSUS_COLUMNS)]
+
+
+def training_census_text(table: pd.DataFrame) -> str:
+    """The training census as text: per run and phase, the share of each category (won share)."""
+    lines = []
+    for (run, phase), rows in table.groupby(["run", "phase"], sort=True):
+        first = rows.iloc[0]
+        cells = "  ".join(f"{r.category} {r.share:.2f} ({r.won_share:.2f})" for r in rows.itertuples())
+        lines.append(f"  run {run} phase {phase} ({first.role}, {first.episodes} games): {cells}")
+    return "\n".join(["training census: share of the learner's games by strategy (won share)"] + lines) \
+        if lines else ""

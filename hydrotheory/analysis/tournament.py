@@ -37,8 +37,6 @@ from hydrotheory.agents.policies import Policy, parse_policy
 from hydrotheory.analysis.census import census_table
 from hydrotheory.analysis.cue_control import cue_policy
 from hydrotheory.analysis.metagame import MetaGameSolution, solve_zero_sum
-from hydrotheory.analysis.strategies import (DEFENSE, LINEAR_ESCAPE, MIRRORING, SWITCHING, TAILGATING, TWIRLING,
-                                             episode_strategies)
 from hydrotheory.core.errors import HydrotheoryError
 from hydrotheory.core.io import atomic_savez, atomic_write_text
 from hydrotheory.core.jit import source_hash
@@ -46,18 +44,17 @@ from hydrotheory.core.seeding import keyed_seed
 from hydrotheory.core.stats import game_summary
 from hydrotheory.sim import kinematic
 from hydrotheory.sim.game import play_episode
+from hydrotheory.sim.recognisers import LABELS
 
 __all__ = ["ROLES", "BASELINES", "LABELS", "CROSSPLAY_COLUMNS", "Member", "Population", "PairGames",
            "baseline_members", "phase_member", "response_member", "targeted_best_responses", "policy_digest",
-           "code_digest", "label_mask", "play_labelled", "play_tournament", "crossplay_frame", "crossplay_matrix",
+           "code_digest", "play_labelled", "play_tournament", "crossplay_frame", "crossplay_matrix",
            "metagame_of", "metagame_json", "metagame_table", "run_tournament"]
 
 ROLES = ("pursuer", "evader")
 #: Baselines of a population; the last four only pursue.
 BASELINES = ("random", "straight", "actions:+", "actions:-", "pure-pursuit:400", "cue", "mirroring", "tailgating")
 _PURSUER_ONLY = ("pure-pursuit:", "cue", "mirroring", "tailgating")
-#: Strategy labels of a game, in the order of their bits and of the cross-play columns.
-LABELS = (MIRRORING, TAILGATING, SWITCHING, DEFENSE, LINEAR_ESCAPE, TWIRLING)
 CROSSPLAY_COLUMNS = ("pursuer", "evader", "episodes", "mean_T_over_Tmax", "sem", "capture_fraction")
 PAIR_FORMAT = "hydrotheory-crossplay-pair-v1"
 
@@ -197,24 +194,15 @@ class PairGames:
         return (self.labels >> LABELS.index(label)) & 1 == 1
 
 
-def label_mask(labels) -> int:
-    return sum(1 << b for b, name in enumerate(LABELS) if name in labels)
-
-
 def play_labelled(params, pursuer: Policy, evader: Policy, first: int, n: int, seed: int) -> PairGames:
-    """Episodes first .. first + n - 1 of the pair, each labelled from its trajectory.
-
-    Recording changes no random draw, so T equals that of :func:`play_episodes`.  The labels
-    come from the stored trajectory; running statistics inside the compiled loop may replace
-    this function without changing its contract.
-    """
+    """Episodes first .. first + n - 1 of the pair, each labelled as it is played
+    (:mod:`hydrotheory.sim.recognisers`); T equals that of :func:`play_episodes`."""
     T = np.empty(n, dtype=np.int64)
     cap = np.empty(n, dtype=bool)
     labels = np.empty(n, dtype=np.uint8)
     for i, k in enumerate(range(first, first + n)):
-        res = play_episode(params, pursuer, evader, seed=seed, episode=k, trajectory=True)
-        T[i], cap[i] = res.T, res.captured
-        labels[i] = label_mask(episode_strategies(res.trajectory, params))
+        res = play_episode(params, pursuer, evader, seed=seed, episode=k, labels=True)
+        T[i], cap[i], labels[i] = res.T, res.captured, res.labels
     return PairGames(T, cap, labels)
 
 
@@ -253,7 +241,7 @@ def _write_pair(path: Path, identity: str, games: PairGames) -> None:
 
 #: What a pair's games and labels depend on: the layers below analysis and these modules.
 _GAME_CODE = ("core", "physics", "agents", "sim")
-_LABEL_CODE = ("strategies.py", "cue_control.py", "tournament.py")
+_LABEL_CODE = ("cue_control.py", "tournament.py")
 
 
 def code_digest() -> str:

@@ -15,6 +15,7 @@ from hydrotheory.core.errors import HydrotheoryError
 from hydrotheory.core.io import atomic_write_text
 from hydrotheory.core.stats import mean_sem
 from hydrotheory.sim.game import play_episode, play_episodes, trajectory_columns
+from hydrotheory.sim.recognisers import LABELS
 
 #: Bounds of an explicit start: positions within 1e6 R0 of the origin, headings within 1e6 rad,
 #: so that the game stays far from overflow (and a start is a place, not a numerical accident).
@@ -116,14 +117,18 @@ def _one_game(params, pursuer, evader, init, args) -> int:
 
 def _many_games(params, pursuer, evader, args) -> int:
     workers = args.workers or default_workers()
-    T, cap = play_episodes(params, pursuer, evader, args.episodes, seed=args.seed, workers=workers,
-                           progress=True)
+    T, cap, bits = play_episodes(params, pursuer, evader, args.episodes, seed=args.seed, workers=workers,
+                                 progress=True, labels=True)
     x = T / params.max_decisions
     mean, sem = mean_sem(x)
     print(f"{args.episodes} games: mean T/Tmax = {mean:.4f} +- {sem:.4f} (sem), "
           f"capture fraction {cap.mean():.4f}")
+    flags = {name: (bits >> b) & 1 == 1 for b, name in enumerate(LABELS)}
+    if bits.min(initial=0) >= 0:          # teams are not labelled
+        print("strategy labels, share of games: " + ", ".join(f"{k} {v.mean():.3f}" for k, v in flags.items()))
     if args.out:
         df = pd.DataFrame({"episode": np.arange(args.episodes), "seed": args.seed, "T": T,
-                           "T_over_Tmax": x, "captured": cap})
+                           "T_over_Tmax": x, "captured": cap, "labels": bits,
+                           **{k: np.where(bits < 0, None, v) for k, v in flags.items()}})
         atomic_write_text(args.out, df.to_csv(index=False, float_format="%.17g"))
     return 0

@@ -80,26 +80,27 @@ def worker_pool(workers: int, **kwargs):
 
 def _chunk(args):
     play_one, spec, seed, indices = args
-    out = np.empty((len(indices), 2), dtype=np.int64)
-    for j, k in enumerate(indices):
-        out[j] = play_one(spec, seed, int(k))
-    return indices, out
+    rows = [play_one(spec, seed, int(k)) for k in indices]
+    return indices, np.array(rows, dtype=np.int64).reshape(len(indices), -1)
 
 
 def run_batch(play_one, spec, n: int, *, seed: int = 0, first: int = 0, workers: int = 1,
               progress: bool = False, desc: str = "games", chunk: int = 50):
-    """Play episodes ``first .. first + n - 1``; returns (T, captured) arrays."""
+    """Play episodes ``first .. first + n - 1``; returns (T, captured) arrays, then one int64 array
+    per further integer that ``play_one`` returns (e.g. the games' labels)."""
     if n < 0:
         raise ValueError("number of episodes must be >= 0")
     idx = np.arange(first, first + n)
     jobs = [(play_one, spec, seed, idx[i:i + chunk]) for i in range(0, n, chunk)]
-    T = np.empty(n, dtype=np.int64)
-    cap = np.empty(n, dtype=bool)
+    out = None
     workers = max(1, min(workers, len(jobs) or 1, os.cpu_count() or 1))
     with tqdm(total=n, unit="ep", desc=desc, leave=False, disable=not progress) as bar, \
             (worker_pool(workers) if workers > 1 else contextlib.nullcontext()) as pool:
-        for ids, out in (pool.map(_chunk, jobs) if pool else map(_chunk, jobs)):
-            T[ids - first] = out[:, 0]
-            cap[ids - first] = out[:, 1].astype(bool)
+        for ids, part in (pool.map(_chunk, jobs) if pool else map(_chunk, jobs)):
+            if out is None:
+                out = np.empty((n, part.shape[1]), dtype=np.int64)
+            out[ids - first] = part
             bar.update(len(ids))
-    return T, cap
+    if out is None:
+        out = np.empty((0, 2), dtype=np.int64)
+    return (out[:, 0].copy(), out[:, 1].astype(bool), *(out[:, j].copy() for j in range(2, out.shape[1])))

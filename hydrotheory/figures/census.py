@@ -4,6 +4,9 @@
 the share of its games by strategy category (:mod:`hydrotheory.analysis.census`), stacked;
 the part of each category that the learner won is solid, the part it lost light.
 
+:func:`training_census_bars`: the same from every game of the training runs (their episode logs carry
+each game's labels), per run against the phase, the learner's role alternating with the phase.
+
 :func:`crossplay_heatmap`: <T>/Tmax of every pursuer (rows) against every evader (columns), with
 the meta-game's Nash mixtures (:mod:`hydrotheory.analysis.metagame`) as bars beside the rows and
 under the columns.  Drawing only: both take the tables the tournament writes.
@@ -14,7 +17,7 @@ import numpy as np
 
 from hydrotheory.figures import style
 
-__all__ = ["CATEGORY_COLOURS", "census_bars", "crossplay_heatmap"]
+__all__ = ["CATEGORY_COLOURS", "census_bars", "training_census_bars", "crossplay_heatmap"]
 
 CATEGORY_COLOURS = {
     "pursuer": {"mirroring": style.PURSUER, "tailgating": "tab:orange", "switch": "tab:purple", "other": "0.8"},
@@ -63,6 +66,44 @@ def census_bars(census):
             _stack(ax, census[census["role"] == role], role)
         axes[0].set_ylabel("share of games")
         fig.tight_layout()
+    return fig
+
+
+def training_census_bars(table):
+    """Stacked bars per phase, one panel per run: the share of the phase learner's games in each
+    category of its role (solid: won).  ``table``: rows of
+    :data:`hydrotheory.analysis.census.TRAINING_CENSUS_COLUMNS`."""
+    need = {"run", "phase", "role", "category", "share", "won_share"}
+    if need - set(getattr(table, "columns", ())) or len(table) == 0:
+        raise ValueError(f"the training census needs rows with columns {sorted(need)}")
+    run_ids = sorted(table["run"].unique())
+    fig = style.figure("two", aspect=0.25 * len(run_ids) + 0.1)
+    with style.apply_style():
+        axes = fig.subplots(len(run_ids), 1, squeeze=False, sharex=True)[:, 0]
+        for ax, run in zip(axes, run_ids):
+            rows = table[table["run"] == run]
+            for phase, g in rows.groupby("phase", sort=True):
+                role, bottom = str(g["role"].iloc[0]), 0.0
+                for cat, colour in CATEGORY_COLOURS[role].items():
+                    sel = g[g["category"] == cat]
+                    share = float(sel["share"].sum()) if len(sel) else 0.0
+                    won = float(sel["won_share"].sum()) if len(sel) else 0.0
+                    ax.bar(phase, won, bottom=bottom, color=colour, width=0.8, label=f"{role}: {cat}")
+                    ax.bar(phase, share - won, bottom=bottom + won, color=colour, alpha=_LOST_ALPHA, width=0.8)
+                    bottom += share
+            ax.set_ylim(0, 1)
+            ax.set_ylabel(f"run {run}\nshare")
+        handles, labels = axes[0].get_legend_handles_labels()
+        for ax in axes[1:]:
+            h, lab = ax.get_legend_handles_labels()
+            handles, labels = handles + h, labels + lab
+        unique = dict(zip(labels, handles))
+        fig.legend(unique.values(), unique.keys(), loc="center left", bbox_to_anchor=(0.8, 0.5), frameon=False,
+                   fontsize=6)
+        axes[-1].set_xlabel("phase (odd: pursuer learns, even: evader learns)")
+        axes[-1].set_xticks(sorted(table["phase"].unique()))
+        axes[0].set_title("training games by strategy of the learner (solid: won)")
+        fig.tight_layout(rect=(0, 0, 0.8, 1))
     return fig
 
 

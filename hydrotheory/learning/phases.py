@@ -136,40 +136,39 @@ def _advance(params, d, plan, manifest, ckpt, report, stop: int) -> None:
     """Train from ``ckpt`` until ``stop`` episodes are done, saving at every checkpoint boundary."""
     M, c = plan.episodes_per_phase, feature_scale(params)
     states = {r: LearnerState(**ckpt.states[r]) for r in runs.ROLES}
-    T_log, cap_log = [ckpt.T], [ckpt.captured]
+    log = [(ckpt.T, ckpt.captured, ckpt.labels)]
     done = ckpt.done
     while done < stop:
         phase, start = done // M + 1, done % M
         role = runs.role_of_phase(phase)
         end = min(M, (start // plan.checkpoint_every + 1) * plan.checkpoint_every, stop - (phase - 1) * M)
-        T, cap, trajs = train_episodes(params, role, states[role], _opponent(states, role, c), range(start, end),
-                                       seed=plan.seed, key=(plan.run, phase), record=lambda k: plan.records(phase, k),
-                                       on_episode=lambda k, T, cap: report(phase, k, T))
-        T_log.append(T)
-        cap_log.append(cap)
+        played = train_episodes(params, role, states[role], _opponent(states, role, c), range(start, end),
+                                seed=plan.seed, key=(plan.run, phase), record=lambda k: plan.records(phase, k),
+                                on_episode=lambda k, T, cap: report(phase, k, T))
+        log.append(played[:3])
         done += end - start
-        _save(params, d, plan, manifest, (phase, done), states, T_log, cap_log, trajs, c)
+        _save(params, d, plan, manifest, (phase, done), states, log, played.trajectories, c)
 
 
-def _save(params, d, plan, manifest, at, states, T_log, cap_log, trajs, c) -> None:
+def _save(params, d, plan, manifest, at, states, log, trajs, c) -> None:
     """Write the chunk's trajectories, the log, the phase-end policies, the manifest; the checkpoint last.
 
     The manifest's checksums are written before the checkpoint, so they always
-    cover every file the checkpoint on disk counts on.
+    cover every file the checkpoint on disk counts on.  ``log``: the (T, captured, labels) chunks
+    so far, joined into one in place.
     """
     phase, done = at
     M, files = plan.episodes_per_phase, manifest.setdefault("files", {})
     files.update(runs.write_trajectories(d, phase, trajs))
-    T_all, cap_all = np.concatenate(T_log), np.concatenate(cap_log)
-    files["episodes.parquet"] = runs.write_episode_log(
-        d, runs.episode_table(plan.run, M, T_all, cap_all, params.max_decisions))
+    joined = tuple(np.concatenate(part) for part in zip(*log))
     as_dicts = {r: s.as_dict() for r, s in states.items()}
+    ckpt = runs.Checkpoint(done, as_dicts, *joined)
+    files["episodes.parquet"] = runs.write_episode_log(d, runs.episode_table(plan.run, M, ckpt, params.max_decisions))
     if done % M == 0:
         files.update(runs.write_phase_policies(d, phase, as_dicts, c, plan, params.features.set))
     runs.write_manifest(d, manifest)
-    runs.write_checkpoint(d, runs.Checkpoint(done, as_dicts, T_all, cap_all), params, plan)
-    T_log[:] = [T_all]
-    cap_log[:] = [cap_all]
+    runs.write_checkpoint(d, ckpt, params, plan)
+    log[:] = [joined]
 
 
 # -- repairs on resume ---------------------------------------------------------------------------
@@ -184,7 +183,7 @@ def _repaired(params, d: Path, plan: RunPlan, manifest: dict) -> runs.Checkpoint
     ckpt = state.ckpt
     if not state.log_ok:
         files["episodes.parquet"] = runs.write_episode_log(
-            d, runs.episode_table(plan.run, plan.episodes_per_phase, ckpt.T, ckpt.captured, params.max_decisions))
+            d, runs.episode_table(plan.run, plan.episodes_per_phase, ckpt, params.max_decisions))
     for rel in [*runs.expected_files(plan, ckpt.done), "episodes.parquet"]:
         if rel not in files and (d / rel).is_file():   # an older run without checksums: record them now
             files[rel] = file_record(d / rel)
@@ -204,7 +203,7 @@ def _rebuild_by_replay(params, d: Path, plan: RunPlan, state, files: dict) -> No
     start = runs.Checkpoint.start(feature_width(params.features.set))
     if first > 1:   # the previous phase end is intact: the damage found starts at `first`
         n = (first - 1) * M
-        start = runs.Checkpoint(n, runs.read_phase_states(d, first - 1), ckpt.T[:n], ckpt.captured[:n])
+        start = runs.Checkpoint(n, runs.read_phase_states(d, first - 1), ckpt.T[:n], ckpt.captured[:n], ckpt.labels[:n])
     scratch = d / REBUILD_DIR
     shutil.rmtree(scratch, ignore_errors=True)
     scratch.mkdir()

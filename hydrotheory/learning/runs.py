@@ -6,7 +6,10 @@ Layout of one run directory (every file written to a temporary name and renamed)
                                    git commit + dirty flag, start / resume / end times,
                                    size and SHA-256 of every other file ("files")
     episodes.parquet               one row per finished episode: run, phase, learner,
-                                   episode (0-based within its phase), T, T_over_Tmax, captured
+                                   episode (0-based within its phase), T, T_over_Tmax, captured,
+                                   labels (the bits of hydrotheory.sim.recognisers.LABELS, -1:
+                                   not labelled) and one boolean column per label (null where
+                                   not labelled: teams, or games logged before labels existed)
     policies/phaseNN_pursuer.npz   both agents' policies at the end of phase NN (1-based),
     policies/phaseNN_evader.npz    loadable by hydrotheory.agents.policies.load_policy
     trajectories/phaseNN_KKKKK.npz the sampled trajectory of episode KKKKK (0-based) of phase NN
@@ -55,6 +58,7 @@ import numpy as np
 
 from hydrotheory.core.errors import HydrotheoryError
 from hydrotheory.sim.game import TRAJECTORY_COLUMNS
+from hydrotheory.sim.recognisers import LABELS, UNLABELLED
 from hydrotheory.core.io import atomic_savez, atomic_write_bytes, atomic_write_text, record_problem, remove_stale_temps
 from hydrotheory.physics.sensing import N_FEATURES, feature_width
 import numba
@@ -74,7 +78,7 @@ __all__ = ["RUN_FORMAT", "CHECKPOINT_FORMAT", "EPISODE_COLUMNS", "ROLES", "role_
 RUN_FORMAT = "hydrotheory-run-v1"
 CHECKPOINT_FORMAT = "hydrotheory-checkpoint-v1"
 TRAJECTORY_FORMAT = "hydrotheory-trajectories-v1"
-EPISODE_COLUMNS = ("run", "phase", "learner", "episode", "T", "T_over_Tmax", "captured")
+EPISODE_COLUMNS = ("run", "phase", "learner", "episode", "T", "T_over_Tmax", "captured", "labels", *LABELS)
 ROLES = ("pursuer", "evader")
 _STATE_KEYS = ("xi", "v", "w")
 
@@ -245,6 +249,11 @@ class Checkpoint:
     states: dict                                # role -> {"xi", "v", "w"} on scaled features
     T: np.ndarray                               # (done,) int64
     captured: np.ndarray                        # (done,) bool
+    labels: np.ndarray | None = None            # (done,) int64 label bits; None: all unlabelled
+
+    def __post_init__(self):
+        if self.labels is None:
+            self.labels = np.full(len(self.T), UNLABELLED, dtype=np.int64)
 
     @classmethod
     def start(cls, width: int = N_FEATURES) -> "Checkpoint":
@@ -252,7 +261,7 @@ class Checkpoint:
         ``width`` wide (13, or 31 for ``features.set = "extended"``)."""
         zero = {"xi": np.zeros((3, width)), "v": np.zeros(width), "w": np.zeros((3, width))}
         return cls(0, {r: {k: a.copy() for k, a in zero.items()} for r in ROLES}, np.zeros(0, np.int64),
-                   np.zeros(0, bool))
+                   np.zeros(0, bool), np.zeros(0, np.int64))
 
 
 class CheckpointDamaged(HydrotheoryError):
@@ -282,7 +291,8 @@ def write_checkpoint(d, ckpt: Checkpoint, params, plan: RunPlan) -> dict:
     arrays = {"params_digest": np.array(params.digest()), "seed": np.array(plan.seed, dtype=np.uint64),
               "run": np.array(plan.run, dtype=np.int64), "done": np.array(ckpt.done, dtype=np.int64),
               "episodes_per_phase": np.array(plan.episodes_per_phase, dtype=np.int64),
-              "T": np.asarray(ckpt.T, dtype=np.int64), "captured": np.asarray(ckpt.captured, dtype=bool)}
+              "T": np.asarray(ckpt.T, dtype=np.int64), "captured": np.asarray(ckpt.captured, dtype=bool),
+              "labels": np.asarray(ckpt.labels, dtype=np.int64)}
     for role in ROLES:
         for key in _STATE_KEYS:
             arrays[f"{role}_{key}"] = np.asarray(ckpt.states[role][key], dtype=np.float64)
@@ -322,24 +332,31 @@ def read_checkpoint(d, params, plan: RunPlan) -> Checkpoint:
         if got != want:
             raise HydrotheoryError(f"{path}: checkpoint belongs to another run ({key} = {got!r}, expected {want!r})")
     done = int(arrays["done"])
-    if arrays["T"].shape != (done,) or arrays["captured"].shape != (done,):
+    labels = arrays.get("labels")            # older checkpoints: games logged before labels existed
+    if arrays["T"].shape != (done,) or arrays["captured"].shape != (done,) or (
+            labels is not None and labels.shape != (done,)):
         raise CheckpointDamaged(path, f"log length != {done}")
     states = {role: {key: np.array(arrays[f"{role}_{key}"]) for key in _STATE_KEYS} for role in ROLES}
-    return Checkpoint(done, states, np.array(arrays["T"]), np.array(arrays["captured"]))
+    return Checkpoint(done, states, np.array(arrays["T"]), np.array(arrays["captured"]),
+                      None if labels is None else np.array(labels))
 
 
 # -- episode log, policies, trajectories ------------------------------------------------------
-def episode_table(run: int, episodes_per_phase: int, T, captured, max_decisions: int):
-    """The episode log as a pyarrow Table with :data:`EPISODE_COLUMNS`."""
+def episode_table(run: int, episodes_per_phase: int, ckpt: "Checkpoint", max_decisions: int):
+    """The episode log of ``ckpt`` as a pyarrow Table with :data:`EPISODE_COLUMNS`."""
 
-    T = np.asarray(T, dtype=np.int64)
+    T = np.asarray(ckpt.T, dtype=np.int64)
     n = len(T)
     idx = np.arange(n)
     phase = (idx // episodes_per_phase + 1).astype(np.int64)
     learner = pa.array([role_of_phase(int(p)) for p in phase], type=pa.string()).dictionary_encode()
+    bits = np.asarray(ckpt.labels, dtype=np.int64)
+    unknown = bits < 0
+    flags = {name: pa.array((bits >> b) & 1 == 1, mask=unknown, type=pa.bool_()) for b, name in enumerate(LABELS)}
     return pa.table({"run": np.full(n, run, dtype=np.int64), "phase": phase, "learner": learner,
                      "episode": (idx % episodes_per_phase).astype(np.int64), "T": T,
-                     "T_over_Tmax": T / float(max_decisions), "captured": np.asarray(captured, dtype=bool)})
+                     "T_over_Tmax": T / float(max_decisions), "captured": np.asarray(ckpt.captured, dtype=bool),
+                     "labels": bits, **flags})
 
 
 def episode_log_bytes(table) -> bytes:
@@ -484,15 +501,19 @@ def file_problem(d, rel: str, table: dict) -> str | None:
 
 
 def _read_log(path: Path, M: int):
-    """(T, captured) of an episode log in phase order, or None if unreadable or out of order."""
+    """(T, captured, labels) of an episode log in phase order, or None if unreadable or out of order
+    (a log written before labels existed reads as unlabelled)."""
     try:
-        t = pq.read_table(path, columns=["phase", "episode", "T", "captured"]).to_pydict()
+        table = pq.read_table(path)
+        names = ["phase", "episode", "T", "captured"] + (["labels"] if "labels" in table.column_names else [])
+        t = table.select(names).to_pydict()
     except (OSError, ValueError, KeyError, pa.ArrowException):
         return None
     n = len(t["T"])
     if t["phase"] != [i // M + 1 for i in range(n)] or t["episode"] != [i % M for i in range(n)]:
         return None
-    return np.asarray(t["T"], dtype=np.int64), np.asarray(t["captured"], dtype=bool)
+    labels = np.asarray(t["labels"], dtype=np.int64) if "labels" in t else np.full(n, UNLABELLED, dtype=np.int64)
+    return np.asarray(t["T"], dtype=np.int64), np.asarray(t["captured"], dtype=bool), labels
 
 
 def _parquet_log(d, table: dict, M: int):
@@ -514,7 +535,7 @@ def _phase_end(d, table: dict, plan: RunPlan, phases: int, log, width: int) -> t
             states = read_phase_states(d, p)
         except (KeyError, ValueError, OSError, EOFError, zipfile.BadZipFile):
             continue
-        return (Checkpoint(p * M, states, log[0][:p * M], log[1][:p * M]),
+        return (Checkpoint(p * M, states, log[0][:p * M], log[1][:p * M], log[2][:p * M]),
                 f"rebuilt from the end of phase {p} (policies/phase{p:02d}_*.npz, episodes.parquet)")
     return Checkpoint.start(width), "no intact phase end to rebuild it from; the run restarts from episode 0"
 
@@ -524,12 +545,12 @@ def _log_ok(d, ckpt: Checkpoint, params, plan: RunPlan) -> bool:
     path = episodes_path(d)
     if not path.is_file():
         return False
-    now = episode_table(plan.run, plan.episodes_per_phase, ckpt.T, ckpt.captured, params.max_decisions)
+    now = episode_table(plan.run, plan.episodes_per_phase, ckpt, params.max_decisions)
     if path.read_bytes() == episode_log_bytes(now):
         return True
     log = _read_log(path, plan.episodes_per_phase)
     return (log is not None and len(log[0]) > ckpt.done and np.array_equal(log[0][:ckpt.done], ckpt.T)
-            and np.array_equal(log[1][:ckpt.done], ckpt.captured))
+            and np.array_equal(log[1][:ckpt.done], ckpt.captured) and np.array_equal(log[2][:ckpt.done], ckpt.labels))
 
 
 def inspect_run(d, manifest: dict, params, plan: RunPlan) -> RunState:

@@ -52,10 +52,11 @@ from hydrotheory.physics.dynamics import PURSUER, TEAM, WORK_COLUMNS
 from hydrotheory.physics.sensing import (ABS_OMEGA, EXTENDED_FEATURES, LOG_RHAT, N_FEATURES, OMEGA_OVER_RHAT, RHAT,
                                          RHAT_SQUARED, feature_mask, feature_width, sense)
 from hydrotheory.sim.game import game_of, team_start
+from hydrotheory.sim.recognisers import UNLABELLED, episode_labels
 from hydrotheory.sim.step import advance, begin_decision, count_captures, nearest_opponents, record_last, row_width
 
 __all__ = ["learn_episode", "Learners", "Sides", "learners_of", "one_side", "LearnerState", "LearnerResult", "feature_scale", "episode_stream",
-           "train_episodes", "train_learner"]
+           "Played", "train_episodes", "train_learner"]
 
 
 @leaf_jit
@@ -264,8 +265,8 @@ def train_episodes(params: Params, role: str, state: LearnerState, opponent: Pol
 
     Episode ``k`` draws from ``episode_stream(seed, key + (k,))``.  ``record(k)``
     says whether to keep its trajectory; ``on_episode(k, T, captured)`` is called
-    after each.  Returns (T, captured, trajectories) with trajectories a list of
-    (k, T, captured, rows).
+    after each.  Every game of the pair is labelled (:mod:`hydrotheory.sim.recognisers`) from
+    the rows the loop records into one scratch buffer.  Returns :data:`Played`.
     """
     is_p = _check_role(role)
     n_p, n_e = params.game.n_pursuers, params.game.n_evaders
@@ -284,7 +285,8 @@ def train_episodes(params: Params, role: str, state: LearnerState, opponent: Pol
     n_max = params.max_decisions
     full = np.zeros((n_max + 1, row_width(n_p + n_e)))
     none = np.zeros((0, row_width(n_p + n_e)))
-    Ts, caps, trajs = [], [], []
+    rc = games[0].recognise           # the pair's games record their rows for the labels; teams' do not
+    Ts, caps, bits, trajs = [], [], [], []
     for k in episodes:
         m = mixture.member(seed, tuple(key) + (k,))   # a single opponent: always 0, nothing drawn
         game = games[m]
@@ -292,15 +294,22 @@ def train_episodes(params: Params, role: str, state: LearnerState, opponent: Pol
         st = team_start(params, n_p, n_e, rng)
         keep = record is not None and record(k)
         T, cap = learn_episode(st, game.table, game.consts, game.seats, needs[m], game.mu, n_max, lr, sides, rng,
-                               full if keep else none)
+                               full if keep or rc is not None else none)
         state.xi[:], state.v[:], state.w[:] = sides.xi[side], sides.v[side], sides.w[side]
         Ts.append(T)
         caps.append(cap)
+        bits.append(episode_labels(full, T + 1, rc) if rc is not None else UNLABELLED)
         if keep:
             trajs.append((k, int(T), bool(cap), full[:T + 1].copy()))
         if on_episode is not None:
             on_episode(k, T, cap)
-    return np.array(Ts, dtype=np.int64), np.array(caps, dtype=bool), trajs
+    return Played(np.array(Ts, dtype=np.int64), np.array(caps, dtype=bool), np.array(bits, dtype=np.int64), trajs)
+
+
+#: What :func:`train_episodes` returns: per game T (decisions), captured, the strategy labels (bits of
+#: :data:`hydrotheory.sim.recognisers.LABELS`, -1 for teams), and the kept trajectories as a list
+#: of (k, T, captured, rows).
+Played = namedtuple("Played", "T captured labels trajectories")
 
 
 @dataclass(frozen=True)
@@ -313,6 +322,7 @@ class LearnerResult:
     state: LearnerState      # the learner's own arrays (exact continuation)
     T: np.ndarray            # (episodes,) durations in decisions
     captured: np.ndarray     # (episodes,) bool
+    labels: np.ndarray       # (episodes,) strategy label bits (hydrotheory.sim.recognisers)
 
     @property
     def policy(self) -> Policy:
@@ -342,9 +352,9 @@ def train_learner(params: Params, role: str, opponent: Policy, episodes: int, *,
     if progress:
         bar = tqdm(total=int(episodes), unit="ep", desc=f"{role} vs {getattr(opponent, 'name', '') or 'opponent'}")
     try:
-        T, cap, _ = train_episodes(params, role, st, opponent, range(int(episodes)), seed=seed, key=key,
-                                   on_episode=(lambda k, T, cap: bar.update(1)) if bar else None)
+        log = train_episodes(params, role, st, opponent, range(int(episodes)), seed=seed, key=key,
+                             on_episode=(lambda k, T, cap: bar.update(1)) if bar else None)
     finally:
         if bar is not None:
             bar.close()
-    return LearnerResult(st.xi * c, st.v * c, st.w * c, st, T, cap)
+    return LearnerResult(st.xi * c, st.v * c, st.w * c, st, log.T, log.captured, log.labels)

@@ -34,14 +34,13 @@ from hydrotheory.core.params import Params
 from hydrotheory.core.seeding import stream
 from hydrotheory.physics.dynamics import WORK_COLUMNS, swimmer_table
 from hydrotheory.physics.sensing import feature_width
-from hydrotheory.sim.step import (Seats, advance, begin_decision, count_captures, nearest_opponents, record_last,
+from hydrotheory.sim.recognisers import UNLABELLED, episode_labels, recogniser_constants
+from hydrotheory.sim.step import (TRAJECTORY_COLUMNS, Seats, advance, begin_decision, count_captures, nearest_opponents, record_last,
                                   row_width, seats_of, sensing_swimmers, step_constants)
 
 __all__ = ["TRAJECTORY_COLUMNS", "trajectory_columns", "EpisodeResult", "episode_rng", "random_start", "team_start", "Game", "game_of", "play_game",
            "play_episode", "run_episode", "play_episodes"]
 
-TRAJECTORY_COLUMNS = ("t", "x_p", "y_p", "theta_p", "x_e", "y_e", "theta_e", "R", "Phi_e", "Phi_p",
-                      "action_p", "action_e")
 
 
 def trajectory_columns(n_pursuers: int = 1, n_evaders: int = 1) -> tuple:
@@ -63,6 +62,7 @@ class EpisodeResult:
     final_state: np.ndarray     # flat (x, y, theta) per swimmer: the paper's 6-vector for the pair
     trajectory: np.ndarray | None  # (T + 1, columns) rows of trajectory_columns(...), or None
     capture_k: np.ndarray | None = None   # per swimmer: decision count of its capture (-1: never)
+    labels: int = UNLABELLED    # strategy labels (bits of hydrotheory.sim.recognisers.LABELS); -1: none
 
 
 @dataclass(frozen=True)
@@ -75,6 +75,7 @@ class Game:
     needs: np.ndarray           # (N,) bool: swimmer reads features
     mu: float
     max_decisions: int
+    recognise: tuple | None = None   # RecogniserConstants of the pair (None for teams: no labels)
 
 
 def game_of(params: Params, policies, n_pursuers: int = 1) -> Game:
@@ -93,8 +94,9 @@ def game_of(params: Params, policies, n_pursuers: int = 1) -> Game:
             raise HydrotheoryError(f"policy {p.name or 'softmax-linear'} weighs {p.xi.shape[1]} features, but "
                                    f"features.set = {params.features.set!r} has {width}")
     table = swimmer_table(params, n_pursuers, len(policies) - n_pursuers)
+    pair = n_pursuers == 1 and len(policies) == 2
     return Game(table, step_constants(params), seats_of(policies, width), sensing_swimmers(policies),
-                params.features.mu, params.max_decisions)
+                params.features.mu, params.max_decisions, recogniser_constants(params) if pair else None)
 
 
 def episode_rng(seed: int, episode: int) -> np.random.Generator:
@@ -166,20 +168,31 @@ def run_episode(st, table, consts, seats, needs, mu, max_decisions, rng, traj, c
     return max_decisions, False
 
 
-def play_game(game: Game, start: np.ndarray, rng: np.random.Generator, *, trajectory: bool = False):
-    """Play one game from ``start`` (flat or (N, 3)); returns (T, captured, final state, capture_k, rows)."""
+def play_game(game: Game, start: np.ndarray, rng: np.random.Generator, *, trajectory: bool = False,
+              labels: bool = False) -> EpisodeResult:
+    """Play one game from ``start`` (flat or (N, 3)).
+
+    ``labels``: the pair's strategy labels (:func:`hydrotheory.sim.recognisers.episode_labels`),
+    from rows recorded into a scratch buffer unless the trajectory is kept anyway; recording
+    draws nothing, so T is the same either way.
+    """
     st = np.array(start, dtype=np.float64).reshape(-1, 3)
     n = st.shape[0]
-    traj = np.zeros((game.max_decisions + 1 if trajectory else 0, row_width(n)))
+    label = labels and game.recognise is not None
+    rows = (game.max_decisions + 1) if (trajectory or label) else 0
+    traj = np.zeros((rows, row_width(n))) if trajectory else np.empty((rows, row_width(n)))
     capture_k = np.full(n, -1, dtype=np.int64)
     T, captured = run_episode(st, game.table, game.consts, game.seats, game.needs, game.mu, game.max_decisions,
                               rng, traj, capture_k)
-    return int(T), bool(captured), st, capture_k, (traj[: T + 1] if trajectory else None)
+    bits = int(episode_labels(traj, T + 1, game.recognise)) if label else UNLABELLED
+    return EpisodeResult(int(T), bool(captured), T / game.max_decisions, st.reshape(-1),
+                         traj[: T + 1] if trajectory else None, capture_k, bits)
 
 
 def play_episode(params: Params, pursuer: Policy, evader: Policy, *, seed: int = 0, episode: int = 0,
-                 init=None, trajectory: bool = False) -> EpisodeResult:
-    """Play one game; ``init`` overrides the random start (the stream is still used for actions).
+                 init=None, trajectory: bool = False, labels: bool = False) -> EpisodeResult:
+    """Play one game; ``init`` overrides the random start (the stream is still used for actions);
+    ``labels``: with the pair's strategy labels (:attr:`EpisodeResult.labels`).
 
     With teams (``game.n_pursuers``, ``game.n_evaders``) every pursuer plays ``pursuer`` and every
     evader ``evader``; T is the capture of the last evader (Tmax if one survives).
@@ -189,22 +202,23 @@ def play_episode(params: Params, pursuer: Policy, evader: Policy, *, seed: int =
     start = team_start(params, n_p, n_e, rng)
     s = start if init is None else np.array(init, dtype=np.float64).reshape(n_p + n_e, 3)
     game = game_of(params, [pursuer] * n_p + [evader] * n_e, n_p)
-    T, captured, st, capture_k, traj = play_game(game, s, rng, trajectory=trajectory)
-    return EpisodeResult(T, captured, T / params.max_decisions, st.reshape(-1), traj, capture_k)
+    return play_game(game, s, rng, trajectory=trajectory, labels=labels)
 
 
 def _play_one(spec, seed, k):
-    params, pursuer, evader = spec
-    res = play_episode(params, pursuer, evader, seed=seed, episode=k)
-    return res.T, res.captured
+    params, pursuer, evader, labels = spec
+    res = play_episode(params, pursuer, evader, seed=seed, episode=k, labels=labels)
+    return (res.T, res.captured, res.labels) if labels else (res.T, res.captured)
 
 
 def play_episodes(params: Params, pursuer: Policy, evader: Policy, n: int, *, seed: int = 0,
-                  first: int = 0, workers: int = 1, progress: bool = False, chunk: int = 50):
-    """Play episodes ``first .. first + n - 1``; returns (T, captured) arrays.
+                  first: int = 0, workers: int = 1, progress: bool = False, chunk: int = 50,
+                  labels: bool = False):
+    """Play episodes ``first .. first + n - 1``; returns (T, captured) arrays, and with ``labels``
+    a third, each game's strategy labels (:attr:`EpisodeResult.labels`).
 
     Results do not depend on ``workers`` or ``chunk``: each episode owns its stream
     (the worker pool is :func:`hydrotheory.core.batch.run_batch`).
     """
-    return run_batch(_play_one, (params, pursuer, evader), n, seed=seed, first=first, workers=workers,
+    return run_batch(_play_one, (params, pursuer, evader, labels), n, seed=seed, first=first, workers=workers,
                      progress=progress, desc=f"{pursuer.name} vs {evader.name}", chunk=chunk)

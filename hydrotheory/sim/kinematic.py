@@ -37,7 +37,7 @@ def controller(strategy, law: int = LAW_CONSTRAINT) -> Policy:
 
 
 def play_kinematic(params, strategy, evader: Policy, *, seed: int = 0, episode: int = 0, init=None,
-                   trajectory: bool = False, law: int = LAW_CONSTRAINT) -> EpisodeResult:
+                   trajectory: bool = False, law: int = LAW_CONSTRAINT, labels: bool = False) -> EpisodeResult:
     """One game of the kinematic pursuer against ``evader``.
 
     ``strategy``: 'mirroring', 'tailgating' or an array of Gamma per decision.
@@ -48,9 +48,8 @@ def play_kinematic(params, strategy, evader: Policy, *, seed: int = 0, episode: 
     rng = episode_rng(seed, episode)
     start = random_start(params, rng)
     s = start if init is None else np.array(init, dtype=np.float64).reshape(6)
-    T, cap, st, _, traj = play_game(game_of(params, [controller(strategy, law), evader]), s, rng,
-                                    trajectory=trajectory)
-    return EpisodeResult(T, cap, T / params.max_decisions, st.reshape(-1), traj)
+    return play_game(game_of(params, [controller(strategy, law), evader]), s, rng, trajectory=trajectory,
+                     labels=labels)
 
 
 def _play_one(spec, seed, k):

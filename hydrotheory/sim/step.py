@@ -46,9 +46,13 @@ from hydrotheory.physics.flows import ARENA, BOUNDARIES, FREE, PLANE, boundary_c
 from hydrotheory.physics.geometry import bearing_angle, wrap_angle
 from hydrotheory.physics.sensing import N_FEATURES, sense
 
-__all__ = ["StepConstants", "step_constants", "Seats", "seats_of", "sensing_swimmers", "REFINE", "impose_all", "advance",
+__all__ = ["TRAJECTORY_COLUMNS", "StepConstants", "step_constants", "Seats", "seats_of", "sensing_swimmers", "REFINE", "impose_all", "advance",
            "begin_decision", "count_captures", "record_last", "choose_all", "sense_all",
            "nearest_opponents", "min_distance", "row_width", "record_row"]
+
+#: Columns of a trajectory row of the pair (:func:`record_row`; teams: :func:`hydrotheory.sim.game.trajectory_columns`).
+TRAJECTORY_COLUMNS = ("t", "x_p", "y_p", "theta_p", "x_e", "y_e", "theta_e", "R", "Phi_e", "Phi_p",
+                      "action_p", "action_e")
 
 #: Substeps per simulator substep while a controller imposes a heading.  The imposed heading turns
 #: at up to ~2(v_p + v_e)/R, faster than any discrete action; with 3x the substeps the D = 0 runs

@@ -32,6 +32,17 @@ GAMES = [
 ]
 
 
+#: The columns the golden files fix: the games and the learning.  The strategy labels added to
+#: both tables later are checked against the trajectory recognisers in tests/test_online_labels.py.
+GAME_COLUMNS = ("episode", "seed", "T", "T_over_Tmax", "captured")
+TRAINING_COLUMNS = ("run", "phase", "learner", "episode", "T", "T_over_Tmax", "captured")
+
+
+def _golden_columns(path: Path, columns) -> None:
+    df = pd.read_csv(path)
+    path.write_text(df[list(columns)].to_csv(index=False, float_format="%.17g"))
+
+
 def _cli(*args: str) -> None:
     subprocess.run([sys.executable, "-m", "hydrotheory.cli", *args], check=True, stdout=subprocess.DEVNULL,
                    stderr=subprocess.DEVNULL)
@@ -47,6 +58,7 @@ def games(out: Path) -> None:
              "--trajectory", str(out / f"{name}_trajectory.csv"), *extra)
         _cli("simulate", "--pursuer", _kind(p), "--evader", _kind(e), "--episodes", "40", "--seed", "11",
              "--workers", "1", "--out", str(out / f"{name}_episodes.csv"), *extra)
+        _golden_columns(out / f"{name}_episodes.csv", GAME_COLUMNS)
 
 
 def controllers(out: Path) -> None:
@@ -76,7 +88,7 @@ def training_log(out: Path, run_dir: Path) -> None:
     """A short two-phase run: its episode log and final weights as text."""
     _cli("train", "--runs", "1", "--phases", "2", "--episodes-per-phase", "30", "--seed", "5",
          "--workers", "1", "--out", str(run_dir), *UNEQUAL)
-    log = pd.read_parquet(run_dir / "run0" / "episodes.parquet")
+    log = pd.read_parquet(run_dir / "run0" / "episodes.parquet")[list(TRAINING_COLUMNS)]
     log["learner"] = log["learner"].astype(str)
     (out / "training_episodes.csv").write_text(log.to_csv(index=False, float_format="%.17g"))
     rows = []

@@ -1,0 +1,158 @@
+"""Strategy labels computed as the games are played equal the labels of their stored trajectories.
+
+The reference is the numpy implementation of the recognisers (``tests/strategies_reference.py``),
+written independently of the compiled kernels of :mod:`hydrotheory.sim.recognisers`.  Unequal
+speeds and dipoles make a swap of the two swimmers' parameters change the defense test.
+"""
+import numpy as np
+import pandas as pd
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as hs
+
+import strategies_reference as ref
+from hydrotheory.agents.policies import parse_policy, straight_policy
+from hydrotheory.analysis import strategies as st
+from hydrotheory.core.params import Params
+from hydrotheory.learning import runs
+from hydrotheory.learning.phases import train_run
+from hydrotheory.learning.training import LearnerState, feature_scale, train_episodes
+from hydrotheory.sim.game import play_episode, play_episodes
+from hydrotheory.sim.kinematic import play_kinematic
+from hydrotheory.sim.recognisers import LABELS, UNLABELLED, label_bits, label_names
+
+UNEQUAL = Params().with_overrides(["pursuer.D=0.05", "evader.D=0.01", "evader.v=0.6", "game.Tmax_over_T0=20"])
+SHORT = Params().with_overrides(["pursuer.D=0.05", "evader.D=0.01", "evader.v=0.6", "game.Tmax_over_T0=6"])
+
+
+def _reference_bits(traj, params) -> int:
+    return label_bits(ref.episode_strategies(traj, params))
+
+
+PAIRS = [("random", "random"), ("pure-pursuit:400", "straight"), ("random", "actions:+"),
+         ("pure-pursuit:400", "random"), ("random", "straight"), ("pure-pursuit:50", "actions:-,0")]
+
+
+@pytest.mark.parametrize("pursuer, evader", PAIRS)
+def test_labels_while_playing_equal_the_labels_of_the_stored_trajectory(pursuer, evader):
+    P, E = parse_policy(pursuer), parse_policy(evader)
+    for k in range(6):
+        online = play_episode(UNEQUAL, P, E, seed=5, episode=k, labels=True)
+        stored = play_episode(UNEQUAL, P, E, seed=5, episode=k, trajectory=True)
+        assert online.T == stored.T and online.labels >= 0
+        assert online.labels == _reference_bits(stored.trajectory, UNEQUAL)
+
+
+@pytest.mark.parametrize("strategy, evader", [("tailgating", "straight"), ("mirroring", "straight"),
+                                              ("mirroring", "actions:+"), ("tailgating", "random")])
+def test_designed_controllers_show_every_evader_label_and_online_equals_stored(strategy, evader):
+    params = Params().with_overrides(["game.Tmax_over_T0=20"])
+    seen = set()
+    for k in range(10):
+        online = play_kinematic(params, strategy, parse_policy(evader), seed=2, episode=k, labels=True)
+        stored = play_kinematic(params, strategy, parse_policy(evader), seed=2, episode=k, trajectory=True)
+        assert online.labels == _reference_bits(stored.trajectory, params)
+        seen |= label_names(online.labels)
+    expected = {("tailgating", "straight"): st.DEFENSE, ("mirroring", "straight"): st.LINEAR_ESCAPE,
+                ("mirroring", "actions:+"): st.TWIRLING, ("tailgating", "random"): st.TAILGATING}
+    assert expected[(strategy, evader)] in seen
+
+
+def test_the_defense_reads_each_dipole_in_its_own_seat():
+    """Phi_e = 0, Phi_p = pi/2, R held: the flows open the gap at (D_p - D_e)/R, which cancels the
+    closing speed v_p for D_p = 0.05, D_e = 0.01 at R = 0.05 and does not when the dipoles swap."""
+    n = 400
+    traj = np.zeros((n, len(st.TRAJECTORY_COLUMNS)))
+    traj[:, 0] = SHORT.tau * np.arange(n)
+    traj[:, 7], traj[:, 8], traj[:, 9] = 0.05, 0.0, np.pi / 2
+    swapped = SHORT.with_overrides(["pursuer.D=0.01", "evader.D=0.05"])
+    assert st.DEFENSE in st.episode_strategies(traj, SHORT) and st.DEFENSE in ref.episode_strategies(traj, SHORT)
+    assert st.DEFENSE not in st.episode_strategies(traj, swapped)
+    assert st.DEFENSE not in ref.episode_strategies(traj, swapped)
+
+
+@settings(max_examples=60, deadline=None)
+@given(n=hs.integers(1, 400), seed=hs.integers(0, 2**31), turn=hs.sampled_from([0.0, 0.05, 0.45]),
+       sigma=hs.sampled_from([0.0, 0.3, 3.0]))
+def test_compiled_segments_equal_the_reference_on_drawn_trajectories(n, seed, turn, sigma):
+    """Random paths with bearings that hold or wander, of any length (windows clipped at both ends)."""
+    rng = np.random.default_rng(seed)
+    act = rng.integers(0, 3, n)
+    theta = np.cumsum(np.select([act == 1, act == 2], [turn, -turn], 0.0))
+    x, y = np.cumsum(0.01 * np.cos(theta)), np.cumsum(0.01 * np.sin(theta))
+    base = rng.choice([0.0, np.pi])
+    traj = np.column_stack([0.01 * np.arange(n), x - 0.5, y, theta, x, y, theta, 0.3 + rng.random(n),
+                            base + sigma * rng.standard_normal(n).cumsum() / 10, rng.uniform(-np.pi, np.pi, n),
+                            rng.integers(0, 3, n), act])
+    traj[:, 8] = (traj[:, 8] + np.pi) % (2 * np.pi) - np.pi
+    traj[:, 9] = np.where(rng.random(n) < 0.8, -traj[:, 8] + base, traj[:, 9])
+    params = SHORT
+    assert st.label_segments(traj, params) == ref.label_segments(traj, params)
+    assert st.find_switch(traj, params) == ref.find_switch(traj, params)
+    assert st.episode_strategies(traj, params) == ref.episode_strategies(traj, params)
+
+
+def test_evaluation_games_carry_labels_and_the_same_T():
+    P, E = parse_policy("pure-pursuit:400"), parse_policy("random")
+    T, cap = play_episodes(UNEQUAL, P, E, 8, seed=3)
+    T2, cap2, bits = play_episodes(UNEQUAL, P, E, 8, seed=3, labels=True)
+    assert np.array_equal(T, T2) and np.array_equal(cap, cap2)
+    for k in range(8):
+        stored = play_episode(UNEQUAL, P, E, seed=3, episode=k, trajectory=True)
+        assert bits[k] == _reference_bits(stored.trajectory, UNEQUAL)
+
+
+def test_training_games_are_labelled_as_their_stored_trajectories():
+    params = SHORT
+    state = LearnerState.uniform(feature_scale(params).shape[0])
+    played = train_episodes(params, "pursuer", state, parse_policy("straight"), range(12), seed=4, key=(0, 1),
+                            record=lambda k: True)
+    assert len(played.trajectories) == 12 and np.all(played.labels >= 0)
+    for (k, T, _, rows), bits in zip(played.trajectories, played.labels):
+        assert bits == _reference_bits(rows, params)
+    assert np.any(played.labels > 0)
+
+
+def test_episode_log_of_a_run_carries_the_labels_of_its_stored_games(tmp_path):
+    params = SHORT
+    d = train_run(params, tmp_path, run=0, seed=3, phases=2, episodes_per_phase=6, progress=False,
+                  checkpoint_every=3, trajectory_every=2, trajectory_last=0)
+    log = pd.read_parquet(runs.episodes_path(d))
+    assert list(log.columns) == list(runs.EPISODE_COLUMNS)
+    assert (log["labels"] >= 0).all()
+    for b, name in enumerate(LABELS):
+        assert (log[name].to_numpy(bool) == ((log["labels"].to_numpy() >> b) & 1 == 1)).all()
+    data = runs.load_run(d)
+    assert data.trajectories
+    for tr in data.trajectories:
+        row = log[(log.phase == tr.phase) & (log.episode == tr.episode)].iloc[0]
+        assert row["labels"] == _reference_bits(tr.data, params)
+
+
+def test_teams_are_not_labelled():
+    params = SHORT.with_overrides(["game.n_pursuers=2"])
+    res = play_episode(params, parse_policy("random"), parse_policy("random"), seed=0, labels=True)
+    assert res.labels == UNLABELLED
+    state = LearnerState.uniform(feature_scale(params).shape[0])
+    played = train_episodes(params, "pursuer", state, parse_policy("random"), range(2), seed=0)
+    assert np.all(played.labels == UNLABELLED)
+    table = runs.episode_table(0, 2, runs.Checkpoint(2, {}, played.T, played.captured, played.labels), 100)
+    assert table.column("mirroring").null_count == 2
+
+
+def test_a_checkpoint_written_before_labels_reads_as_unlabelled(tmp_path):
+    params = SHORT
+    plan = runs.RunPlan(run=0, seed=3, phases=1, episodes_per_phase=3, checkpoint_every=3, trajectory_every=3,
+                        trajectory_last=0)
+    d = runs.run_dir(tmp_path, 0)
+    zero = {"xi": np.zeros((3, 13)), "v": np.zeros(13), "w": np.zeros((3, 13))}
+    ckpt = runs.Checkpoint(3, {r: dict(zero) for r in runs.ROLES}, np.array([5, 6, 7]), np.array([1, 0, 1], bool),
+                           np.array([1, 0, 3]))
+    runs.write_checkpoint(d, ckpt, params, plan)
+    assert np.array_equal(runs.read_checkpoint(d, params, plan).labels, [1, 0, 3])
+    with np.load(runs.checkpoint_path(d)) as z:
+        arrays = {k: z[k] for k in z.files if k not in ("labels", "checksum", "format")}
+    np.savez(runs.checkpoint_path(d), format=np.array(runs.CHECKPOINT_FORMAT),
+             checksum=np.array(runs.array_checksum(arrays)), **arrays)
+    old = runs.read_checkpoint(d, params, plan)
+    assert np.array_equal(old.T, [5, 6, 7]) and np.array_equal(old.labels, [UNLABELLED] * 3)
