@@ -10,7 +10,7 @@ import math
 import numpy as np
 import pytest
 
-from hydrotheory.analysis.gallery_picker import (PANELS, EpisodeSummary, candidates, describe_episode,
+from hydrotheory.analysis.gallery_picker import (PANELS, EpisodeSummary, PanelRule, candidates, describe_episode,
                                                 pick_gallery)
 from hydrotheory.physics.dipole import dipole_velocity
 from hydrotheory.core.params import Params
@@ -71,7 +71,7 @@ def build_cases():
     out = []
 
     def add(letter, params, traj, captured, run):
-        out.append((letter, describe_episode(traj, params, run, 1, 0, captured)))
+        out.append((letter, describe_episode(traj, params, run, 2, 0, captured)))   # phase 2: a trained evader
 
     # (b) mirroring vs a randomly turning evader: R' = -(v_p + v_e) cos Phi_e, caught.
     add("b", NO_FLOW, kinematic(NO_FLOW, 3000, always("mirroring"), random_turns, (0, 0, 0.2, 1.0, 0.0)),
@@ -155,7 +155,33 @@ def test_best_score_first_and_deterministic_ties():
 def test_evader_induced_switches_prefer_a_game_without_twirling():
     rule = next(r for r in PANELS if r.letter == "k")
     twirler = EpisodeSummary(0, 2, 1, False, 1.0, {"mirroring": 0.5, "tailgating": 0.4, "twirling": 0.9}, 9)
-    plain = EpisodeSummary(1, 1, 8, False, 1.0, {"mirroring": 0.6, "tailgating": 0.3}, 2)
+    plain = EpisodeSummary(1, 3, 8, False, 1.0, {"mirroring": 0.6, "tailgating": 0.3}, 2)
     assert candidates(rule, [twirler, plain]) == [plain, twirler]
     picks = pick_gallery([twirler, plain])
     assert picks["k"] == plain and picks["l"] == twirler   # the twirler still illustrates the trap
+
+
+def test_games_of_other_sources_with_the_same_numbers_stay_distinct():
+    """Two recorded games numbered alike (best response and designed, both run -1 episode 0) can
+    fill two panels: a game's key carries its source."""
+    a = EpisodeSummary(-1, 0, 0, True, 0.2, {"mirroring": 0.5}, 0, "best response to actions:+, game 0")
+    b = EpisodeSummary(-1, 0, 0, True, 0.2, {"mirroring": 0.4}, 0, "designed: mirroring vs straight, game 0")
+    assert a.key != b.key and pick_gallery([a, b], PANELS[:1])["b"] == a
+    both = pick_gallery([a, b], [PANELS[0], PanelRule("x", "mirroring again", True, ("mirroring",))])
+    assert {both["b"].key, both["x"].key} == {a.key, b.key}
+
+
+def test_panel_k_takes_only_games_of_a_trained_evader():
+    """Fig. 2(k), switches induced by the evader: phase 1's evader is the uniform policy, so its games
+    do not count; later phases and an evader's best response do, a pursuer's best response does not."""
+    rule = next(r for r in PANELS if r.letter == "k")
+    cov = {"mirroring": 0.4, "tailgating": 0.4}
+    phase1 = EpisodeSummary(0, 1, 7, False, 1.0, cov, 1)
+    phase2 = EpisodeSummary(0, 2, 7, False, 1.0, cov, 1)
+    phase3 = EpisodeSummary(0, 3, 7, False, 1.0, cov, 1)
+    br_e = EpisodeSummary(-1, 0, 0, False, 1.0, cov, 1, "evader's best response to mirroring, game 0")
+    br_p = EpisodeSummary(-1, 0, 0, False, 1.0, cov, 1, "pursuer's best response to straight, game 0")
+    designed = EpisodeSummary(-1, 0, 0, False, 1.0, cov, 1, "designed: mirroring vs straight, game 0")
+    assert [rule.accepts(s) for s in (phase1, phase2, phase3, br_e, br_p, designed)] == [
+        False, True, True, True, False, False]
+    assert pick_gallery([phase1])["k"] is None and pick_gallery([phase1, phase2])["k"] == phase2

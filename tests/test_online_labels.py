@@ -15,7 +15,9 @@ from hydrotheory.agents.policies import parse_policy, straight_policy
 from hydrotheory.analysis import strategies as st
 from hydrotheory.core.params import Params
 from hydrotheory.learning import runs
-from hydrotheory.learning.phases import train_run
+from hydrotheory.analysis.gallery_picker import logged_candidates
+from hydrotheory.core.errors import HydrotheoryError
+from hydrotheory.learning.phases import replay_games, train_run
 from hydrotheory.learning.training import LearnerState, feature_scale, train_episodes
 from hydrotheory.sim.game import play_episode, play_episodes
 from hydrotheory.sim.kinematic import play_kinematic
@@ -156,3 +158,35 @@ def test_a_checkpoint_written_before_labels_reads_as_unlabelled(tmp_path):
              checksum=np.array(runs.array_checksum(arrays)), **arrays)
     old = runs.read_checkpoint(d, params, plan)
     assert np.array_equal(old.T, [5, 6, 7]) and np.array_equal(old.labels, [UNLABELLED] * 3)
+
+
+def test_replayed_training_games_are_the_games_of_the_run(tmp_path):
+    """A run that kept every trajectory and one that kept few: replaying the second gives the first's
+    rows (to the float32 of a stored trajectory) and the logged T, captured and labels."""
+    params = SHORT
+    every = train_run(params, tmp_path / "every", run=0, seed=6, phases=2, episodes_per_phase=5, progress=False,
+                      checkpoint_every=2, trajectory_every=1, trajectory_last=0)
+    few = train_run(params, tmp_path / "few", run=0, seed=6, phases=2, episodes_per_phase=5, progress=False,
+                    checkpoint_every=2, trajectory_every=5, trajectory_last=0)
+    kept = {(t.phase, t.episode): t.data for t in runs.load_run(every).trajectories}
+    log = pd.read_parquet(runs.episodes_path(few)).set_index(["phase", "episode"])
+    for phase in (1, 2):
+        for k, T, cap, rows in replay_games(few, phase, [1, 3]):
+            assert np.array_equal(rows.astype(np.float32), kept[(phase, k)].astype(np.float32))  # stored as float32
+            assert T == log.loc[(phase, k), "T"] and cap == log.loc[(phase, k), "captured"]
+            assert label_bits(st.episode_strategies(rows, params)) == log.loc[(phase, k), "labels"]
+    with pytest.raises(HydrotheoryError, match="episodes in 0..4"):
+        replay_games(few, 1, [5])
+
+
+def test_logged_candidates_follow_the_panel_rules():
+    bit = {name: 1 << b for b, name in enumerate(LABELS)}
+    rows = [(0, 2, 7, bit[st.DEFENSE], False), (0, 2, 3, bit[st.DEFENSE] | bit[st.TWIRLING], False),
+            (1, 4, 9, bit[st.DEFENSE], True), (0, 1, 2, bit[st.TAILGATING] | bit[st.DEFENSE], True),
+            (0, 2, 1200, bit[st.DEFENSE], False), (1, 2, 5, -1, False)]
+    log = pd.DataFrame(rows, columns=["run", "phase", "episode", "labels", "captured"])
+    # (h): the evader wins with the defense and does not twirl; (e): the pursuer wins tailgating a defense
+    assert logged_candidates(log, {"h"}, limit=1000) == {(0, 2): [7]}
+    assert logged_candidates(log, {"e"}, limit=1000) == {(0, 1): [2]}
+    assert logged_candidates(log, {"h"}, limit=5) == {}
+    assert logged_candidates(log, {"h", "e"}, limit=2000, per_panel=3) == {(0, 1): [2], (0, 2): [7, 1200]}

@@ -215,6 +215,8 @@ def test_bad_input_fails_before_any_file(tmp_path):
                   progress=False, log=lambda m: None)
     with pytest.raises(HydrotheoryError, match="episodes_per_phase"):
         plan_with(PAPER, episodes_per_phase=0)
+    with pytest.raises(HydrotheoryError, match="run2/phase01 is not a phase learner"):
+        plan_with(PAPER, runs=2)                       # the paper plan targets every run's phase learners
     (tmp_path / "file").write_text("x")
     with pytest.raises(HydrotheoryError, match="--out"):
         reproduce(tmp_path / "file", plan=PAPER, data_dir=tmp_path / "d", progress=False, log=lambda m: None)

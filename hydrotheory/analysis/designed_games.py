@@ -18,13 +18,23 @@ vs straight                         the swimming axis, where the pusher's
                                     flow pushes back, and closing in
 mirroring vs straight               rendezvous with a linear escape        (d), (j)
 mirroring vs always turning         the twirling trap                      (l), (m)
+mirroring vs turning when close     linear escape with a turn at the       (i), (j)
+                                    close encounter: straight while far,
+                                    turning once R < R_turn (softmax-
+                                    linear on Rhat, Table I)
 ==================================  =====================================  ================
 
 The countermove's Gamma = 2 rad was found by a scan of Gamma over -1.5, -0.6, 0.3, 0.6, 1.0, 1.5,
 2.0 and 2.5 rad after a 4 T0 stall (12 games each: only 2.0 and 2.5 captured)
 (``tests/test_designed_games.py`` checks that it captures and that staying at Gamma = 0 never
 does).  Panel (i), a linear escape with turns at close encounters, needs an evader that reacts to
-the distance; no blind evader here shows it, so it has no designed pair.
+the distance, which no blind evader (straight, zig-zag, bursts) does: :func:`turn_when_close` is
+a softmax-linear policy (Sec. III.A, Eq. 8) on the features of Table I with hand-set weights, a
+bias for swimming straight and a weight on F1 = ``Rhat = |D_p|/R^2`` for turning counterclockwise
+that outweighs the bias once the pursuer is nearer than ``TURN_RADIUS`` R0 (five capture radii at the
+paper's Rc = 0.05 R0; nearer, mirroring captures before the turn, farther, the evader turns before
+any close encounter).  A pursuer whose dipole vanishes gives no cue, and the evader then only
+swims straight.
 """
 from __future__ import annotations
 
@@ -34,18 +44,26 @@ from typing import Callable, NamedTuple
 import numpy as np
 
 from hydrotheory.agents.controllers import strategy_gamma
-from hydrotheory.agents.policies import Policy, parse_policy, straight_policy
+from hydrotheory.agents.policies import Policy, parse_policy, softmax_policy, straight_policy
 from hydrotheory.analysis.gallery_picker import EpisodeSummary, describe_episode
 from hydrotheory.sim.game import play_episode
+from hydrotheory.physics.sensing import feature_width
 from hydrotheory.sim.kinematic import controller
 
-__all__ = ["DESIGNED", "DesignedPair", "DESIGNED_PAIRS", "designed_games", "COUNTER_GAMMA", "COUNTER_STALL_T0"]
+__all__ = ["DESIGNED", "DesignedPair", "DESIGNED_PAIRS", "designed_games", "COUNTER_GAMMA", "COUNTER_STALL_T0",
+           "TURN_RADIUS", "TURN_LOGIT", "turn_when_close"]
 
 #: How the caption of a designed game begins.
 DESIGNED = "designed:"
 #: The countermove to the defense: tailgate for COUNTER_STALL_T0, then hold Sigma at COUNTER_GAMMA.
 COUNTER_GAMMA = 2.0
 COUNTER_STALL_T0 = 4.0
+#: The distance-reacting evader turns once R < TURN_RADIUS * R0 ...
+TURN_RADIUS = 0.25
+#: ... with this logit of swimming straight (a gap of 30 is a certainty either side of R_turn).
+TURN_LOGIT = 30.0
+# Table I features, 0-based: F1 = Rhat, F13 = 1 (the bias)
+_RHAT, _BIAS = 0, 12
 
 
 class DesignedPair(NamedTuple):
@@ -59,12 +77,28 @@ def _countermove(params) -> Policy:
     return controller(np.r_[np.full(stall, strategy_gamma("tailgating")), np.full(params.max_decisions, COUNTER_GAMMA)])
 
 
+def turn_when_close(params) -> Policy:
+    """An evader that swims straight while the pursuer is far and turns (``+``) once it is close.
+
+    Softmax-linear on Table I (Sec. III.A): logit TURN_LOGIT for action 0, TURN_LOGIT * Rhat /
+    Rhat_turn for action ``+``, with ``Rhat = |D_p|/R^2`` (Appendix B) and Rhat_turn its value at
+    R = TURN_RADIUS R0, so the two cross at R_turn.
+    """
+    xi = np.zeros((3, feature_width(params.features.set)))
+    xi[0, _BIAS] = TURN_LOGIT
+    rhat_turn = abs(params.pursuer.D) / (TURN_RADIUS * params.game.R0) ** 2
+    if rhat_turn > 0:
+        xi[1, _RHAT] = TURN_LOGIT / rhat_turn
+    return replace(softmax_policy(xi), name="turn when close")
+
+
 DESIGNED_PAIRS = (
     DesignedPair("tailgating vs straight", lambda p: controller("tailgating"), lambda p: straight_policy()),
     DesignedPair(f"tailgate {COUNTER_STALL_T0:g} T0, then Gamma = {COUNTER_GAMMA:g} vs straight", _countermove,
                  lambda p: straight_policy()),
     DesignedPair("mirroring vs straight", lambda p: controller("mirroring"), lambda p: straight_policy()),
     DesignedPair("mirroring vs always turning", lambda p: controller("mirroring"), lambda p: parse_policy("actions:+")),
+    DesignedPair("mirroring vs turning when close", lambda p: controller("mirroring"), turn_when_close),
 )
 
 

@@ -9,22 +9,34 @@ panel of the caption of Fig. 2 is a rule over those summaries
 against.  :func:`pick_gallery` fills the panels with distinct episodes, the
 panels with fewest candidates first, each taking its best-scoring candidate;
 ties go to the earliest (run, phase, episode), so the choice is deterministic.
+Only a few games of a run keep their trajectory, but every game of its episode log carries its
+labels: :func:`logged_candidates` finds the logged games that may fill an empty panel, which
+:func:`hydrotheory.learning.phases.replay_games` plays again to draw them.
 A panel without any candidate stays empty (``None``) rather than showing a
-wrong strategy; :func:`fill_gallery` then offers the empty panels to other games (the designed
-controllers of :mod:`hydrotheory.analysis.designed_games`), whose ``source`` names them.
+wrong strategy; :func:`fill_gallery` then offers the empty panels to other games, whose
+``source`` names them, and :func:`pick_in_order` does so tier by tier: the games of the
+training runs, then those of the targeted best responses against their frozen targets, then
+the designed controllers of :mod:`hydrotheory.analysis.designed_games`.  A panel is filled from
+the first tier that has a candidate for it, however well a later tier's game would score.
 """
 from __future__ import annotations
 
 from dataclasses import dataclass, field
 
 import numpy as np
-from hydrotheory.analysis.strategies import find_switch, label_segments
+from hydrotheory.analysis.strategies import LABELS, find_switch, label_segments
 
-__all__ = ["EpisodeSummary", "PanelRule", "PANELS", "describe_episode", "candidates", "pick_gallery", "fill_gallery"]
+__all__ = ["EpisodeSummary", "PanelRule", "PANELS", "describe_episode", "candidates", "pick_gallery", "fill_gallery",
+           "pick_in_order", "logged_candidates", "CLOSE_FACTOR", "EVADER_RESPONSE"]
 
 MIR, TAIL, SWITCH = "mirroring", "tailgating", "switching"
 DEF, LIN, TWIRL = "hydrodynamic_defense", "linear_escape", "twirling"
 CLOSE = "close_encounter"     # R came within a few Rc without capture (Fig. 2i)
+#: A close encounter: R <= CLOSE_FACTOR * Rc in a game the evader wins, the "hydrodynamic collision
+#: at rendez-vous" of Fig. 2(i): within a few capture radii, where the dipole flows (Appendix A) are strongest.
+CLOSE_FACTOR = 3.0
+#: Caption prefix of the games of an evader's best response (the games of a trained evader).
+EVADER_RESPONSE = "evader's best response"
 
 
 @dataclass(frozen=True)
@@ -47,10 +59,17 @@ class EpisodeSummary:
 
     @property
     def key(self) -> tuple:
-        return (self.run, self.phase, self.episode)
+        """Identity of the game: (run, phase, episode), and its source for games of no training run."""
+        return (self.run, self.phase, self.episode, self.source)
 
     def caption(self) -> str:
         return self.source or f"run{self.run + 1} ph{self.phase} ep{self.episode}"
+
+    @property
+    def evader_learned(self) -> bool:
+        """Whether the game's evader is a trained policy: a training game after phase 1 (phase 1's
+        evader is the uniform policy of Sec. III.B), or a game of an evader's best response."""
+        return self.phase >= 2 if not self.source else self.source.startswith(EVADER_RESPONSE)
 
 
 @dataclass(frozen=True)
@@ -64,10 +83,11 @@ class PanelRule:
     favours: tuple = ()
     penalises: tuple = ()
     excludes: tuple = ()
+    evader_learned: bool = False      # only games whose evader is a trained policy
 
     def accepts(self, s: EpisodeSummary) -> bool:
         return (s.captured == self.pursuer_wins and set(self.requires) <= s.labels
-                and not set(self.excludes) & s.labels)
+                and not set(self.excludes) & s.labels and (s.evader_learned or not self.evader_learned))
 
     def score(self, s: EpisodeSummary) -> float:
         cov = s.coverage
@@ -87,13 +107,14 @@ PANELS = (
     PanelRule("i", "linear escape with turn,\ncollision at rendezvous", False, (LIN, CLOSE)),
     PanelRule("j", "linear escape\nagainst mirroring", False, (LIN, MIR), penalises=(TAIL,),
               excludes=(CLOSE,)),
-    PanelRule("k", "switches induced\nby the evader", False, (SWITCH,), favours=(LIN,), penalises=(TWIRL,)),
+    PanelRule("k", "switches induced\nby the evader", False, (SWITCH,), favours=(LIN,), penalises=(TWIRL,),
+              evader_learned=True),
     PanelRule("l", "twirling trap", False, (TWIRL,)),
     PanelRule("m", "twirling trap", False, (TWIRL,)),
 )
 
 
-def describe_episode(traj, params, run, phase, episode, captured, close_factor=3.0) -> EpisodeSummary:
+def describe_episode(traj, params, run, phase, episode, captured, close_factor=CLOSE_FACTOR) -> EpisodeSummary:
     """Label a trajectory (rows of ``TRAJECTORY_COLUMNS``) with :mod:`hydrotheory.analysis.strategies`."""
 
     arr = np.asarray(traj, dtype=float)
@@ -136,3 +157,34 @@ def fill_gallery(chosen: dict, summaries, panels=PANELS) -> dict:
     used = {s.key for s in chosen.values() if s is not None}
     extra = pick_gallery([s for s in summaries if s.key not in used], empty)
     return {rule.letter: chosen.get(rule.letter) or extra.get(rule.letter) for rule in panels}
+
+
+def pick_in_order(*tiers, panels=PANELS) -> dict:
+    """Panels filled from the first tier of summaries (:func:`pick_gallery`), the panels still
+    empty from the next tier (:func:`fill_gallery`), and so on: an earlier tier always wins a panel."""
+    chosen = {rule.letter: None for rule in panels}
+    for tier in tiers:
+        if not any(s is None for s in chosen.values()):
+            break
+        chosen = fill_gallery(chosen, tier, panels)
+    return chosen
+
+
+def logged_candidates(log, letters, limit: int, per_panel: int = 2, panels=PANELS) -> dict:
+    """Training games of an episode log (rows of ``episodes.parquet``) that may fill the panels
+    ``letters``: the panel's winner, every label it requires (but the close encounter, which needs
+    the trajectory) and none it excludes.  At most ``per_panel`` per panel, the earliest of their
+    phase first, among the first ``limit`` games of a phase (a replay plays its phase up to the
+    game).  Returns ``{(run, phase): sorted episodes}``."""
+    bit = {name: 1 << b for b, name in enumerate(LABELS)}
+    ok = log[(log["labels"] >= 0) & (log["episode"] < limit)].sort_values(["episode", "run", "phase"])
+    bits, won = ok["labels"].to_numpy(), ok["captured"].to_numpy(bool)
+    out: dict = {}
+    for rule in (r for r in panels if r.letter in letters):
+        need = sum(bit[k] for k in rule.requires if k in bit)
+        bar = sum(bit[k] for k in rule.excludes if k in bit)
+        trained = ok["phase"].to_numpy() >= 2 if rule.evader_learned else True
+        hit = ok[((bits & need) == need) & ((bits & bar) == 0) & (won == rule.pursuer_wins) & trained].head(per_panel)
+        for run, phase, episode in zip(hit["run"], hit["phase"], hit["episode"]):
+            out.setdefault((int(run), int(phase)), set()).add(int(episode))
+    return {key: sorted(v) for key, v in sorted(out.items())}

@@ -42,7 +42,7 @@ import multiprocessing as mp
 import queue as queue_module
 from tqdm import tqdm
 
-__all__ = ["train_run", "train_runs"]
+__all__ = ["train_run", "train_runs", "replay_games"]
 
 #: Scratch folder, inside a run directory, where damaged files are rebuilt by replay.
 REBUILD_DIR = ".rebuild"
@@ -169,6 +169,37 @@ def _save(params, d, plan, manifest, at, states, log, trajs, c) -> None:
     runs.write_manifest(d, manifest)
     runs.write_checkpoint(d, ckpt, params, plan)
     log[:] = [joined]
+
+
+# -- games of a finished phase, played again -------------------------------------------------------
+def replay_games(d, phase: int, episodes) -> list:
+    """Trajectories of ``episodes`` (0-based, within ``phase``) of the run in ``d``, by replaying the
+    phase from its start: the learner continues from the end of the previous phase (uniform in
+    phase 1) against the same frozen opponent and the same per-episode streams, so episode k is
+    the game it was in training.  Returns ``[(k, T, captured, rows), ...]``; a replayed game whose T
+    differs from the run's log is refused (the code changed since the run was trained).  Costs the
+    games of the phase up to the last episode asked for."""
+    d = Path(d)
+    manifest = runs.read_manifest(d)
+    params, plan = Params.from_dict(manifest["params"]), manifest["plan"]
+    wanted = sorted({int(k) for k in episodes})
+    if not wanted or wanted[0] < 0 or wanted[-1] >= plan["episodes_per_phase"] or not 1 <= phase <= plan["phases"]:
+        raise HydrotheoryError(f"{d}: replay needs episodes in 0..{plan['episodes_per_phase'] - 1} of a phase in "
+                               f"1..{plan['phases']}, got phase {phase}, episodes {wanted}")
+    c = feature_scale(params)
+    raw = (runs.read_phase_states(d, phase - 1) if phase > 1
+           else runs.Checkpoint.start(feature_width(params.features.set)).states)
+    states = {r: LearnerState(**raw[r]) for r in runs.ROLES}
+    role = runs.role_of_phase(phase)
+    played = train_episodes(params, role, states[role], _opponent(states, role, c), range(wanted[-1] + 1),
+                            seed=plan["seed"], key=(plan["run"], phase), record=set(wanted).__contains__)
+    log = runs.load_run(d).episodes
+    logged = log[log.phase == phase].set_index("episode")["T"]
+    for k, T, _, _ in played.trajectories:
+        if k in logged.index and int(logged[k]) != T:
+            raise HydrotheoryError(f"{d}: replaying phase {phase} episode {k} gives T = {T}, the log says "
+                                   f"{int(logged[k])}; the code or libraries changed since the run was trained")
+    return played.trajectories
 
 
 # -- repairs on resume ---------------------------------------------------------------------------

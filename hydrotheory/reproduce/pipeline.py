@@ -33,6 +33,7 @@ from hydrotheory.agents.policies import MAX_PERSISTENCY
 from hydrotheory.core.errors import HydrotheoryError, ParameterError
 from hydrotheory.reproduce import render as reproduce_render, steps as reproduce_steps
 from hydrotheory.core.params import Params
+from hydrotheory.learning.comparison import SIZES, Sizes
 from tqdm import tqdm
 from hydrotheory import __version__
 from hydrotheory.core.io import atomic_write_text, check_output_dir, process_alive, swap_dirs
@@ -59,7 +60,11 @@ class Plan:
     audit_equations: the equations audited (``()``: all of them); tournament_episodes: games per
     pair of the cross-play tournament of every phase learner and baseline (census, meta-game);
     tournament_targets: ``(role, member)`` pairs that get a targeted best response of
-    tournament_br_episodes training games each; seed: root seed of every step.
+    tournament_br_episodes training games each, saved with tournament_br_games recorded games
+    against its target (a source of the Fig. 2 gallery); schemes: the sizes of the equal-budget
+    comparison of the training schemes by their duality gap (:mod:`hydrotheory.learning.comparison`;
+    None: not run; :data:`PAPER` runs its ``small`` size, :data:`QUICK` its ``smoke`` size);
+    seed: root seed of every step.
     """
 
     seed: int = 0
@@ -78,13 +83,16 @@ class Plan:
     exploit_eval: int = 300
     audit_equations: tuple = ()
     tournament_episodes: int = 12
-    tournament_targets: tuple = (("pursuer", "tailgating"), ("pursuer", "mirroring"), ("evader", "actions:+"))
+    tournament_targets: tuple = (("pursuer", "tailgating"), ("pursuer", "mirroring"), ("evader", "actions:+"),
+                                 ("pursuer", "pure-pursuit:400"), ("evader", "straight"))
     tournament_br_episodes: int = 400
+    tournament_br_games: int = 12
+    schemes: Sizes | None = None
 
     def validate(self) -> "Plan":
         for name in ("scan_episodes", "runs", "phases", "episodes_per_phase", "switch_search", "first_passage",
                      "exploit_episodes", "exploit_eval", "tournament_episodes", "tournament_br_episodes",
-                     "arena_game_episodes"):
+                     "tournament_br_games", "arena_game_episodes"):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, int) or not 1 <= value <= _MAX_EPISODES:
                 raise HydrotheoryError(f"plan.{name} must be an integer in [1, {_MAX_EPISODES}], got {value!r}")
@@ -99,6 +107,11 @@ class Plan:
                 for t in self.tournament_targets):
             raise HydrotheoryError(f"plan.tournament_targets must be (role, member) pairs with role pursuer or "
                                    f"evader, got {self.tournament_targets!r}")
+        for _, name in self.tournament_targets:     # a phase learner named as a target must be trained
+            m = re.fullmatch(r"run(\d+)/phase(\d+)", name)
+            if m and not (int(m[1]) < self.runs and 1 <= int(m[2]) <= self.phases):
+                raise HydrotheoryError(f"plan.tournament_targets: {name} is not a phase learner of this plan "
+                                       f"(runs run0..run{self.runs - 1}, phases 1..{self.phases})")
         if isinstance(self.studies, str) or not all(isinstance(s, str) and s for s in self.studies):
             raise HydrotheoryError(f"plan.studies must be a tuple of study names or TOML paths, got {self.studies!r}")
         if not self.scan_np or any(isinstance(n, bool) or not isinstance(n, int) or not 1 <= n <= MAX_PERSISTENCY
@@ -120,11 +133,15 @@ class Plan:
             raise HydrotheoryError(f"plan.arena_game_radius: {exc}") from None
 
 
-PAPER = Plan()
+#: The paper-sized plan: besides the baselines, every run's phase-1 pursuer and phase-2 evader get
+#: a targeted best response (where the paper's missing strategies would be learned, if anywhere).
+PAPER = Plan(schemes=SIZES["small"],
+             tournament_targets=Plan.tournament_targets + tuple(
+                 pair for r in range(3) for pair in (("pursuer", f"run{r}/phase01"), ("evader", f"run{r}/phase02"))))
 #: A few minutes on two cores; every figure still drawn, from less data.
 QUICK = Plan(scan_np=(1, 20, 100, 400, 1600, 5000), scan_episodes=200, episodes_per_phase=300,
              switch_search=100, first_passage=100, exploit_episodes=200, exploit_eval=100,
-             tournament_episodes=4, tournament_br_episodes=100)
+             tournament_episodes=4, tournament_br_episodes=100, schemes=SIZES["smoke"])
 
 
 @dataclass

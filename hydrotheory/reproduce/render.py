@@ -31,13 +31,15 @@ from hydrotheory.sweep.spec import load_spec
 from hydrotheory.figures.exploitability import exploitability_figure
 from hydrotheory.learning.runs import phase_summary
 from hydrotheory.analysis.baseline import best_persistency
-from hydrotheory.analysis.census import census_text
+from hydrotheory.analysis.census import census_text, training_census, training_census_text
 from hydrotheory.analysis.tournament import crossplay_matrix
-from hydrotheory.figures.census import census_bars, crossplay_heatmap
+from hydrotheory.figures.census import census_bars, crossplay_heatmap, training_census_bars
 from hydrotheory.figures.movie import paper_movies
 from hydrotheory.reproduce.studies import (arena_game_label, figure_groups, full_size_command, load_arena_game,
                                            spec_title, study_figure, study_kind, task_seconds)
 from hydrotheory.reproduce.study_tables import spec_size, study_tables
+from hydrotheory.figures.schemes import schemes_figure
+from hydrotheory.learning.comparison import summary_lines
 
 __all__ = ["RENDERERS"]
 
@@ -115,7 +117,8 @@ def render_gallery(ctx):
                                                    if empty else "") + f". Panel sources: {sources}")
     if empty:
         ctx.log(f"[fig2_strategies] {note}")
-    _save(ctx, fig2_gallery(picks, unit=ctx.params.game.R0), "fig2_strategies", ["training"],
+    sources_used = ["training"] + (["tournament"] if "tournament" in ctx.work else [])
+    _save(ctx, fig2_gallery(picks, unit=ctx.params.game.R0), "fig2_strategies", sources_used,
           {"seed": ctx.plan.seed}, t0, note)
 
 
@@ -221,6 +224,76 @@ def render_tournament(ctx):
                                  meta["value"]), "crossplay", ["tournament", "training"], seeds, t0, note)
 
 
+def _training_census(ctx):
+    """Census of every labelled training game, per run and phase (empty without labels)."""
+    return training_census(reproduce_runs.episodes_table(ctx))
+
+
+def render_training_census(ctx):
+    """Census bars of every training game, per run and phase (beyond the paper's single examples)."""
+    if "training" not in ctx.work:
+        return ctx.skip("census_training", "no training runs")
+    t0 = time.perf_counter()
+    table = _training_census(ctx)
+    if not len(table):
+        return ctx.skip("census_training", "the training logs carry no labels")
+    _save(ctx, training_census_bars(table), "census_training", ["training"], {"seed": ctx.plan.seed}, t0,
+          f"all {ctx.plan.episodes_per_phase} games of each phase, labelled as they were played")
+
+
+def _training_census_section(ctx) -> list[str]:
+    """The census of every training game as a table: per run and phase, the learner's categories."""
+    if "training" not in ctx.work:
+        return []
+    table = _training_census(ctx)
+    if not len(table):
+        return []
+    lines = ["", "## Census of every training game", "",
+             "Every game of the training runs is labelled as it is played (`episodes.parquet`); per run and "
+             "phase, the share of the phase learner's games in each category of its role, the share it won in "
+             "brackets (pursuer phases: mirroring, tailgating, switch, other; evader phases: defense, linear "
+             "escape, twirling, other).", "",
+             "| run | phase | learner | games | categories |", "|---|---|---|---|---|"]
+    for (run, phase), rows in table.groupby(["run", "phase"], sort=True):
+        cells = ", ".join(f"{r.category} {r.share:.3f} ({r.won_share:.3f})" for r in rows.itertuples())
+        lines.append(f"| {run + 1} | {phase} | {rows['role'].iloc[0]} | {rows['episodes'].iloc[0]} | {cells} |")
+    ctx.log(training_census_text(table))
+    return lines
+
+
+def _schemes_tables(ctx):
+    """(gap table, cross-play, census) of the cached comparison of the training schemes."""
+    path = ctx.work["schemes"].path
+    return tuple(pd.read_csv(path / f) for f in ("schemes.csv", "crossplay.csv", "census.csv"))
+
+
+def render_schemes(ctx):
+    """Duality gap of each training scheme against training games, and the final cross-play."""
+    if "schemes" not in ctx.work:
+        return ctx.skip("schemes", "no comparison of the training schemes")
+    t0 = time.perf_counter()
+    table, crossplay, _ = _schemes_tables(ctx)
+    _save(ctx, schemes_figure(table, crossplay), "schemes", ["schemes"], {"gap_seed": ctx.plan.schemes.gap_seed},
+          t0, f"sizes: {ctx.plan.schemes.text()}")
+
+
+#: The committed larger comparison (its README states the command and sizes).
+SCHEMES_STUDY = "studies/schemes"
+SCHEMES_COMMAND = f"python -m hydrotheory.figures.schemes --out paper_figures/{SCHEMES_STUDY} --size large"
+
+
+def _schemes_section(ctx) -> list[str]:
+    """The comparison at the plan's size, with the command of the larger one."""
+    if "schemes" not in ctx.work:
+        return []
+    kept = ctx.final_dir is not None and (ctx.final_dir / SCHEMES_STUDY / "README.md").is_file()
+    return ["", "## Learning toward the equilibrium: alternating, PSRO and MMD by their duality gap", "",
+            f"Equal training budgets, at a stated small size ({ctx.plan.schemes.text()}); figure "
+            "[schemes.png](schemes.png).  The larger size is one command, `" + SCHEMES_COMMAND + "`"
+            + (f"; its committed results: `{SCHEMES_STUDY}/README.md`." if kept else
+               f" (no outputs of it in `{SCHEMES_STUDY}/`)."), "", *summary_lines(*_schemes_tables(ctx))]
+
+
 def render_movies(ctx):
     """Supplementary movies 1-3 from the gallery's episodes (GIF where ffmpeg is missing)."""
     if "training" not in ctx.work:
@@ -258,8 +331,13 @@ GALLERY = (
     ("first_passage", "First passage of mirroring", "survival against the random evader"),
     ("exploitability", "Exploitability", "value gap of each phase's policies against a fresh best response"),
     ("census", "Strategy census (beyond the paper)", "share of each learner's games by strategy, won part solid"),
+    ("census_training", "Census of every training game (beyond the paper)",
+     "per run and phase, the share of the learner's games by strategy, won part solid"),
     ("crossplay", "Cross-play and meta-game (beyond the paper)", "every pursuer against every evader, "
                                                                   "with the Nash mixtures of the meta-game"),
+    ("schemes", "Learning toward the equilibrium (beyond the paper)",
+     "(a) duality gap G of alternating phases, PSRO and MMD against training games on equal budgets, band over "
+     "seeds; (b) every scheme's final pursuer against every scheme's final evader"),
     ("supplementary_noise_small", "Supplementary - rotational noise", "pursuers against rotational diffusion"),
     ("supplementary_speed_ratio_small", "Supplementary - speed ratio", "pursuers against v_p / v_e"),
     ("supplementary_dipole_small", "Supplementary - dipole strength", "pursuers against D (pushers, pullers)"),
@@ -407,7 +485,9 @@ def readme_text(ctx) -> str:
              f"games; training {p.runs} runs x {p.phases} phases x {p.episodes_per_phase} episodes. "
              "Every file's command, seeds, data and wall time: [MANIFEST.json](MANIFEST.json).", "",
              "## The paper's numbers and ours", "", "| quantity | paper | here |", "|---|---|---|",
-             *_numbers(ctx), *_phase_table(ctx), *_tournament_section(ctx), *_studies_section(ctx), "",
+             *_numbers(ctx), *_phase_table(ctx), *_tournament_section(ctx), *_training_census_section(ctx),
+             *_schemes_section(ctx),
+             *_studies_section(ctx), "",
              "## Figures", ""]
     stems = [g[0] for g in GALLERY]
     extra = sorted({Path(f).stem for f in ctx.files if f.endswith(".png")} - set(stems))
@@ -447,5 +527,7 @@ def render_readme(ctx):
 RENDERERS = [("fig1+fig5", render_model), ("table1", render_table1), ("audit.md", render_audit),
              ("fig4", render_fig4), ("fig2a", render_fig2a), ("fig2 gallery", render_gallery),
              ("fig3", render_fig3), ("reduced model", render_reduced), ("supplementary", render_supplementary),
-             ("exploitability", render_exploit), ("census", render_tournament), ("movies", render_movies),
+             ("exploitability", render_exploit), ("census", render_tournament),
+             ("training census", render_training_census), ("schemes", render_schemes),
+             ("movies", render_movies),
              ("README", render_readme)]

@@ -7,7 +7,10 @@
 * :func:`fig4`, :func:`fig2a`: the figures of the baseline and learner helpers
   fed from the cached data;
 * :func:`gallery_picks`: Fig. 2(b)-(m) episodes chosen by strategy recognition, from the
-  training runs first, panels left empty from designed controllers (named on the panel);
+  training runs first (their stored trajectories, then the logged games whose labels fit an empty
+  panel, replayed), then from the recorded games of the tournament's targeted best responses
+  against their frozen targets, panels still empty from designed controllers (each game not of a
+  training run named on its panel);
 * :func:`find_switching`: a tailgating -> mirroring episode for Fig. 3, from the
   stored trajectories or else from fresh games of a phase-1 pursuer.
 """
@@ -15,20 +18,22 @@ from __future__ import annotations
 
 import json
 import shutil
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 
 from hydrotheory.core.errors import HydrotheoryError
 from hydrotheory.core.io import atomic_savez, atomic_write_text
-from hydrotheory.learning.phases import train_runs
+from hydrotheory.learning.phases import replay_games, train_runs
 from hydrotheory.learning.runs import load_runs
 import pandas as pd
 from hydrotheory.figures.fig4_pure_pursuit import fig4_pure_pursuit_scan
 from hydrotheory.analysis.baseline import best_persistency
 from hydrotheory.figures.fig2_coevolution import fig2a_coevolution
 from hydrotheory.analysis.designed_games import designed_games
-from hydrotheory.analysis.gallery_picker import describe_episode, fill_gallery, pick_gallery
+from hydrotheory.analysis.gallery_picker import describe_episode, fill_gallery, logged_candidates, pick_in_order
+from hydrotheory.learning.population import stored_response_games
 from hydrotheory.analysis.strategies import MIRRORING, TAILGATING, find_switch, label_segments
 from hydrotheory.figures.fig3_switching import tail_to_mirror_switch
 from tqdm import tqdm
@@ -36,7 +41,8 @@ from hydrotheory.sim.game import play_episode
 from hydrotheory.core.stats import mean_sem
 
 __all__ = ["train", "check_runs", "load", "learned_phase1", "scan_table", "fig4", "fig2a",
-           "gallery_from_runs", "gallery_picks", "switching_episode", "find_switching", "LAST"]
+           "gallery_from_runs", "gallery_picks", "response_summaries", "switching_episode", "find_switching", "LAST",
+           "BEST_RESPONSES"]
 
 #: Episodes at the end of a phase averaged for its performance (Fig. 2a plateaus, Fig. 4 red line).
 LAST = 500
@@ -127,34 +133,82 @@ def fig2a(ctx):
 
 #: Games per designed pair offered to the panels no learned game fills (Fig. 2 fallback).
 DESIGNED_GAMES = 12
+#: Folder of the tournament step holding the targeted best responses and their recorded games.
+BEST_RESPONSES = "best_responses"
 
 
-def gallery_from_runs(runs, params, designed: int = DESIGNED_GAMES, seed: int = 0):
+def response_summaries(games, params) -> list:
+    """``(EpisodeSummary, trajectory)`` of every recorded game of the best responses ``games``
+    (:class:`hydrotheory.learning.population.ResponseGames`), captioned
+    ``<role>'s best response to <target>, game k`` (``evader's best response ...``:
+    :data:`hydrotheory.analysis.gallery_picker.EVADER_RESPONSE`, a game of a trained evader)."""
+    out = []
+    for g in games:
+        for k, traj in enumerate(g.trajectories):
+            s = describe_episode(traj, params, -1, 0, k, bool(g.captured[k]))
+            out.append((replace(s, source=f"{g.role}'s best response to {g.target}, game {k}"), traj))
+    return out
+
+
+def _stored_summaries(runs, params) -> list:
+    return [(describe_episode(t.data, params, t.run, t.phase, t.episode, t.captured), t.data)
+            for r in runs for t in r.trajectories]
+
+
+#: A logged training game is replayed for the gallery only within this many games of its phase.
+REPLAY_LIMIT = 1000
+
+
+def replayed_summaries(runs, params, letters, limit: int = REPLAY_LIMIT) -> list:
+    """``(EpisodeSummary, trajectory)`` of the logged training games that may fill the panels
+    ``letters`` (:func:`hydrotheory.analysis.gallery_picker.logged_candidates`), replayed
+    (:func:`hydrotheory.learning.phases.replay_games`); none if ``letters`` is empty."""
+    out = []
+    for r in runs:
+        if not letters or "labels" not in r.episodes:
+            continue
+        for (run, phase), episodes in logged_candidates(r.episodes, letters, limit).items():
+            for k, T, cap, rows in replay_games(r.path, phase, episodes):
+                out.append((describe_episode(rows, params, run, phase, k, cap), rows))
+    return out
+
+
+def gallery_from_runs(runs, params, designed: int = DESIGNED_GAMES, seed: int = 0, responses=(),
+                      replay: int = REPLAY_LIMIT):
     """Fig. 2(b)-(m) from loaded runs: ({letter: (EpisodeSummary, trajectory) or None}, n labelled).
 
-    Panels no stored trajectory fills are offered ``designed`` games of each designed pair
+    Panels no stored trajectory fills are offered the logged training games whose labels fit them,
+    replayed within the first ``replay`` games of their phase (:func:`replayed_summaries`; 0:
+    none), then the recorded games of the best responses ``responses``
+    (:func:`response_summaries`), then ``designed`` games of each designed pair
     (:func:`hydrotheory.analysis.designed_games.designed_games`, seed ``seed``; 0: none), whose
     captions say ``designed:``; n counts the stored trajectories only."""
-
-    trajs = {}
-    summaries = []
-    for r in runs:
-        for t in r.trajectories:
-            s = describe_episode(t.data, params, t.run, t.phase, t.episode, t.captured)
-            summaries.append(s)
-            trajs[s.key] = t.data
-    chosen = pick_gallery(summaries)
+    stored = _stored_summaries(runs, params)
+    chosen = pick_in_order([s for s, _ in stored])
+    empty = {k for k, v in chosen.items() if v is None}
+    replayed = replayed_summaries(runs, params, empty, replay) if replay else []
+    offered = response_summaries(responses, params)
+    trajs = {s.key: traj for s, traj in stored + replayed + offered}
+    chosen = pick_in_order([s for s, _ in stored], [s for s, _ in replayed], [s for s, _ in offered])
     if designed and any(s is None for s in chosen.values()):
         games = designed_games(params, designed, seed)
         trajs |= {s.key: traj for s, traj in games}
         chosen = fill_gallery(chosen, [s for s, _ in games])
-    return {k: (None if s is None else (s, trajs[s.key])) for k, s in chosen.items()}, len(summaries)
+    return {k: (None if s is None else (s, trajs[s.key])) for k, s in chosen.items()}, len(stored)
+
+
+def _response_games(ctx) -> list:
+    """The recorded best-response games of the cached tournament (none without one)."""
+    if "tournament" not in ctx.work:
+        return []
+    return stored_response_games(Path(ctx.work["tournament"].path) / BEST_RESPONSES)
 
 
 def gallery_picks(ctx):
-    """:func:`gallery_from_runs` on the cached runs (labelled once per reproduce call)."""
+    """:func:`gallery_from_runs` on the cached runs and best responses (labelled once per reproduce call)."""
     if "_gallery" not in ctx.__dict__:
-        ctx.__dict__["_gallery"] = gallery_from_runs(load(ctx), ctx.params, seed=ctx.plan.seed)
+        ctx.__dict__["_gallery"] = gallery_from_runs(load(ctx), ctx.params, seed=ctx.plan.seed,
+                                                     responses=_response_games(ctx))
     return ctx.__dict__["_gallery"]
 
 

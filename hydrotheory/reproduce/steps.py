@@ -19,6 +19,9 @@ exploit        best-response value gaps of run 0's policies                explo
 tournament     cross-play of every phase learner, baseline and             census, cross-play heat map,
                targeted best response, its meta-game and census            README's meta-game
                (:func:`hydrotheory.analysis.tournament.run_tournament`)
+schemes        duality gap of alternating, PSRO and MMD on equal budgets,  schemes figure, README's
+               their final cross-play and census                           comparison section
+               (:func:`hydrotheory.learning.comparison.run_comparison`)
 =============  ==========================================================  ==============================
 
 Each spec holds the parameters, the sizes and seeds of the plan, and a
@@ -47,8 +50,10 @@ from hydrotheory.core.io import atomic_savez
 from hydrotheory.learning.exploit import run_exploitability
 from hydrotheory.learning.runs import run_dir
 from hydrotheory.analysis.tournament import BASELINES, run_tournament
-from hydrotheory.learning.population import population_of_runs, run_directories
+from hydrotheory.learning.population import ResponseStore, population_of_runs, run_directories
 from hydrotheory.reproduce.studies import ArenaGame, learned_arena_game, save_arena_game
+from hydrotheory.core.errors import HydrotheoryError
+from hydrotheory.learning.comparison import Sizes, run_comparison
 
 __all__ = ["STEPS", "available", "unflatten", "audit_spec"]
 
@@ -272,22 +277,44 @@ def step_tournament(ctx):
     p = ctx.plan
     spec = {"training": ctx.work["training"].spec, "episodes": p.tournament_episodes,
             "targets": [list(t) for t in p.tournament_targets], "br_episodes": p.tournament_br_episodes,
-            "baselines": list(BASELINES), "seed": p.seed,
+            "baselines": list(BASELINES), "seed": p.seed, "br_games": p.tournament_br_games,
             "code": code_fingerprint("hydrotheory.analysis.tournament", "hydrotheory.analysis.strategies",
                                      "hydrotheory.analysis.census", "hydrotheory.learning.population",
                                      "hydrotheory.learning.exploit", "hydrotheory.learning.training", *_SIM)}
 
-    def compute(path, resume):  # finished pairs under path/pairs are reused on a resume
+    def compute(path, resume):  # finished pairs under path/pairs and stored best responses are reused
+        store = ResponseStore(path / reproduce_runs.BEST_RESPONSES, p.tournament_br_games)
         population, params = population_of_runs(run_directories([ctx.work["training"].path]), ctx.params,
                                                 BASELINES, p.tournament_targets, p.tournament_br_episodes,
-                                                p.seed, progress=ctx.progress)
+                                                p.seed, progress=ctx.progress, store=store)
         run_tournament(population, params, p.tournament_episodes, p.seed, path, workers=ctx.workers,
                        progress=ctx.progress)
 
     _run(ctx, "tournament", spec, compute, resumable=True)
 
 
+# -- equal-budget comparison of the training schemes by their duality gap ---------------------
+def step_schemes(ctx):
+    sizes = ctx.plan.schemes
+    if sizes is None:
+        return ctx.skip("schemes", "plan.schemes is None")
+    if not isinstance(sizes, Sizes):
+        raise HydrotheoryError(f"plan.schemes must be a hydrotheory.learning.comparison.Sizes or None, "
+                               f"got {type(sizes).__name__}")
+    spec = {"params": ctx.params.to_dict(), "sizes": asdict(sizes),
+            "code": code_fingerprint("hydrotheory.learning.comparison", "hydrotheory.learning.gap",
+                                     "hydrotheory.learning.psro", "hydrotheory.learning.mmd",
+                                     "hydrotheory.learning.phases", "hydrotheory.learning.training",
+                                     "hydrotheory.learning.nac", "hydrotheory.analysis.tournament",
+                                     "hydrotheory.analysis.strategies", "hydrotheory.analysis.census", *_SIM)}
+
+    def compute(path, resume):  # finished units under path/units are reused on a resume
+        run_comparison(ctx.params, sizes, path, workers=ctx.workers, log=ctx.log)
+
+    _run(ctx, "schemes", spec, compute, resumable=True)
+
+
 STEPS = [("audit", step_audit), ("scan", step_scan), ("training", step_training),
          ("switching", step_switching), ("supplementary", step_supplementary), ("arena_game", step_arena_game),
          ("reduced", step_reduced),
-         ("exploit", step_exploit), ("tournament", step_tournament)]
+         ("exploit", step_exploit), ("tournament", step_tournament), ("schemes", step_schemes)]
