@@ -74,7 +74,7 @@ import pandas as pd
 from hydrotheory.physics.geometry import wrap_angle
 from hydrotheory.sim.game import TRAJECTORY_COLUMNS
 from hydrotheory.sim.recognisers import (DEFENSE, LABELS, LINEAR_ESCAPE, MIRRORING, SWITCHING, TAILGATING, TWIRLING,
-                                         Thresholds, episode_labels, label_names, recogniser_constants,
+                                         Thresholds, episode_labels, label_names, pursuer_rows, recogniser_constants,
                                          segment_rows, straightness_rows, switch_rows)
 
 __all__ = ["MIRRORING", "TAILGATING", "SWITCHING", "DEFENSE", "LINEAR_ESCAPE", "TWIRLING", "LABELS",
@@ -152,9 +152,8 @@ def find_switch(traj, params, thresholds: Thresholds | None = None) -> list[Swit
     """Switches between mirroring and tailgating (Fig. 3), in time order."""
     arr = _array(traj)
     rc = recogniser_constants(params, thresholds)
-    segs = sorted(s for s in label_segments(arr, params, thresholds) if s.label in PURSUER_LABELS)
-    rows = np.array([(s.start, s.end, LABELS.index(s.label)) for s in segs], dtype=np.int64).reshape(-1, 3)
-    return [Switch(segs[i].start, float(arr[segs[i].start, _COL["t"]]), segs[i - 1].label, segs[i].label)
+    rows = pursuer_rows(arr, len(arr), rc)            # sorted mirroring and tailgating segments
+    return [Switch(int(rows[i, 0]), float(arr[rows[i, 0], _COL["t"]]), LABELS[rows[i - 1, 2]], LABELS[rows[i, 2]])
             for i in switch_rows(rows, rc.switch_gap)]
 
 

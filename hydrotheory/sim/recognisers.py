@@ -31,7 +31,7 @@ from hydrotheory.physics.geometry import wrap_angle
 from hydrotheory.sim.step import TRAJECTORY_COLUMNS
 
 __all__ = ["MIRRORING", "TAILGATING", "SWITCHING", "DEFENSE", "LINEAR_ESCAPE", "TWIRLING", "LABELS",
-           "UNLABELLED", "Thresholds", "RecogniserConstants", "recogniser_constants", "segment_rows",
+           "UNLABELLED", "Thresholds", "RecogniserConstants", "recogniser_constants", "pursuer_rows", "segment_rows",
            "switch_rows", "episode_labels", "label_bits", "label_names"]
 
 MIRRORING, TAILGATING, SWITCHING = "mirroring", "tailgating", "switching"
@@ -169,7 +169,7 @@ def _relation(rows, n, tol):
 
 
 @jit
-def _pursuer_rows(rows, n, rc):
+def pursuer_rows(rows, n, rc):
     """Mirroring and tailgating segments (start, end, code), sorted by (start, end, code)."""
     rel = _relation(rows, n, rc.tol)
     mir = _held(rel == 1, rc.window, rc.fraction, rc.n_min)
@@ -295,7 +295,7 @@ def _twirl_rows(rows, n, rc):
 def segment_rows(rows, n, rc):
     """Every segment of the first ``n`` rows of a pair's trajectory: (k, 3) rows (start, end, code),
     end exclusive, code the index in :data:`LABELS`; pursuer segments first, sorted."""
-    parts = (_pursuer_rows(rows, n, rc), _defense_rows(rows, n, rc), _escape_rows(rows, n, rc),
+    parts = (pursuer_rows(rows, n, rc), _defense_rows(rows, n, rc), _escape_rows(rows, n, rc),
              _twirl_rows(rows, n, rc))
     total = 0
     for p in parts:
@@ -324,7 +324,7 @@ def switch_rows(pursuer, gap):
 @jit
 def episode_labels(rows, n, rc):
     """The labels of a game (bits of :data:`LABELS`) from its first ``n`` rows."""
-    pursuer = _pursuer_rows(rows, n, rc)
+    pursuer = pursuer_rows(rows, n, rc)
     bits = 0
     for part in (pursuer, _defense_rows(rows, n, rc), _escape_rows(rows, n, rc), _twirl_rows(rows, n, rc)):
         for s in part:
