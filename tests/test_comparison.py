@@ -1,4 +1,11 @@
 """The equal-budget comparison of the training schemes by their duality gap, on short games (Tmax = 2 T0)."""
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+
 import numpy as np
 import pandas as pd
 import pytest
@@ -27,7 +34,8 @@ def tiny(tmp_path_factory):
 
 
 @pytest.mark.parametrize("field, value", [("budget", 5), ("checkpoints", 7), ("br_episodes", 0),
-                                          ("eval_episodes", 1), ("seeds", True), ("crossplay_episodes", 1.5)])
+                                          ("eval_episodes", 1), ("seeds", True), ("crossplay_episodes", 1.5),
+                                          ("final_br_episodes", 0)])
 def test_a_bad_size_is_refused_naming_the_field(field, value):
     with pytest.raises(ParameterError, match=rf"^sizes\.{field} must be"):
         Sizes(**{field: value})
@@ -78,13 +86,23 @@ def test_a_rerun_reuses_every_finished_unit(tiny, monkeypatch):
     assert (tiny / "schemes.csv").read_bytes() == csv
 
 
+def _payload_offset(npz, member: str) -> int:
+    """Offset of a member's stored bytes in a zip file (after its local header)."""
+    import struct
+    import zipfile
+    info = zipfile.ZipFile(npz).getinfo(member)
+    head = npz.read_bytes()[info.header_offset:info.header_offset + 30]
+    name_len, extra_len = struct.unpack("<HH", head[26:30])
+    return info.header_offset + 30 + name_len + extra_len
+
+
 def test_a_damaged_unit_is_recomputed_alone(tiny, tmp_path, monkeypatch):
     import shutil
     out = tmp_path / "copy"
     shutil.copytree(tiny, out)
     victim = out / "units" / "mmd-seed1.npz"
     data = bytearray(victim.read_bytes())
-    data[len(data) // 2] ^= 0xFF
+    data[_payload_offset(victim, "gap.npy") + 130] ^= 0xFF      # a byte of the gap values themselves
     victim.write_bytes(bytes(data))
     done = []
     real = comparison._compute_unit
@@ -170,3 +188,96 @@ def test_two_worker_processes_give_the_same_bytes(tiny, tmp_path):
     run_comparison(SHORT, TINY, tmp_path / "w2", workers=2, log=quiet)
     for name in ("schemes.csv", "crossplay.csv", "census.csv"):
         assert (tmp_path / "w2" / name).read_bytes() == (tiny / name).read_bytes(), name
+
+
+def test_an_interrupted_unit_keeps_its_measured_gaps_and_ends_with_the_same_bytes(tiny, tmp_path, monkeypatch):
+    """A failure during the second gap of a unit leaves its work folder; the rerun measures only what is missing."""
+    out, calls = tmp_path / "cut", []
+    real = comparison.duality_gap
+
+    def failing(*a, **k):
+        calls.append(k["seed"])
+        if len(calls) == 3:             # uniform k=0, alternating-seed0 k=1, then its k=2 fails
+            raise RuntimeError("killed")
+        return real(*a, **k)
+
+    monkeypatch.setattr(comparison, "duality_gap", failing)
+    with pytest.raises(RuntimeError, match="killed"):
+        run_comparison(SHORT, TINY, out, log=quiet)
+    work = out / ".work" / "alternating-seed0"
+    assert (work / "gap1.json").exists() and not (work / "gap2.json").exists()
+    assert (work / "run" / "manifest.json").exists()
+    calls.clear()
+    monkeypatch.setattr(comparison, "duality_gap", lambda *a, **k: calls.append(k["seed"]) or real(*a, **k))
+    run_comparison(SHORT, TINY, out, log=quiet)
+    # alternating-seed0's k=2, then both checkpoints of the 5 other units
+    assert len(calls) == 1 + 2 * (len(SCHEMES) * TINY.seeds - 1)
+    assert not (out / ".work").exists()
+    for name in ("schemes.csv", "crossplay.csv", "census.csv", "summary.json"):
+        assert (out / name).read_bytes() == (tiny / name).read_bytes(), name
+
+
+def test_a_work_folder_of_another_identity_is_not_reused(tiny, tmp_path, monkeypatch):
+    out = tmp_path / "stale"
+    stale = out / ".work" / "psro-seed0"
+    stale.mkdir(parents=True)
+    (stale / "identity.json").write_text("another comparison")
+    (stale / "gap1.json").write_text('{"gap": 99}')
+    run_comparison(SHORT, TINY, out, log=quiet)
+    for name in ("schemes.csv", "crossplay.csv", "census.csv"):
+        assert (out / name).read_bytes() == (tiny / name).read_bytes(), name
+
+
+def test_the_psro_mixtures_of_an_earlier_iteration_are_those_solved_then():
+    from hydrotheory.learning.psro import PsroPlan, psro_iterations
+    seen = {}
+    state = psro_iterations(SHORT, PsroPlan(iterations=3, episodes=2, eval_episodes=2, seed=4),
+                            on_iteration=lambda i, st: seen.__setitem__(i, st.mixtures()))
+    for i, (p, e) in seen.items():
+        q, f = state.mixtures(i)
+        assert [m.name for m in q.policies] == [m.name for m in p.policies] and len(q.policies) == i + 1
+        np.testing.assert_array_equal(q.weights, p.weights)
+        np.testing.assert_array_equal(f.weights, e.weights)
+        for a, b in zip(q.policies + f.policies, p.policies + e.policies):
+            np.testing.assert_array_equal(a.xi, b.xi)
+    with pytest.raises(Exception, match=r"iteration must lie in \[0, 3\]"):
+        state.mixtures(4)
+
+
+def test_kill_9_during_training_then_rerun_gives_the_same_bytes(tmp_path, monkeypatch):
+    args = ["--size", "smoke", "--schemes", "alternating", "--budget", "6000", "--seeds", "1",
+            "--final-br-episodes", "4", "--set", "game.Tmax_over_T0=2"]
+    ref, hit = tmp_path / "ref", tmp_path / "hit"
+    assert main(["--out", str(ref), *args]) == 0
+    proc = subprocess.Popen([sys.executable, "-m", "hydrotheory.learning.comparison", "--out", str(hit), *args],
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
+    run = hit / ".work" / "alternating-seed0" / "run"
+    deadline, killed = time.time() + 120, False
+    try:
+        while time.time() < deadline and proc.poll() is None:
+            if (run / "checkpoint.npz").exists():
+                os.killpg(proc.pid, signal.SIGKILL)
+                killed = True
+                break
+            time.sleep(0.005)
+    finally:
+        if proc.poll() is None and not killed:
+            os.killpg(proc.pid, signal.SIGKILL)
+        proc.wait()
+    assert killed, "the comparison finished or never checkpointed before it could be killed"
+    assert not (hit / "units" / "alternating-seed0.npz").exists()
+    resumed = []
+    real = comparison.train_run
+
+    def spy(*a, **k):
+        d = real(*a, **k)
+        resumed.append(len(json.loads((d / "manifest.json").read_text())["resumed"]))
+        return d
+
+    monkeypatch.setattr(comparison, "train_run", spy)
+    assert main(["--out", str(hit), *args]) == 0
+    assert resumed == [1]                       # continued from the killed run's checkpoint
+    table = pd.read_csv(hit / "schemes.csv")
+    assert table.set_index("checkpoint").br_episodes.to_dict() == {0: 3, 1: 3, 2: 4}   # the goal's budget last
+    for name in ("schemes.csv", "crossplay.csv", "census.csv", "summary.json"):
+        assert (hit / name).read_bytes() == (ref / name).read_bytes(), name

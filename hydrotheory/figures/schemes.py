@@ -45,10 +45,11 @@ def _gap_panel(ax, table) -> None:
         line, = ax.plot(s.x, s["mean"], marker="o", ms=3, label=f"{scheme} ({g.seed.nunique()} seeds)")
         ax.fill_between(s.x, s.lo, s.hi, color=line.get_color(), alpha=0.2, lw=0)
     ax.axhline(GOAL, color="0.4", ls="--", lw=0.8, label=f"goal G = {GOAL}")
-    b = table.iloc[0]
+    b, last = table.iloc[0], int(table[table.checkpoint == table.checkpoint.max()].br_episodes.iloc[0])
+    br = f"{int(b.br_episodes)}" + ("" if last == int(b.br_episodes) else f" ({last} last)")
     ax.set_xlabel("training games per run")
     ax.set_ylabel("duality gap G (units of Tmax)")
-    ax.set_title(f"(a) G; best responses of {int(b.br_episodes)} games, {int(b.eval_episodes)} eval games")
+    ax.set_title(f"(a) G; best responses of {br} games, {int(b.eval_episodes)} eval games")
     ax.set_ylim(bottom=min(0.0, float(table.G.min())))
     ax.legend(frameon=False)
 

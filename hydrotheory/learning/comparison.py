@@ -17,9 +17,10 @@ alternating, the same number of games of MMD, and PSRO iteration round(I k / C);
 is the uniform pair xi = 0, common to all schemes and seeds, so its gap is measured once.  At
 every checkpoint :func:`hydrotheory.learning.gap.duality_gap` measures
 ``G = max_e V(P, e) - min_p V(p, E)`` with best responses of ``br_episodes`` games and
-``eval_episodes`` evaluation games, seed ``child_seed(gap_seed, k)`` for every scheme and
-training seed (common random numbers).  G is a lower bound that grows with the best-response
-budget, which is stated with every number.
+``eval_episodes`` evaluation games (the last checkpoint: ``final_br_episodes``, the budget of the
+goal), seed ``child_seed(gap_seed, k)`` for every scheme and training seed (common random
+numbers).  G is a lower bound that grows with the best-response budget, which is stated with
+every number.
 
 Then every scheme's final pursuer plays every scheme's final evader (the uniform mixture of the
 final policies of its seeds; a PSRO side is a mixture already), ``crossplay_episodes`` games per
@@ -53,6 +54,11 @@ Output folder (every file written atomically)::
                                         a SHA-256 over its arrays; a unit whose file is intact
                                         and whose identity matches is reused, any other is
                                         recomputed and replaces the old file only when complete
+    .work/<unit>/                       a unit in progress, kept when the computation is killed: its
+                                        training run (resumed from its last checkpoint, byte-identical
+                                        to an uninterrupted one) and one gap<k>.json per checkpoint
+                                        measured; reused only under the same identity, removed once
+                                        the unit file is written
     units/crossplay.npz                 the final cross-play and census games, keyed likewise
     schemes.csv                         scheme, seed, checkpoint, training_episodes, G, G_sem,
                                         upper, lower, value, br_episodes, eval_episodes
@@ -62,7 +68,7 @@ Output folder (every file written atomically)::
     schemes.png, schemes.pdf            :func:`hydrotheory.figures.schemes.schemes_figure` (when
                                         drawn by that module; ``make figures`` draws its own copy)
     README.md                           generated from the csv files
-    manifest.json                       command, sizes, wall times, size and SHA-256 of every file
+    manifest.json                       command, git commit, sizes, wall times, size and SHA-256 of every file
 """
 from __future__ import annotations
 
@@ -91,10 +97,12 @@ from hydrotheory.core.errors import HydrotheoryError, ParameterError
 from hydrotheory.core.io import atomic_savez, atomic_write_text, file_record
 from hydrotheory.core.params import Params
 from hydrotheory.core.seeding import child_seed
-from hydrotheory.learning.gap import duality_gap, mixed_value
+from hydrotheory.learning.gap import GapResult, duality_gap, mixed_value
 from hydrotheory.learning.mmd import MmdConfig, load_mmd_policies, train_mmd_run
 from hydrotheory.learning.phases import train_run
-from hydrotheory.learning.psro import PsroPlan, psro_iterations
+from hydrotheory.learning.psro import PsroPlan, write_psro_run
+from hydrotheory.learning.psro import read_checkpoint as read_psro_checkpoint
+from hydrotheory.learning import runs
 from hydrotheory.learning.runs import policy_path
 from hydrotheory.physics.sensing import feature_width
 
@@ -124,30 +132,44 @@ class Sizes:
     eval_episodes: training and evaluation games of each best response of the gap; seeds: training
     seeds 0 .. seeds - 1 per scheme; psro_iterations / psro_eval_episodes: PSRO rounds and games
     per meta-game entry; crossplay_episodes: games per pair of the final cross-play and per seed
-    of the census; gap_seed: root seed of the gaps, the cross-play and the census.
+    of the census; gap_seed: root seed of the gaps, the cross-play and the census;
+    final_br_episodes: best-response games at the last checkpoint (None: ``br_episodes``), where
+    the goal is judged.
+
+    The defaults are the paper's budget: 30000 training games per run, best responses of 3000 games
+    at every checkpoint; ``SIZES["paper"]`` raises the last to the goal's 10000.
     """
 
     budget: int = 30000
-    checkpoints: int = 6
+    checkpoints: int = 3
     br_episodes: int = 3000
     eval_episodes: int = 500
     seeds: int = 3
     psro_iterations: int = 15
-    psro_eval_episodes: int = 200
+    psro_eval_episodes: int = 50
     crossplay_episodes: int = 200
     gap_seed: int = 2023
+    final_br_episodes: int | None = None
 
     def __post_init__(self):
         bounds = {"budget": (PHASES, 10**7), "checkpoints": (1, PHASES), "br_episodes": (1, 10**7),
                   "eval_episodes": (2, 10**7), "seeds": (1, 100), "psro_iterations": (1, 1000),
-                  "psro_eval_episodes": (2, 10**6), "crossplay_episodes": (1, 10**6), "gap_seed": (0, 2**63 - 1)}
+                  "psro_eval_episodes": (2, 10**6), "crossplay_episodes": (1, 10**6), "gap_seed": (0, 2**63 - 1),
+                  "final_br_episodes": (1, 10**7)}
         for name, (lo, hi) in bounds.items():
             v = getattr(self, name)
+            if name == "final_br_episodes" and v is None:
+                continue
             if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or not lo <= v <= hi:
                 raise ParameterError(f"sizes.{name} must be an integer in [{lo}, {hi}], got {v!r}")
         if self.psro_iterations < self.checkpoints or 2 * self.psro_iterations > self.budget:
             raise ParameterError(f"sizes.psro_iterations must lie in [checkpoints, budget / 2] = "
                                  f"[{self.checkpoints}, {self.budget // 2}], got {self.psro_iterations}")
+
+    def br_games(self, k: int) -> int:
+        """Best-response training games of the gap at checkpoint k (0 .. checkpoints)."""
+        last = self.br_episodes if self.final_br_episodes is None else self.final_br_episodes
+        return last if k == self.checkpoints else self.br_episodes
 
     @property
     def phase_games(self) -> int:
@@ -160,15 +182,18 @@ class Sizes:
         return max(1, round(self.budget / (2 * self.psro_iterations)))
 
     def text(self) -> str:
+        final = ("" if self.br_games(self.checkpoints) == self.br_episodes
+                 else f" ({self.br_games(self.checkpoints)} at the last)")
         return (f"{self.budget} training games per run, {self.seeds} seeds per scheme, G at {self.checkpoints} "
-                f"checkpoints with best responses of {self.br_episodes} games and {self.eval_episodes} evaluation "
-                f"games, PSRO {self.psro_iterations} iterations (responses of {self.response_games} games, "
+                f"checkpoints with best responses of {self.br_episodes} games{final} and {self.eval_episodes} "
+                f"evaluation games, PSRO {self.psro_iterations} iterations (responses of {self.response_games} games, "
                 f"{self.psro_eval_episodes} games per meta-game entry), final cross-play {self.crossplay_episodes} "
                 f"games per pair, gap seed {self.gap_seed}")
 
 
 #: Named sizes: ``smoke`` for tests and ``reproduce --quick``, ``small`` for ``make figures``,
-#: ``large`` for the committed study (about 45 minutes on one core), ``paper`` the full budget.
+#: ``large`` for the committed study (about 45 minutes on one core), ``paper`` the full budget
+#: (hours on two cores; resumable).
 SIZES = {
     "smoke": Sizes(budget=12, checkpoints=2, br_episodes=3, eval_episodes=3, seeds=2, psro_iterations=2,
                    psro_eval_episodes=2, crossplay_episodes=3),
@@ -176,8 +201,10 @@ SIZES = {
                    psro_eval_episodes=10, crossplay_episodes=20),
     "large": Sizes(budget=2400, checkpoints=3, br_episodes=500, eval_episodes=80, seeds=3, psro_iterations=6,
                    psro_eval_episodes=20, crossplay_episodes=60),
-    "paper": Sizes(),
+    "paper": Sizes(final_br_episodes=10000),
 }
+#: Games between the checkpoints of a training run inside a unit: what a kill can cost.
+_RESUME_EVERY = 1000
 
 
 # -- the checkpoints of each scheme: (training games, pursuer, evader) -----------------------------
@@ -193,7 +220,7 @@ def _chunks(sizes: Sizes) -> list[int]:
 def _alternating(params, seed, sizes, work: Path) -> list:
     M = sizes.phase_games
     d = train_run(params, work / "run", run=0, seed=seed, phases=PHASES, episodes_per_phase=M, progress=False,
-                  checkpoint_every=M, trajectory_every=M, trajectory_last=0)
+                  checkpoint_every=min(M, _RESUME_EVERY), trajectory_every=M, trajectory_last=0, resume=True)
     return [(j * M, load_policy(policy_path(d, j, "pursuer")), load_policy(policy_path(d, j, "evader")))
             for j in _chunks(sizes)]
 
@@ -201,7 +228,7 @@ def _alternating(params, seed, sizes, work: Path) -> list:
 def _mmd(params, seed, sizes, work: Path) -> list:
     M = sizes.phase_games
     d = train_mmd_run(params, work / "run", MmdConfig(), seed=seed, phases=PHASES, episodes_per_phase=M,
-                      checkpoint_every=M)
+                      checkpoint_every=min(M, _RESUME_EVERY), resume=True)
     out = []
     for j in _chunks(sizes):
         pol = load_mmd_policies(d, j * M)
@@ -211,16 +238,11 @@ def _mmd(params, seed, sizes, work: Path) -> list:
 
 def _psro(params, seed, sizes, work: Path) -> list:
     I, e = sizes.psro_iterations, sizes.response_games
-    wanted = {round(I * k / sizes.checkpoints) for k in range(1, sizes.checkpoints + 1)}
-    out = []
-
-    def keep(i, state):
-        if i in wanted:
-            out.append((2 * i * e, *state.mixtures()))
-
-    psro_iterations(params, PsroPlan(iterations=I, episodes=e, eval_episodes=sizes.psro_eval_episodes,
-                                     seed=child_seed(seed, 0)), on_iteration=keep)
-    return out
+    plan = PsroPlan(iterations=I, episodes=e, eval_episodes=sizes.psro_eval_episodes, seed=child_seed(seed, 0))
+    d = write_psro_run(params, work / "run", plan, resume=True)
+    state = read_psro_checkpoint(d, params, plan)
+    return [(2 * i * e, *state.mixtures(i)) for i in (round(I * k / sizes.checkpoints)
+                                                      for k in range(1, sizes.checkpoints + 1))]
 
 
 _TRAIN = {"alternating": _alternating, "mmd": _mmd, "psro": _psro}
@@ -292,29 +314,62 @@ def _side(arrays: dict, prefix: str, name: str) -> Mixture:
                    arrays[f"{prefix}_weights"], name=name)
 
 
+def _scratch(d: Path, identity: str, fresh: bool = False) -> Path:
+    """The work folder of a unit: kept if it belongs to this identity, else emptied and stamped."""
+    stamp = d / "identity.json"
+    try:
+        if not fresh and stamp.read_text() == identity:
+            return d
+    except (OSError, UnicodeDecodeError):
+        pass
+    shutil.rmtree(d, ignore_errors=True)
+    d.mkdir(parents=True)
+    atomic_write_text(stamp, identity)
+    return d
+
+
+def _points(unit: _Unit, params: Params, sizes: Sizes, scratch: Path, identity: str) -> list:
+    """(training games, pursuer, evader) at each checkpoint; a training run that cannot be resumed
+    (damaged beyond repair) is started again once."""
+    if unit.scheme == "uniform":
+        u = _uniform(params)
+        return [(0, u, u)]
+    try:
+        return _TRAIN[unit.scheme](params, unit.seed, sizes, scratch)
+    except HydrotheoryError:
+        return _TRAIN[unit.scheme](params, unit.seed, sizes, _scratch(scratch, identity, fresh=True))
+
+
+def _gap(params: Params, sizes: Sizes, k: int, pair: tuple, scratch: Path) -> GapResult:
+    """The gap at checkpoint k, read from ``gap<k>.json`` of the work folder when measured before."""
+    path = scratch / f"gap{k}.json"
+    try:
+        return GapResult(**json.loads(path.read_text()))
+    except (OSError, ValueError, TypeError):
+        pass
+    g = duality_gap(params, pair[0], pair[1], episodes=sizes.br_games(k), eval_episodes=sizes.eval_episodes,
+                    seed=child_seed(sizes.gap_seed, k))
+    atomic_write_text(path, json.dumps(g.as_dict()))
+    return g
+
+
 def _compute_unit(job) -> tuple[str, float]:
-    """Process entry: train one unit, measure its gaps, write its file; returns (stem, wall s)."""
+    """Process entry: train one unit, measure its gaps, write its file; returns (stem, wall s).
+
+    Its work folder survives a kill, so a rerun resumes the training from its last checkpoint and
+    skips the gaps already measured; the numbers are those of an uninterrupted computation."""
     unit, params, sizes, identity, path, work = job
     t0 = time.perf_counter()
-    scratch = Path(work) / unit.stem
-    shutil.rmtree(scratch, ignore_errors=True)
-    scratch.mkdir(parents=True)
-    try:
-        if unit.scheme == "uniform":
-            u = _uniform(params)
-            points, ks = [(0, u, u)], [0]
-        else:
-            points = _TRAIN[unit.scheme](params, unit.seed, sizes, scratch)
-            ks = list(range(1, sizes.checkpoints + 1))
-        gaps = [duality_gap(params, P, E, episodes=sizes.br_episodes, eval_episodes=sizes.eval_episodes,
-                            seed=child_seed(sizes.gap_seed, k)) for k, (_, P, E) in zip(ks, points)]
-    finally:
-        shutil.rmtree(scratch, ignore_errors=True)
+    scratch = _scratch(Path(work) / unit.stem, identity)
+    points = _points(unit, params, sizes, scratch, identity)
+    ks = [0] if unit.scheme == "uniform" else list(range(1, sizes.checkpoints + 1))
+    gaps = [_gap(params, sizes, k, (P, E), scratch) for k, (_, P, E) in zip(ks, points)]
     arrays = {"identity": np.array(identity), "checkpoint": np.array(ks, dtype=np.int64),
               "training_episodes": np.array([g for g, _, _ in points], dtype=np.int64),
               **{f: np.array([getattr(g, f) for g in gaps], dtype=np.float64) for f in _GAP_FIELDS},
               **_side_arrays("pursuer", points[-1][1]), **_side_arrays("evader", points[-1][2])}
     _write_unit(Path(path), arrays)
+    shutil.rmtree(scratch, ignore_errors=True)
     return unit.stem, time.perf_counter() - t0
 
 
@@ -411,7 +466,8 @@ def _gap_table(units: dict, sizes: Sizes, schemes) -> pd.DataFrame:
                              "training_episodes": int(src["training_episodes"][i]),
                              "G": float(src["gap"][i]), "G_sem": float(src["gap_sem"][i]),
                              "upper": float(src["upper"][i]), "lower": float(src["lower"][i]),
-                             "value": float(src["value"][i]), "br_episodes": sizes.br_episodes,
+                             "value": float(src["value"][i]),
+                             "br_episodes": sizes.br_games(int(src["checkpoint"][i])),
                              "eval_episodes": sizes.eval_episodes})
     return pd.DataFrame(rows, columns=list(CSV_COLUMNS))
 
@@ -455,7 +511,9 @@ def summary_lines(table: pd.DataFrame, crossplay: pd.DataFrame, census: pd.DataF
     first = table.iloc[0]
     ks = sorted(table.checkpoint.unique())
     games = table.groupby("checkpoint").training_episodes.apply(lambda x: "/".join(map(str, sorted(set(x)))))
-    lines = [f"Duality gap G (units of Tmax; best responses of {int(first.br_episodes)} training games, "
+    last_br = int(table[table.checkpoint == table.checkpoint.max()].br_episodes.iloc[0])
+    br = f"{int(first.br_episodes)}" + ("" if last_br == int(first.br_episodes) else f" ({last_br} at the last checkpoint)")
+    lines = [f"Duality gap G (units of Tmax; best responses of {br} training games, "
              f"{int(first.eval_episodes)} evaluation games; G is a lower bound that grows with that budget) at each "
              "checkpoint, +- its standard error.  Training games at the checkpoints: "
              + "; ".join(f"{k}: {games[k]}" for k in ks) + " (alternating and MMD / PSRO where they differ).", "",
@@ -601,7 +659,7 @@ def _write_outputs(out, params, sizes, schemes, table, final, best, command, fig
     records = {f: file_record(out / f) for f in files}
     stems = [u.stem for u in _units(sizes, schemes)] + ["crossplay"]
     records.update({f"units/{stem}.npz": file_record(out / "units" / f"{stem}.npz") for stem in stems})
-    atomic_write_text(out / "manifest.json", json.dumps({"command": command, "sizes": asdict(sizes),
+    atomic_write_text(out / "manifest.json", json.dumps({"command": command, "git": runs._git_state(), "sizes": asdict(sizes),
                                                          "params": params.to_dict(), "wall_s": walls,
                                                          "files": records}, indent=2, default=float) + "\n")
     return summary

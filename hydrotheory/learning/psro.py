@@ -88,10 +88,19 @@ class PsroState:
     matrix: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
     history: list = field(default_factory=list)     # per iteration: value, mixtures, training games so far
 
-    def mixtures(self) -> tuple[Mixture, Mixture]:
-        sol = solve_zero_sum(self.matrix)
-        return (Mixture(tuple(self.pursuers), sol.row_mixture, name="psro-pursuers"),
-                Mixture(tuple(self.evaders), sol.col_mixture, name="psro-evaders"))
+    def mixtures(self, iteration: int | None = None) -> tuple[Mixture, Mixture]:
+        """The meta-Nash mixtures now, or those solved after ``iteration`` (read from the history:
+        the populations then were the first iteration + 1 members)."""
+        if iteration is None:
+            sol = solve_zero_sum(self.matrix)
+            rows, cols, n = sol.row_mixture, sol.col_mixture, len(self.pursuers)
+        else:
+            if not 0 <= iteration < len(self.history):
+                raise HydrotheoryError(f"iteration must lie in [0, {len(self.history) - 1}], got {iteration}")
+            h, n = self.history[iteration], iteration + 1
+            rows, cols = np.array(h["pursuer_mixture"]), np.array(h["evader_mixture"])
+        return (Mixture(tuple(self.pursuers[:n]), rows, name="psro-pursuers"),
+                Mixture(tuple(self.evaders[:n]), cols, name="psro-evaders"))
 
 
 def _uniform(params: Params) -> Policy:
