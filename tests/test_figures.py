@@ -14,7 +14,7 @@ from matplotlib.patches import Arc, Circle
 
 from hydrotheory.figures import style
 from hydrotheory.figures.fig1_model import dipole_flow_grid, fig1_model, sketch_game
-from hydrotheory.figures.fig2_gallery import fig2_gallery
+from hydrotheory.figures.fig2_gallery import fig2_gallery, panel_title, title_room
 from hydrotheory.figures.fig3_switching import bearing_sum_shifted, fig3_switching, tail_to_mirror_switch
 from hydrotheory.figures.fig5_angles import fig5_angles
 from hydrotheory.analysis.gallery_picker import EpisodeSummary
@@ -137,6 +137,35 @@ def test_gallery_panels(game):
             assert np.all(np.diff(lc.get_array()) > 0)  # colour follows time
         else:
             assert "empty" in texts
+    matplotlib.pyplot.close(fig)
+
+
+def test_gallery_panels_keep_their_shape_titles_and_unit_bar_inside(game):
+    """A long title wraps instead of narrowing its panel; a short track still leaves room for the bar."""
+    k, res = game
+    s = EpisodeSummary(1, 2, 42, True, 0.1, {"mirroring": 1.0})
+    small = res.trajectory.copy()
+    small[:, [1, 2, 4, 5]] = 0.05 * small[:, [1, 2, 4, 5]]          # a track far shorter than the bar
+    long = EpisodeSummary(1, 2, 42, True, 0.1, {"mirroring": 1.0}, source="evader's best response to "
+                          "pure-pursuit:400, game 7")
+    fig = fig2_gallery({"b": (s, small), "i": (long, res.trajectory)})
+    fig.canvas.draw()
+    renderer = fig.canvas.get_renderer()
+    visible = [ax for ax in fig.axes if ax.get_visible()]
+    rows = sorted({round(ax.get_window_extent(renderer).y0) for ax in visible})
+    for ax in visible:
+        box = ax.get_window_extent(renderer)
+        assert 0.6 < box.height / box.width < 1.7, ax.get_gid()
+        title = panel_title(ax).get_window_extent(renderer)
+        assert title.x1 <= title_room(ax, fig, renderer) <= fig.bbox.x1, ax.get_gid()
+        above = [o.get_window_extent(renderer) for o in visible if o.get_window_extent(renderer).y0 > box.y1]
+        assert all(title.y1 <= o.y0 for o in above) and title.y1 <= fig.bbox.y1, ax.get_gid()
+    assert len(rows) == 2 and "\n" in panel_title(panel(fig, "i")).get_text()      # the long one wrapped
+    for letter in "bi":
+        ax = panel(fig, letter)
+        bar = next(a for a in ax.artists if a.get_gid() == "unit-bar").get_window_extent(renderer)
+        box = ax.get_window_extent(renderer)
+        assert box.x0 <= bar.x0 and bar.x1 <= box.x1 and box.y0 <= bar.y0 and bar.y1 <= box.y1, letter
     matplotlib.pyplot.close(fig)
 
 

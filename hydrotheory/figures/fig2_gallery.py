@@ -9,18 +9,22 @@ training run fills may show a recorded game of a targeted best response against 
 (:mod:`hydrotheory.analysis.designed_games`), its caption in brown starting "designed:".
 (b)-(g) are games the pursuer wins, (h)-(m) games the evader wins.  Captions are wrapped at
 words to the panel's width once the layout is fixed (in a very narrow panel, set smaller), so a
-long source stays inside its panel.
+long source stays inside its panel; so are the titles.  Captions and titles are kept out of the
+layout: a long line in the layout makes it narrow its panel until the line fits the column.  Each view spans
+at least 1.6 bar lengths both ways, so the scale bar and its label stay inside the panel.
 """
 from __future__ import annotations
 
 import textwrap
+
+from matplotlib.text import Text
 
 from hydrotheory.figures import style
 from hydrotheory.analysis.designed_games import DESIGNED
 from hydrotheory.analysis.gallery_picker import PANELS
 from hydrotheory.figures.tracks import draw_game, unit_bar
 
-__all__ = ["fig2_gallery"]
+__all__ = ["fig2_gallery", "panel_title", "title_room"]
 
 
 def _panel(ax, rule, pick, unit):
@@ -29,7 +33,8 @@ def _panel(ax, rule, pick, unit):
     ax.set_yticks([])
     for side in ("top", "right"):
         ax.spines[side].set_visible(True)
-    ax.set_title(f"({rule.letter}) {rule.title}", loc="left", fontsize=6, pad=2)
+    title = ax.set_title(f"({rule.letter}) {rule.title}", loc="left", fontsize=6, pad=2, gid="title")
+    title.set_in_layout(False)          # wrapped to the panel after the layout, not the panel shrunk to it
     if pick is None:
         ax.text(0.5, 0.5, "no episode\nrecognised", transform=ax.transAxes, ha="center", va="center",
                 fontsize=6, color="0.5", gid="empty")
@@ -41,13 +46,53 @@ def _panel(ax, rule, pick, unit):
     if designed:      # a designed-controller game, not a learned one: said on the panel, in colour
         caption = caption.replace(": ", ":\n", 1).replace(" vs ", "\nvs ")
     ax.text(0.03, 0.97, caption, transform=ax.transAxes, ha="left", va="top", fontsize=5,
-            color="tab:brown" if designed else "black", gid="caption designed" if designed else "caption")
+            color="tab:brown" if designed else "black", gid="caption designed" if designed else "caption"
+            ).set_in_layout(False)           # wrapped to the panel after the layout, as the title
     ax.margins(0.08)
+    _at_least(ax, _MIN_SPAN * unit)
     unit_bar(ax, unit, f"{unit:g}")
+
+
+#: Smallest view, in units of the scale bar, each way: the bar and its label fit inside the panel.
+_MIN_SPAN = 1.6
+
+
+def _at_least(ax, span: float) -> None:
+    """Grow the data limits about their centre to at least ``span`` data units in x and in y (the
+    equal aspect then only widens one of them further; the view stays autoscaled)."""
+    box = ax.dataLim
+    cx, cy = 0.5 * (box.x0 + box.x1), 0.5 * (box.y0 + box.y1)
+    ax.update_datalim([(cx - 0.5 * span, cy - 0.5 * span), (cx + 0.5 * span, cy + 0.5 * span)])
+    ax.autoscale_view()
 
 
 def _is_caption(text) -> bool:
     return (text.get_gid() or "").startswith("caption")
+
+
+def panel_title(ax) -> Text:
+    """The panel's title (a left title: not ``ax.title``, which is the centred one)."""
+    return next(c for c in ax.get_children() if isinstance(c, Text) and c.get_gid() == "title")
+
+
+def _fit_title(ax, right: float, renderer) -> None:
+    """Wrap the panel's title at words until it ends left of ``right`` (display units)."""
+    title = panel_title(ax)
+    words = title.get_text()
+    for width in range(len(words), 9, -1):
+        title.set_text(textwrap.fill(words, width, break_long_words=False))
+        if title.get_window_extent(renderer).x1 <= right:
+            return
+
+
+def title_room(ax, fig, renderer) -> float:
+    """Right end allowed to a panel's title: short of the next panel of its row, or of the figure."""
+    box = ax.get_window_extent(renderer)
+    starts = [o.get_window_extent(renderer).x0 for o in fig.axes
+              if o is not ax and o.get_visible() and abs(o.get_window_extent(renderer).y0 - box.y0) < 1
+              and o.get_window_extent(renderer).x0 > box.x0]
+    gap = (min(starts) - box.x1) if starts else fig.bbox.x1 - box.x1
+    return box.x1 + 0.7 * gap
 
 
 def _fit_caption(text, ax, renderer, narrowest: int = 10, smallest: float = 3.0) -> None:
@@ -70,6 +115,8 @@ def _fit_caption(text, ax, renderer, narrowest: int = 10, smallest: float = 3.0)
 def _fit_captions(fig) -> None:
     renderer = fig.canvas.get_renderer()
     for ax in fig.axes:
+        if ax.get_visible():
+            _fit_title(ax, title_room(ax, fig, renderer), renderer)
         for text in ax.texts:
             if _is_caption(text):
                 _fit_caption(text, ax, renderer)
@@ -88,6 +135,8 @@ def fig2_gallery(picks, unit=1.0, panels=PANELS):
         _panel(ax, rule, picks.get(rule.letter), unit)
     for ax in list(axes.flat)[n:]:
         ax.set_visible(False)
-    fig.tight_layout(pad=0.3, w_pad=0.4, h_pad=0.6)
+    # room above each row for a title of two lines (titles are left out of the layout)
+    top = 1.0 - 2.6 * 6 / 72 / fig.get_figheight()
+    fig.tight_layout(pad=0.3, w_pad=0.8, h_pad=2.2, rect=(0.0, 0.0, 1.0, top))
     _fit_captions(fig)
     return fig
