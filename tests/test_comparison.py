@@ -168,6 +168,9 @@ def test_the_reproduce_step_caches_draws_and_reports_the_comparison(tiny, tmp_pa
     table = pd.read_csv(tiny / "schemes.csv")
     last = table[(table.scheme == "psro") & (table.seed == 1)].sort_values("checkpoint").iloc[-1]
     assert "## Learning toward the equilibrium" in text and f"{last.G:.3f} +- {last.G_sem:.3f}" in text
+    for size, folder in (("large", "schemes"), ("paper", "schemes-paper")):   # no committed study in tmp_path
+        assert f"--out paper_figures/studies/{folder} --size {size}" in text
+        assert f"(no outputs of it in `studies/{folder}/`)" in text
     step_schemes(ctx)
     assert ctx.work["schemes"].reused
 

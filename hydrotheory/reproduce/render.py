@@ -277,21 +277,27 @@ def render_schemes(ctx):
           t0, f"sizes: {ctx.plan.schemes.text()}")
 
 
-#: The committed larger comparison (its README states the command and sizes).
-SCHEMES_STUDY = "studies/schemes"
-SCHEMES_COMMAND = f"python -m hydrotheory.figures.schemes --out paper_figures/{SCHEMES_STUDY} --size large"
+#: The committed larger comparisons (each README states its command and sizes).
+SCHEMES_STUDIES = {size: (f"studies/{folder}", f"python -m hydrotheory.figures.schemes --out paper_figures/studies/"
+                          f"{folder} --size {size}" + (" --workers 2" if size == "paper" else ""))
+                   for size, folder in (("large", "schemes"), ("paper", "schemes-paper"))}
+
+
+def _study_line(ctx, size: str) -> str:
+    folder, command = SCHEMES_STUDIES[size]
+    kept = ctx.final_dir is not None and (ctx.final_dir / folder / "README.md").is_file()
+    return (f"The {size} size is one command, `{command}`" + (f"; its committed results: `{folder}/README.md`."
+                                                             if kept else f" (no outputs of it in `{folder}/`)."))
 
 
 def _schemes_section(ctx) -> list[str]:
-    """The comparison at the plan's size, with the command of the larger one."""
+    """The comparison at the plan's size, with the commands of the larger ones."""
     if "schemes" not in ctx.work:
         return []
-    kept = ctx.final_dir is not None and (ctx.final_dir / SCHEMES_STUDY / "README.md").is_file()
     return ["", "## Learning toward the equilibrium: alternating, PSRO and MMD by their duality gap", "",
             f"Equal training budgets, at a stated small size ({ctx.plan.schemes.text()}); figure "
-            "[schemes.png](schemes.png).  The larger size is one command, `" + SCHEMES_COMMAND + "`"
-            + (f"; its committed results: `{SCHEMES_STUDY}/README.md`." if kept else
-               f" (no outputs of it in `{SCHEMES_STUDY}/`)."), "", *summary_lines(*_schemes_tables(ctx))]
+            "[schemes.png](schemes.png).  " + "  ".join(_study_line(ctx, size) for size in SCHEMES_STUDIES), "",
+            *summary_lines(*_schemes_tables(ctx))]
 
 
 def render_movies(ctx):
