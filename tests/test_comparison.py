@@ -1,14 +1,12 @@
 """The equal-budget comparison of the training schemes by their duality gap, on short games (Tmax = 2 T0)."""
 import json
-import os
-import signal
-import subprocess
 import sys
-import time
 
 import numpy as np
 import pandas as pd
 import pytest
+
+from kill9 import kill_after_checkpoint
 
 from hydrotheory.core.errors import ParameterError
 from hydrotheory.core.params import Params
@@ -252,21 +250,9 @@ def test_kill_9_during_training_then_rerun_gives_the_same_bytes(tmp_path, monkey
             "--final-br-episodes", "4", "--set", "game.Tmax_over_T0=2"]
     ref, hit = tmp_path / "ref", tmp_path / "hit"
     assert main(["--out", str(ref), *args]) == 0
-    proc = subprocess.Popen([sys.executable, "-m", "hydrotheory.learning.comparison", "--out", str(hit), *args],
-                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
-    run = hit / ".work" / "alternating-seed0" / "run"
-    deadline, killed = time.time() + 120, False
-    try:
-        while time.time() < deadline and proc.poll() is None:
-            if (run / "checkpoint.npz").exists():
-                os.killpg(proc.pid, signal.SIGKILL)
-                killed = True
-                break
-            time.sleep(0.005)
-    finally:
-        if proc.poll() is None and not killed:
-            os.killpg(proc.pid, signal.SIGKILL)
-        proc.wait()
+    cmd = [sys.executable, "-m", "hydrotheory.learning.comparison", "--out", str(hit), *args]
+    killed = kill_after_checkpoint(cmd, hit / ".work" / "alternating-seed0" / "run" / "checkpoint.npz",
+                                   lambda z: True, deadline_s=120)
     assert killed, "the comparison finished or never checkpointed before it could be killed"
     assert not (hit / "units" / "alternating-seed0.npz").exists()
     resumed = []

@@ -2,14 +2,12 @@
 box), its simultaneous kernel against the alternating one, refusals, alternating unchanged, MMD
 resume identical, PSRO's run directory."""
 import json
-import os
-import signal
-import subprocess
 import sys
-import time
 
 import numpy as np
 import pytest
+
+from kill9 import kill_after_checkpoint
 
 from hydrotheory.agents.mixtures import load_mixture
 from hydrotheory.agents.policies import load_policy, softmax_policy
@@ -169,7 +167,7 @@ def test_cli_mmd_killed_with_sigkill_then_resumed_gives_identical_files(tmp_path
     ref, hit = tmp_path / "ref", tmp_path / "hit"
     assert main(["train", "--out", str(ref), *common]) == 0
     cmd = [sys.executable, "-m", "hydrotheory.cli", "train", "--out", str(hit), *common]
-    killed = _kill_after_checkpoint(cmd, hit / "run0" / "checkpoint.npz", lambda z: 7 <= int(z["done"]) < 40)
+    killed = kill_after_checkpoint(cmd, hit / "run0" / "checkpoint.npz", lambda z: 7 <= int(z["done"]) < 40)
     assert killed, "the run finished or never checkpointed before it could be killed"
     assert main(["train", "--out", str(hit), "--resume"]) == 0         # plan, params, MMD config from disk
     a, b = _files(ref), _files(hit)
@@ -184,37 +182,13 @@ def test_mmd_with_teams_shares_one_actor_per_team():
     assert np.abs(st.v[0]).max() > 0 and np.abs(st.v[1]).max() > 0
 
 
-def _kill_after_checkpoint(cmd, ckpt, ready, deadline_s=180):
-    """Start ``cmd`` in its own session and SIGKILL it once ``ready(checkpoint arrays)``; returns
-    whether it was killed (False: it finished first)."""
-    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
-    deadline, killed = time.time() + deadline_s, False
-    try:
-        while time.time() < deadline and proc.poll() is None:
-            try:
-                with np.load(ckpt) as z:
-                    hit = ready(z)
-            except Exception:                               # not there yet, or being replaced
-                hit = False
-            if hit:
-                os.killpg(proc.pid, signal.SIGKILL)
-                killed = True
-                break
-            time.sleep(0.005)
-    finally:
-        if proc.poll() is None and not killed:
-            os.killpg(proc.pid, signal.SIGKILL)
-        proc.wait()
-    return killed
-
-
 def test_cli_psro_killed_with_sigkill_then_resumed_gives_identical_files(tmp_path):
     common = ["--scheme", "psro", "--runs", "1", "--seed", "6", "--psro-iterations", "3", "--psro-episodes", "6",
               "--psro-eval-episodes", "4", *QUICK]
     ref, hit = tmp_path / "ref", tmp_path / "hit"
     assert main(["train", "--out", str(ref), *common]) == 0
     cmd = [sys.executable, "-m", "hydrotheory.cli", "train", "--out", str(hit), *common]
-    killed = _kill_after_checkpoint(cmd, hit / "run0" / "checkpoint.npz",
+    killed = kill_after_checkpoint(cmd, hit / "run0" / "checkpoint.npz",
                                     lambda z: 1 <= len(json.loads(str(z["history"]))) - 1 < 3)
     assert killed, "the run finished or never checkpointed before it could be killed"
     assert not (hit / "run0" / "metagame.json").exists()
