@@ -1,6 +1,7 @@
 """The equal-budget comparison of the training schemes by their duality gap, on short games (Tmax = 2 T0)."""
 import json
 import sys
+from dataclasses import replace
 
 import numpy as np
 import pandas as pd
@@ -208,6 +209,14 @@ def test_an_interrupted_unit_keeps_its_measured_gaps_and_ends_with_the_same_byte
     work = out / ".work" / "alternating-seed0"
     assert (work / "gap1.json").exists() and not (work / "gap2.json").exists()
     assert (work / "run" / "manifest.json").exists()
+    rows = {r["unit"]: r for r in comparison.progress_rows(SHORT, TINY, out)}
+    assert rows["uniform"]["state"] == "done"
+    assert (rows["alternating-seed0"]["state"], rows["alternating-seed0"]["training_games"],
+            rows["alternating-seed0"]["gaps"]) == ("in progress", TINY.budget, 1)
+    assert rows["mmd-seed1"]["state"] == "not started" and rows["mmd-seed1"]["training_games"] == 0
+    other = {r["unit"]: r["state"] for r in comparison.progress_rows(SHORT, replace(TINY, gap_seed=8), out)}
+    assert other["uniform"] == other["alternating-seed0"] == "stale"      # work of other sizes is not counted
+    assert main(["--out", str(out), "--size", "smoke", "--status"]) == 0 and not (out / "schemes.csv").exists()
     calls.clear()
     monkeypatch.setattr(comparison, "duality_gap", lambda *a, **k: calls.append(k["seed"]) or real(*a, **k))
     run_comparison(SHORT, TINY, out, log=quiet)
@@ -270,3 +279,21 @@ def test_kill_9_during_training_then_rerun_gives_the_same_bytes(tmp_path, monkey
     assert table.set_index("checkpoint").br_episodes.to_dict() == {0: 3, 1: 3, 2: 4}   # the goal's budget last
     for name in ("schemes.csv", "crossplay.csv", "census.csv", "summary.json"):
         assert (hit / name).read_bytes() == (ref / name).read_bytes(), name
+
+
+def test_the_status_counts_the_training_games_of_a_psro_unit(tmp_path, monkeypatch):
+    real, calls = comparison.duality_gap, []
+
+    def failing(*a, **k):
+        calls.append(k["seed"])
+        if len(calls) == 6:             # uniform, 2 x 2 alternating, then psro-seed0's first gap fails
+            raise RuntimeError("killed")
+        return real(*a, **k)
+
+    monkeypatch.setattr(comparison, "duality_gap", failing)
+    with pytest.raises(RuntimeError, match="killed"):
+        run_comparison(SHORT, TINY, tmp_path, log=quiet)
+    rows = {r["unit"]: r for r in comparison.progress_rows(SHORT, TINY, tmp_path)}
+    assert [r["state"] for r in rows.values()][:4] == ["done"] * 3 + ["in progress"]
+    # 2 PSRO iterations of two responses of budget / 4 = 3 games each
+    assert (rows["psro-seed0"]["training_games"], rows["psro-seed0"]["gaps"]) == (12, 0)

@@ -45,7 +45,8 @@ command that also draws the figure is that module's::
 (``python -m hydrotheory.learning.comparison`` takes the same options and writes everything but
 the figure).  ``--size`` picks a row of :data:`SIZES`; ``--budget``, ``--br-episodes`` and the
 other fields of :class:`Sizes` override single sizes; ``--workers`` runs units in parallel
-processes (a unit's numbers do not depend on it).
+processes (a unit's numbers do not depend on it); ``--status`` prints where each unit of a long
+comparison stands (:func:`progress_rows`), computing nothing.
 
 Output folder (every file written atomically)::
 
@@ -106,7 +107,7 @@ from hydrotheory.learning import runs
 from hydrotheory.learning.runs import policy_path
 from hydrotheory.physics.sensing import feature_width
 
-__all__ = ["SCHEMES", "PHASES", "GOAL", "Sizes", "SIZES", "CSV_COLUMNS", "run_comparison", "readme_text",
+__all__ = ["SCHEMES", "PHASES", "GOAL", "Sizes", "SIZES", "CSV_COLUMNS", "run_comparison", "progress_rows", "readme_text",
            "summary_of", "summary_lines", "main"]
 
 SCHEMES = ("alternating", "psro", "mmd")
@@ -402,6 +403,52 @@ def _run_units(jobs: list, workers: int, log) -> dict:
     return walls
 
 
+# -- where a long comparison stands -----------------------------------------------------------------
+def _games_done(run: Path, sizes: Sizes) -> int:
+    """Training games behind the last checkpoint of a unit's run (0: none readable yet)."""
+    try:
+        with np.load(run / "checkpoint.npz", allow_pickle=False) as z:
+            if "history" in z.files:                      # PSRO: two responses per iteration done
+                return 2 * (len(json.loads(str(z["history"]))) - 1) * sizes.response_games
+            return int(z["done"])
+    except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile):
+        return 0
+
+
+def progress_rows(params: Params, sizes: Sizes, out, schemes=SCHEMES) -> list[dict]:
+    """Where each unit of the comparison in ``out`` stands, read from its files without computing:
+    state (done, in progress, not started, or stale: work of other sizes, parameters or code, which
+    a run would start again), training games behind its last checkpoint, gaps measured."""
+    out, code = Path(out), _code_digest()
+    rows = []
+    for u in _units(sizes, _check_schemes(schemes)):
+        identity = _identity(u, params, sizes, code)
+        budget, gaps = (0, 1) if u.scheme == "uniform" else (sizes.budget, sizes.checkpoints)
+        work = out / ".work" / u.stem
+        if _read_unit(out / "units" / f"{u.stem}.npz", identity) is not None:
+            state, games, measured = "done", budget, gaps
+        else:
+            try:
+                stamp = (work / "identity.json").read_text()
+            except (OSError, UnicodeDecodeError):
+                stamp = None
+            mine = stamp == identity
+            unseen = stamp is None and not (out / "units" / f"{u.stem}.npz").exists()
+            state = "in progress" if mine else "not started" if unseen else "stale"
+            games = _games_done(work / "run", sizes) if mine else 0
+            measured = len(list(work.glob("gap*.json"))) if mine else 0
+        rows.append({"unit": u.stem, "state": state, "training_games": games, "budget": budget,
+                     "gaps": measured, "checkpoints": gaps})
+    return rows
+
+
+def _status_lines(rows: list[dict]) -> list[str]:
+    lines = [f"{'unit':<20} {'state':<12} {'training games':>15}  gaps"]
+    lines += [f"{r['unit']:<20} {r['state']:<12} {r['training_games']:>7}/{r['budget']:<7}  {r['gaps']}/{r['checkpoints']}"
+              for r in rows]
+    return lines
+
+
 # -- the final cross-play and the census of the best scheme ----------------------------------------
 def _pooled(finals: list[Mixture], name: str) -> Mixture:
     """The uniform mixture over seeds of each seed's final side (a mixture of mixtures, flattened)."""
@@ -676,6 +723,7 @@ def _parser(prog: str) -> argparse.ArgumentParser:
     ap.add_argument("--schemes", default=",".join(SCHEMES))
     ap.add_argument("--workers", type=int, default=1, help="processes, one unit (scheme, seed) each")
     ap.add_argument("--set", dest="overrides", action="append", default=[], metavar="SECTION.FIELD=VALUE")
+    ap.add_argument("--status", action="store_true", help="print where each unit stands in --out and exit")
     return ap
 
 
@@ -693,6 +741,9 @@ def main(argv=None, *, figure=None, prog: str = "python -m hydrotheory.learning.
     except HydrotheoryError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
+    if args.status:
+        print("\n".join(_status_lines(progress_rows(params, sizes, args.out, schemes))))
+        return 0
     summary = run_comparison(params, sizes, args.out, schemes=schemes, workers=args.workers,
                              command=" ".join([prog, *argv]), figure=figure)
     print(f"best scheme {summary['best']}; goal reached: {summary['goal_reached']}; wrote {args.out}")
