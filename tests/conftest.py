@@ -1,6 +1,7 @@
 """Shared fixtures: the paper's parameters and an independent reference integrator."""
 import math
 
+import matplotlib.pyplot as plt
 import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
@@ -11,6 +12,13 @@ from hydrotheory.core.params import Params
 @pytest.fixture
 def params():
     return Params()
+
+
+@pytest.fixture(autouse=True)
+def _close_figures():
+    """Every test leaves no pyplot figure open behind it (they pile up across the suite)."""
+    yield
+    plt.close("all")
 
 
 #: Pursuer and evader made different in every parameter a formula can mix up (speeds differ in the
