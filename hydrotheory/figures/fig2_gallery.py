@@ -10,8 +10,8 @@ training run fills may show a recorded game of a targeted best response against 
 (b)-(g) are games the pursuer wins, (h)-(m) games the evader wins.  Captions are wrapped at
 words to the panel's width once the layout is fixed (in a very narrow panel, set smaller), so a
 long source stays inside its panel; so are the titles.  Captions and titles are kept out of the
-layout: a long line in the layout makes it narrow its panel until the line fits the column.  Each view spans
-at least 1.6 bar lengths both ways, so the scale bar and its label stay inside the panel.
+layout: a long line in the layout makes it narrow its panel until the line fits the column.  Each
+view spans at least 1.6 bar lengths both ways, so the scale bar and its label stay inside the panel.
 """
 from __future__ import annotations
 
