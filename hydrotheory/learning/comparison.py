@@ -82,7 +82,7 @@ import shutil
 import sys
 import time
 import zipfile
-from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import asdict, dataclass, fields, replace
 from pathlib import Path
 
@@ -392,7 +392,7 @@ def _run_units(jobs: list, workers: int, log) -> dict:
     try:
         with children_ignore_interrupts():
             futures = [pool.submit(_compute_unit, job) for job in jobs]
-        for f in futures:
+        for f in as_completed(futures):                  # logged as they finish, not in submission order
             stem, wall = f.result()
             walls[stem] = wall
             log(f"[schemes] {stem}: {wall:.0f} s")
