@@ -1,6 +1,7 @@
 """The equal-budget comparison of the training schemes by their duality gap, on short games (Tmax = 2 T0)."""
 import json
 import sys
+import shutil
 from dataclasses import replace
 
 import numpy as np
@@ -214,8 +215,9 @@ def test_an_interrupted_unit_keeps_its_measured_gaps_and_ends_with_the_same_byte
     assert (rows["alternating-seed0"]["state"], rows["alternating-seed0"]["training_games"],
             rows["alternating-seed0"]["gaps"]) == ("in progress", TINY.budget, 1)
     assert rows["mmd-seed1"]["state"] == "not started" and rows["mmd-seed1"]["training_games"] == 0
-    other = {r["unit"]: r["state"] for r in comparison.progress_rows(SHORT, replace(TINY, gap_seed=8), out)}
-    assert other["uniform"] == other["alternating-seed0"] == "stale"      # work of other sizes is not counted
+    other = {r["unit"]: r for r in comparison.progress_rows(SHORT, replace(TINY, gap_seed=8), out)}
+    for unit in ("uniform", "alternating-seed0"):       # work of other sizes is not counted, and says why
+        assert (other[unit]["state"], other[unit]["why"]) == ("stale", "sizes")
     assert main(["--out", str(out), "--size", "smoke", "--status"]) == 0 and not (out / "schemes.csv").exists()
     calls.clear()
     monkeypatch.setattr(comparison, "duality_gap", lambda *a, **k: calls.append(k["seed"]) or real(*a, **k))
@@ -225,6 +227,30 @@ def test_an_interrupted_unit_keeps_its_measured_gaps_and_ends_with_the_same_byte
     assert not (out / ".work").exists()
     for name in ("schemes.csv", "crossplay.csv", "census.csv", "summary.json"):
         assert (out / name).read_bytes() == (tiny / name).read_bytes(), name
+
+
+def test_the_status_says_why_finished_units_are_stale(tiny, tmp_path, monkeypatch):
+    """Units of older code or other parameters are named with the part of their identity that differs;
+    a unit file whose bytes no longer match its checksum is damaged."""
+    out = tmp_path / "copy"
+    shutil.copytree(tiny, out)
+    assert {r["state"] for r in comparison.progress_rows(SHORT, TINY, out)} == {"done"}
+    faster = replace(SHORT, pursuer=replace(SHORT.pursuer, v=0.2))
+    assert {r["why"] for r in comparison.progress_rows(faster, TINY, out)} == {"params"}
+    real = comparison._code_digest()
+    monkeypatch.setattr(comparison, "_code_digest", lambda: "0123456789abcdef")
+    rows = comparison.progress_rows(SHORT, TINY, out)
+    assert {(r["state"], r["why"]) for r in rows} == {("stale", f"code {real} not 0123456789abcdef")}
+    assert f"(code {real} not 0123456789abcdef)" in comparison._status_lines(rows)[1]
+    monkeypatch.undo()
+    unit = out / "units" / "mmd-seed1.npz"
+    with np.load(unit) as z:
+        arrays = {k: np.array(z[k]) for k in z.files}
+    arrays["gap"] = arrays["gap"] + 0.1
+    np.savez(unit, **arrays)
+    rows = {r["unit"]: r for r in comparison.progress_rows(SHORT, TINY, out)}
+    assert (rows["mmd-seed1"]["state"], rows["mmd-seed1"]["why"]) == ("stale", "damaged")
+    assert rows["mmd-seed0"]["state"] == "done"
 
 
 def test_a_work_folder_of_another_identity_is_not_reused(tiny, tmp_path, monkeypatch):

@@ -418,34 +418,66 @@ def _games_done(run: Path, sizes: Sizes) -> int:
 def progress_rows(params: Params, sizes: Sizes, out, schemes=SCHEMES) -> list[dict]:
     """Where each unit of the comparison in ``out`` stands, read from its files without computing:
     state (done, in progress, not started, or stale: work of other sizes, parameters or code, which
-    a run would start again), training games behind its last checkpoint, gaps measured."""
+    a run would start again, with ``why``: the parts of its identity that differ, or ``damaged``),
+    training games behind its last checkpoint, gaps measured."""
     out, code = Path(out), _code_digest()
     rows = []
     for u in _units(sizes, _check_schemes(schemes)):
         identity = _identity(u, params, sizes, code)
         budget, gaps = (0, 1) if u.scheme == "uniform" else (sizes.budget, sizes.checkpoints)
-        work = out / ".work" / u.stem
-        if _read_unit(out / "units" / f"{u.stem}.npz", identity) is not None:
+        work, unit_file = out / ".work" / u.stem, out / "units" / f"{u.stem}.npz"
+        why = ""
+        if _read_unit(unit_file, identity) is not None:
             state, games, measured = "done", budget, gaps
         else:
-            try:
-                stamp = (work / "identity.json").read_text()
-            except (OSError, UnicodeDecodeError):
-                stamp = None
+            stamp = _text(work / "identity.json")
             mine = stamp == identity
-            unseen = stamp is None and not (out / "units" / f"{u.stem}.npz").exists()
+            unseen = stamp is None and not unit_file.exists()
             state = "in progress" if mine else "not started" if unseen else "stale"
+            if state == "stale":
+                why = _stale_why(stamp if stamp is not None else _unit_identity(unit_file), identity)
             games = _games_done(work / "run", sizes) if mine else 0
             measured = len(list(work.glob("gap*.json"))) if mine else 0
-        rows.append({"unit": u.stem, "state": state, "training_games": games, "budget": budget,
+        rows.append({"unit": u.stem, "state": state, "why": why, "training_games": games, "budget": budget,
                      "gaps": measured, "checkpoints": gaps})
     return rows
+
+
+def _text(path: Path) -> str | None:
+    try:
+        return path.read_text()
+    except (OSError, UnicodeDecodeError):
+        return None
+
+
+def _unit_identity(path: Path) -> str | None:
+    """The identity a unit file claims, read without checking its checksum (None if unreadable)."""
+    try:
+        with np.load(path, allow_pickle=False) as z:
+            return str(z["identity"])
+    except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile):
+        return None
+
+
+def _stale_why(stamp: str | None, identity: str) -> str:
+    """Which parts of a stale unit's identity differ from this run's: sizes, params, code (with both
+    digests, since work of older code is the usual case), or ``damaged`` when none do."""
+    try:
+        theirs, ours = json.loads(stamp), json.loads(identity)
+    except (TypeError, ValueError):
+        return "unreadable identity"
+    if not isinstance(theirs, dict):
+        return "unreadable identity"
+    differ = [k for k in ("format", "sizes", "params") if theirs.get(k) != ours[k]]
+    if theirs.get("code") != ours["code"]:
+        differ.append(f"code {theirs.get('code')} not {ours['code']}")
+    return ", ".join(differ) or "damaged"
 
 
 def _status_lines(rows: list[dict]) -> list[str]:
     lines = [f"{'unit':<20} {'state':<12} {'training games':>15}  gaps"]
     lines += [f"{r['unit']:<20} {r['state']:<12} {r['training_games']:>7}/{r['budget']:<7}  {r['gaps']}/{r['checkpoints']}"
-              for r in rows]
+              + (f"  ({r['why']})" if r["why"] else "") for r in rows]
     return lines
 
 
