@@ -286,12 +286,19 @@ def _digest(arrays: dict) -> str:
     return h.hexdigest()
 
 
-def _read_unit(path: Path, identity: str) -> dict | None:
-    """The arrays of an intact unit file of this identity, else None (it is computed again)."""
+def _load_unit(path: Path) -> dict | None:
+    """Every array of a unit file as stored, unchecked (None if it cannot be read)."""
     try:
         with np.load(path, allow_pickle=False) as z:
-            arrays = {k: np.array(z[k]) for k in z.files}
+            return {k: np.array(z[k]) for k in z.files}
     except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile):
+        return None
+
+
+def _read_unit(path: Path, identity: str) -> dict | None:
+    """The arrays of an intact unit file of this identity, else None (it is computed again)."""
+    arrays = _load_unit(path)
+    if arrays is None:
         return None
     checksum = str(arrays.pop("checksum", ""))
     if str(arrays.get("identity", "")) != identity or checksum != _digest(arrays):
@@ -315,14 +322,19 @@ def _side(arrays: dict, prefix: str, name: str) -> Mixture:
                    arrays[f"{prefix}_weights"], name=name)
 
 
+def _text(path: Path) -> str | None:
+    """A small text file's content, None if it cannot be read."""
+    try:
+        return path.read_text()
+    except (OSError, UnicodeDecodeError):
+        return None
+
+
 def _scratch(d: Path, identity: str, fresh: bool = False) -> Path:
     """The work folder of a unit: kept if it belongs to this identity, else emptied and stamped."""
     stamp = d / "identity.json"
-    try:
-        if not fresh and stamp.read_text() == identity:
-            return d
-    except (OSError, UnicodeDecodeError):
-        pass
+    if not fresh and _text(stamp) == identity:
+        return d
     shutil.rmtree(d, ignore_errors=True)
     d.mkdir(parents=True)
     atomic_write_text(stamp, identity)
@@ -443,20 +455,10 @@ def progress_rows(params: Params, sizes: Sizes, out, schemes=SCHEMES) -> list[di
     return rows
 
 
-def _text(path: Path) -> str | None:
-    try:
-        return path.read_text()
-    except (OSError, UnicodeDecodeError):
-        return None
-
-
 def _unit_identity(path: Path) -> str | None:
     """The identity a unit file claims, read without checking its checksum (None if unreadable)."""
-    try:
-        with np.load(path, allow_pickle=False) as z:
-            return str(z["identity"])
-    except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile):
-        return None
+    arrays = _load_unit(path)
+    return None if arrays is None or "identity" not in arrays else str(arrays["identity"])
 
 
 def _stale_why(stamp: str | None, identity: str) -> str:
