@@ -4,7 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: figures test venv bench notebooks docs clean
+.PHONY: figures test test-all venv bench notebooks docs clean
 
 $(STAMP): pyproject.toml
 	$(PY) -m venv $(VENV)
@@ -17,8 +17,13 @@ venv: $(STAMP)
 figures: $(STAMP)
 	$(BIN)/hydrotheory reproduce --out paper_figures
 
+# The fast tier on every core (physics, symbolic, properties, goldens, command-line errors);
+# test-all adds the slow tier (pipelines, docs, notebooks, interruptions), as CI runs it.
 test: $(STAMP)
-	$(BIN)/python -m pytest
+	$(BIN)/python -m pytest -m "not slow" -n auto
+
+test-all: $(STAMP)
+	$(BIN)/python -m pytest -n auto
 
 notebooks: $(STAMP)
 	$(BIN)/jupytext --quiet --to ipynb notebooks/*.py

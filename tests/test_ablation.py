@@ -55,6 +55,7 @@ def _assert_same(out, expected):
         assert out[name] == pytest.approx(value, nan_ok=True), name
 
 
+@pytest.mark.slow
 def test_the_census_of_a_switching_pursuer_is_that_of_its_trajectories():
     """A controller that tailgates for 250 decisions, then mirrors: early captures are tailgating
     only, later games switch, some games end uncaptured."""
@@ -68,6 +69,7 @@ def test_the_census_of_a_switching_pursuer_is_that_of_its_trajectories():
     _assert_same(out, expected)
 
 
+@pytest.mark.slow
 def test_the_learned_census_plays_the_games_of_the_phase1_task():
     seed = 9
     out = learned_pursuer_labels(PARAMS, seed, episodes=30, eval_episodes=10, last=10)
@@ -257,6 +259,7 @@ def _context(tmp_path, table):
     return ctx
 
 
+@pytest.mark.slow
 def test_make_figures_draws_and_tabulates_the_study(tmp_path):
     ctx = _context(tmp_path, _table({"table1": 0.6, "no_memory": 0.5, "no_strain_harmonics": 0.04}, seeds=1))
     render.render_supplementary(ctx)

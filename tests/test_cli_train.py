@@ -53,6 +53,7 @@ def test_existing_folder_without_resume_and_missing_folders_are_refused(tmp_path
     assert not (tmp_path / "a").exists()
 
 
+@pytest.mark.slow
 def test_kill_9_mid_phase_then_resume_gives_identical_files(tmp_path):
     ref, hit = tmp_path / "ref", tmp_path / "hit"
     common = ["--runs", "2", "--seed", "3", *SMALL]
@@ -113,6 +114,7 @@ def _alive(pid):
         return False
 
 
+@pytest.mark.slow
 def test_workers_stop_when_the_parent_is_killed(tmp_path):
     out = tmp_path / "out"
     cmd = [sys.executable, "-m", "hydrotheory.cli", "train", "--out", str(out), "--runs", "2", "--workers", "2",

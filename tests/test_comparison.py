@@ -187,6 +187,7 @@ def test_the_goal_and_the_bracket_come_from_the_last_checkpoint_of_every_seed():
     assert s["bracket"]["lower"] == pytest.approx(0.51) and s["bracket"]["upper"] == pytest.approx(0.6)
 
 
+@pytest.mark.slow
 def test_two_worker_processes_give_the_same_bytes(tiny, tmp_path):
     run_comparison(SHORT, TINY, tmp_path / "w2", workers=2, log=quiet)
     for name in ("schemes.csv", "crossplay.csv", "census.csv"):
@@ -280,6 +281,7 @@ def test_the_psro_mixtures_of_an_earlier_iteration_are_those_solved_then():
         state.mixtures(4)
 
 
+@pytest.mark.slow
 def test_kill_9_during_training_then_rerun_gives_the_same_bytes(tmp_path, monkeypatch):
     args = ["--size", "smoke", "--schemes", "alternating", "--budget", "6000", "--seeds", "1",
             "--final-br-episodes", "4", "--set", "game.Tmax_over_T0=2"]

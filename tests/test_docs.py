@@ -6,6 +6,9 @@ from pathlib import Path
 
 import pytest
 
+#: Whole pipelines, real processes and interruptions: the slow tier (make test-all).
+pytestmark = pytest.mark.slow
+
 pytest.importorskip("sphinx")
 pytest.importorskip("myst_nb")
 

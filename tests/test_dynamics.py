@@ -121,3 +121,42 @@ def test_rates_match_the_trigonometric_form():
         a = pair_rates(y, *om, params)
         b = np.array(reference_rhs(y, *om, params))
         assert np.allclose(a, b, rtol=1e-10, atol=1e-12)
+
+
+# -- the pair's register path is the general substep, bit for bit -------------------------------
+from hypothesis import given, settings, strategies as hs  # noqa: E402
+
+from hydrotheory.physics.dynamics import (FLOW, D as D_COL, V as V_COL, new_work, rk4_pair_substep,  # noqa: E402
+                                          rk4_substep, swimmer_table, C0, S0)
+from hydrotheory.physics.flows import FREE  # noqa: E402
+from hydrotheory.physics.constraints import NO_LAW  # noqa: E402
+
+_finite = dict(allow_nan=False, allow_infinity=False)
+
+
+@settings(max_examples=200, deadline=None)
+@given(x=hs.lists(hs.floats(-3, 3, **_finite), min_size=2, max_size=2),
+       y=hs.lists(hs.floats(-3, 3, **_finite), min_size=2, max_size=2),
+       theta=hs.lists(hs.floats(-7, 7, **_finite), min_size=2, max_size=2),
+       om=hs.lists(hs.sampled_from([0.0, 2.5, -2.5, 3.0, -3.0]), min_size=2, max_size=2),
+       h=hs.floats(1e-4, 0.05, **_finite), substeps=hs.integers(1, 5))
+def test_pair_substep_equals_the_general_substep_bit_for_bit(x, y, theta, om, h, substeps):
+    """Unequal speeds and dipoles (an exchange of the two swimmers would show) and several
+    substeps in a row: the register path returns the very bits of the N-swimmer substep."""
+    p = Params().with_overrides(["pursuer.D=0.05", "evader.D=-0.02", "pursuer.varpi=2.5"])
+    table = swimmer_table(p)
+    if math.hypot(x[1] - x[0], y[1] - y[0]) < 0.05:
+        x = [x[0], x[0] + 0.5]
+    st = np.array([[x[0], y[0], theta[0]], [x[1], y[1], theta[1]]])
+    work = new_work(2)
+    work[C0], work[S0] = np.cos(st[:, 2]), np.sin(st[:, 2])
+    alive, laws = np.ones(2, dtype=np.int64), np.full(2, NO_LAW, dtype=np.int64)
+    Om, zeros = np.array(om), np.zeros(2)
+    q = (st[0, 0], st[0, 1], st[0, 2], work[C0, 0], work[S0, 0], st[1, 0], st[1, 1], st[1, 2], work[C0, 1], work[S0, 1])
+    sw = (table[0, V_COL], table[0, D_COL], int(table[0, FLOW]), table[1, V_COL], table[1, D_COL], int(table[1, FLOW]))
+    for _ in range(substeps):
+        rk4_substep(st, alive, table, Om, laws, zeros, np.zeros(2, dtype=np.int64), float(FREE), h, work, False)
+        q = rk4_pair_substep(q, sw, Om[0], Om[1], h)
+    general = np.array([st[0, 0], st[0, 1], st[0, 2], work[C0, 0], work[S0, 0],
+                        st[1, 0], st[1, 1], st[1, 2], work[C0, 1], work[S0, 1]])
+    assert np.array_equal(np.array(q).view(np.int64), general.view(np.int64))

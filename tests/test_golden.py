@@ -26,7 +26,6 @@ def regenerated(tmp_path_factory):
     return out
 
 
-@pytest.mark.slow
 def test_golden_files_are_byte_identical(regenerated):
     expected = dict(line.split()[::-1] for line in (GOLDEN / "sha256.txt").read_text().splitlines())
     assert len(expected) == 11
@@ -35,7 +34,6 @@ def test_golden_files_are_byte_identical(regenerated):
     assert not changed, f"differ from the golden files: {changed}"
 
 
-@pytest.mark.slow
 @pytest.mark.parametrize("strategy", ["mirroring", "tailgating"])
 def test_controllers_agree_with_the_old_trajectories_to_rounding(regenerated, strategy):
     old = np.loadtxt(GOLDEN / f"{strategy}_controller_every50.csv", delimiter=",")

@@ -11,6 +11,9 @@ from pathlib import Path
 import jupytext
 import pytest
 
+#: Whole pipelines, real processes and interruptions: the slow tier (make test-all).
+pytestmark = pytest.mark.slow
+
 ROOT = Path(__file__).resolve().parents[1]
 NOTEBOOKS = sorted((ROOT / "notebooks").glob("*.py"))
 

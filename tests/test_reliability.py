@@ -347,6 +347,7 @@ def test_one_line_no_traceback_nothing_written(shared, case):
     assert not outcome.problems(), f"{outcome.problems()}\n{outcome.stderr}"
 
 
+@pytest.mark.slow
 def test_the_same_in_real_processes(shared):
     """One case per command as ``python -m hydrotheory.cli``: interpreter start and exit add nothing."""
     base, s, readonly_ok = shared

@@ -16,6 +16,9 @@ from pathlib import Path
 
 import pytest
 
+#: Whole pipelines, real processes and interruptions: the slow tier (make test-all).
+pytestmark = pytest.mark.slow
+
 ROOT = Path(__file__).resolve().parents[1]
 CLI = [sys.executable, "-m", "hydrotheory.cli"]
 TRAIN = ["--runs", "1", "--workers", "1", "--seed", "2", "--phases", "2", "--episodes-per-phase", "20",

@@ -24,6 +24,9 @@ from hydrotheory.learning import runs
 from hydrotheory.learning.phases import train_run, train_runs
 from hydrotheory.reproduce.cache import cached
 
+#: Whole pipelines, real processes and interruptions: the slow tier (make test-all).
+pytestmark = pytest.mark.slow
+
 SHORT = Params().with_overrides(["game.Tmax_over_T0=2"])
 PLAN = dict(seed=4, phases=2, episodes_per_phase=12, checkpoint_every=4, trajectory_every=4, trajectory_last=2,
             progress=False)

@@ -12,6 +12,11 @@ import threading
 import time
 from pathlib import Path
 
+import pytest
+
+#: Whole pipelines, real processes and interruptions: the slow tier (make test-all).
+pytestmark = pytest.mark.slow
+
 
 ROOT = Path(__file__).resolve().parents[1]
 CLI = [sys.executable, "-m", "hydrotheory.cli"]

@@ -13,6 +13,9 @@ from hydrotheory.sweep.spec import expand, load_spec
 from hydrotheory.reproduce.pipeline import PAPER, Plan, plan_with, reproduce
 from hydrotheory.reproduce.cache import cached, work_key
 
+#: Whole pipelines, real processes and interruptions: the slow tier (make test-all).
+pytestmark = pytest.mark.slow
+
 TINY_STUDY = """
 name = "noise_small"   # a tiny spec under the packaged study's name (the figure knows it)
 root_seed = 7

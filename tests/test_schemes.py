@@ -161,6 +161,7 @@ def test_cli_mmd_and_psro_write_their_outputs(tmp_path, capsys):
     assert json.loads((run / "manifest.json").read_text())["scheme"] == "psro"
 
 
+@pytest.mark.slow
 def test_cli_mmd_killed_with_sigkill_then_resumed_gives_identical_files(tmp_path):
     common = ["--scheme", "mmd", "--runs", "1", "--phases", "1", "--episodes-per-phase", "60", "--seed", "4",
               "--checkpoint-every", "7", "--set", "game.Tmax_over_T0=20"]
@@ -182,6 +183,7 @@ def test_mmd_with_teams_shares_one_actor_per_team():
     assert np.abs(st.v[0]).max() > 0 and np.abs(st.v[1]).max() > 0
 
 
+@pytest.mark.slow
 def test_cli_psro_killed_with_sigkill_then_resumed_gives_identical_files(tmp_path):
     common = ["--scheme", "psro", "--runs", "1", "--seed", "6", "--psro-iterations", "3", "--psro-episodes", "6",
               "--psro-eval-episodes", "4", *QUICK]

@@ -47,6 +47,7 @@ def direct(spec):
     return {t.key: pure_pursuit_phase(t.params, t.seed, **t.args)["T_over_Tmax"] for t in expand(spec)}
 
 
+@pytest.mark.slow
 def test_sweep_equals_direct_and_rerun_skips(cluster, tmp_path, monkeypatch):
     lc, _ = cluster
     spec = parse_spec(TINY.format(tmax=2.0, episodes=6))
@@ -76,6 +77,7 @@ def test_sweep_equals_direct_and_rerun_skips(cluster, tmp_path, monkeypatch):
     assert submitted == [[victim]] and again.equals(table)
 
 
+@pytest.mark.slow
 def test_killed_worker_changes_nothing(cluster, tmp_path):
     lc, client = cluster
     spec = parse_spec(TINY.format(tmax=50.0, episodes=400))   # about a second per task
@@ -155,6 +157,7 @@ def test_cli_refuses_bad_spec_before_writing(tmp_path):
     assert not out.exists()
 
 
+@pytest.mark.slow
 def test_studies_share_common_tasks(cluster, tmp_path, monkeypatch):
     """Two specs with one grid point in common: it runs once, both tables hold it, as a lone sweep would."""
     import hydrotheory.sweep.dask_sweep as sweep_mod

@@ -14,6 +14,7 @@ it terminates the workers (:func:`stop_workers`) and raises
 from __future__ import annotations
 
 import contextlib
+import itertools
 import os
 import signal
 import threading
@@ -91,12 +92,16 @@ def run_batch(play_one, spec, n: int, *, seed: int = 0, first: int = 0, workers:
     if n < 0:
         raise ValueError("number of episodes must be >= 0")
     idx = np.arange(first, first + n)
-    jobs = [(play_one, spec, seed, idx[i:i + chunk]) for i in range(0, n, chunk)]
+    workers = max(1, min(workers, -(-n // chunk) or 1, os.cpu_count() or 1))
+    # With a pool, this process plays the first game alone: it compiles (or loads) the kernels
+    # once and fills the on-disk cache before the workers start, so they never compile in parallel.
+    head = [_chunk((play_one, spec, seed, idx[:1]))] if workers > 1 else []
+    rest = idx[len(head):]
+    jobs = [(play_one, spec, seed, rest[i:i + chunk]) for i in range(0, rest.size, chunk)]
     out = None
-    workers = max(1, min(workers, len(jobs) or 1, os.cpu_count() or 1))
     with tqdm(total=n, unit="ep", desc=desc, leave=False, disable=not progress) as bar, \
             (worker_pool(workers) if workers > 1 else contextlib.nullcontext()) as pool:
-        for ids, part in (pool.map(_chunk, jobs) if pool else map(_chunk, jobs)):
+        for ids, part in itertools.chain(head, pool.map(_chunk, jobs) if pool else map(_chunk, jobs)):
             if out is None:
                 out = np.empty((n, part.shape[1]), dtype=np.int64)
             out[ids - first] = part

@@ -43,7 +43,7 @@ from hydrotheory.core.jit import jit, leaf_jit
 from hydrotheory.physics.flows import FLOW_MODELS, FREE, flow, flow_gradient_n, image_flow, image_gradient
 
 __all__ = ["V", "VARPI", "D", "TEAM", "FLOW", "SHAPE", "PURSUER", "EVADER", "swimmer_table", "turn_rate", "rates",
-           "rotate", "rk4_substep", "substeps_for", "new_work", "COURANT", "C0", "S0", "OM", "GAMMA_LAW"]
+           "rotate", "rk4_substep", "pair_rates", "rk4_pair_substep", "substeps_for", "new_work", "COURANT", "C0", "S0", "OM", "GAMMA_LAW"]
 
 V, VARPI, D, TEAM, FLOW, SHAPE = range(6)
 N_COLUMNS = 6
@@ -231,6 +231,51 @@ def rk4_substep(st, alive, table, Om, law, Gamma, target, boundary, h, work, con
         if law[i] == NO_LAW:      # an imposed heading is set by the step kernel after the substep
             st[i, 2] = st[i, 2] + dt
             work[C0, i], work[S0, i] = rotate(work[C0, i], work[S0, i], dt)
+
+
+@leaf_jit
+def pair_rates(x0, y0, c0, s0, x1, y1, c1, s1, sw, Om0, Om1):
+    """:func:`rates` of two live swimmers of shape B = 0 in free space, in registers.
+
+    ``sw = (v_0, D_0, flow kind_0, v_1, D_1, flow kind_1)``.  The operations are those of
+    :func:`rates` in the same order (the sums start from 0.0, as there), so the results are the
+    same bits; ``tests/test_dynamics.py`` holds the two equal.
+    """
+    v0, D0, k0, v1, D1, k1 = sw
+    ux0, uy0, w0 = flow(k1, x0 - x1, y0 - y1, c1, s1, D1)       # swimmer 1's flow at swimmer 0
+    ux1, uy1, w1 = flow(k0, x1 - x0, y1 - y0, c0, s0, D0)
+    return (v0 * c0 + (0.0 + ux0), v0 * s0 + (0.0 + uy0), Om0 + 0.5 * (0.0 + w0),
+            v1 * c1 + (0.0 + ux1), v1 * s1 + (0.0 + uy1), Om1 + 0.5 * (0.0 + w1))
+
+
+@leaf_jit
+def rk4_pair_substep(q, sw, Om0, Om1, h):
+    """:func:`rk4_substep` for the paper's pair (two free swimmers of shape 0, free space), on the
+    register state ``q = (x0, y0, theta0, cos0, sin0, x1, y1, theta1, cos1, sin1)``; returns it
+    advanced by h.  Same stages, same operations, same bits as :func:`rk4_substep`, without the
+    scratch array or the loops over swimmers (the pair's hot loop)."""
+    x0, y0, t0, c0, s0, x1, y1, t1, c1, s1 = q
+    d = 0.5 * h
+    k1 = pair_rates(x0, y0, c0, s0, x1, y1, c1, s1, sw, Om0, Om1)
+    ca, sa = rotate(c0, s0, d * k1[2])
+    cb, sb = rotate(c1, s1, d * k1[5])
+    k2 = pair_rates(x0 + d * k1[0], y0 + d * k1[1], ca, sa, x1 + d * k1[3], y1 + d * k1[4], cb, sb, sw, Om0, Om1)
+    ca, sa = rotate(c0, s0, d * k2[2])
+    cb, sb = rotate(c1, s1, d * k2[5])
+    k3 = pair_rates(x0 + d * k2[0], y0 + d * k2[1], ca, sa, x1 + d * k2[3], y1 + d * k2[4], cb, sb, sw, Om0, Om1)
+    d = 1.0 * h
+    ca, sa = rotate(c0, s0, d * k3[2])
+    cb, sb = rotate(c1, s1, d * k3[5])
+    k4 = pair_rates(x0 + d * k3[0], y0 + d * k3[1], ca, sa, x1 + d * k3[3], y1 + d * k3[4], cb, sb, sw, Om0, Om1)
+    h6 = h / 6.0
+    dt0 = h6 * (k1[2] + 2.0 * k2[2] + 2.0 * k3[2] + k4[2])
+    dt1 = h6 * (k1[5] + 2.0 * k2[5] + 2.0 * k3[5] + k4[5])
+    c0, s0 = rotate(c0, s0, dt0)
+    c1, s1 = rotate(c1, s1, dt1)
+    return (x0 + h6 * (k1[0] + 2.0 * k2[0] + 2.0 * k3[0] + k4[0]),
+            y0 + h6 * (k1[1] + 2.0 * k2[1] + 2.0 * k3[1] + k4[1]), t0 + dt0, c0, s0,
+            x1 + h6 * (k1[3] + 2.0 * k2[3] + 2.0 * k3[3] + k4[3]),
+            y1 + h6 * (k1[4] + 2.0 * k2[4] + 2.0 * k3[4] + k4[4]), t1 + dt1, c1, s1)
 
 
 @leaf_jit

@@ -38,10 +38,10 @@ from collections import namedtuple
 import numpy as np
 
 from hydrotheory.physics.constraints import NO_LAW, imposed_heading
-from hydrotheory.agents.policies import CONTROLLER, N_ACTIONS, choose_action, needs_features
+from hydrotheory.agents.policies import CONTROLLER, N_ACTIONS, PURE_PURSUIT, choose_action, needs_features
 from hydrotheory.core.jit import hot_jit, jit, leaf_jit
-from hydrotheory.physics.dynamics import (C0, COURANT, D, EVADER, GAMMA_LAW, OM, S0, TEAM, V, VARPI, rk4_substep,
-                                          rotate, substeps_for, turn_rate)
+from hydrotheory.physics.dynamics import (C0, COURANT, D, EVADER, FLOW, GAMMA_LAW, OM, S0, SHAPE, TEAM, V, VARPI,
+                                          rk4_pair_substep, rk4_substep, rotate, substeps_for, turn_rate)
 from hydrotheory.physics.flows import ARENA, BOUNDARIES, FREE, PLANE, boundary_code
 from hydrotheory.physics.geometry import bearing_angle, wrap_angle
 from hydrotheory.physics.sensing import N_FEATURES, sense
@@ -298,6 +298,8 @@ def advance(st, alive, actions, table, consts, seats, k, target, work, rng):
     h = consts.tau / m
     noise = math.sqrt(2.0 * consts.D_r * h) if consts.D_r > 0.0 else 0.0
     rc2 = consts.Rc * consts.Rc
+    if n == 2 and not controlled and consts.boundary == FREE and _free_pair(alive, table):
+        return _advance_pair(st, alive, table, Om, m, h, noise, rc2, rng)
     for i in range(n):
         work[C0, i] = math.cos(st[i, 2])
         work[S0, i] = math.sin(st[i, 2])
@@ -327,6 +329,46 @@ def advance(st, alive, actions, table, consts, seats, k, target, work, rng):
 
 
 @leaf_jit
+def _free_pair(alive, table):
+    """Two live opponents of shape B = 0: the paper's pair, which :func:`_advance_pair` integrates."""
+    return (alive[0] != 0 and alive[1] != 0 and table[0, TEAM] != table[1, TEAM]
+            and table[0, SHAPE] == 0.0 and table[1, SHAPE] == 0.0)
+
+
+@leaf_jit
+def _advance_pair(st, alive, table, Om, m, h, noise, rc2, rng):
+    """The substeps of :func:`advance` for the paper's pair in free space, with the state in
+    registers (:func:`hydrotheory.physics.dynamics.rk4_pair_substep`): the same operations, noise
+    draws and capture test in the same order as the general loop, hence the same bits."""
+    e = 1 if table[1, TEAM] == EVADER else 0
+    sw = (table[0, V], table[0, D], int(table[0, FLOW]), table[1, V], table[1, D], int(table[1, FLOW]))
+    q = (st[0, 0], st[0, 1], st[0, 2], math.cos(st[0, 2]), math.sin(st[0, 2]),
+         st[1, 0], st[1, 1], st[1, 2], math.cos(st[1, 2]), math.sin(st[1, 2]))
+    caught = 0
+    for _ in range(m):
+        q = rk4_pair_substep(q, sw, Om[0], Om[1], h)
+        if noise > 0.0:
+            x0, y0, t0, c0, s0, x1, y1, t1, c1, s1 = q
+            kick = noise * rng.standard_normal()
+            c0, s0 = rotate(c0, s0, kick)
+            t0 += kick
+            kick = noise * rng.standard_normal()
+            c1, s1 = rotate(c1, s1, kick)
+            t1 += kick
+            q = (x0, y0, t0, c0, s0, x1, y1, t1, c1, s1)
+        dx, dy = q[5] - q[0], q[6] - q[1]            # evader minus pursuer, as in _capture
+        if e == 0:
+            dx, dy = q[0] - q[5], q[1] - q[6]
+        if dx * dx + dy * dy <= rc2:
+            alive[e] = 0
+            caught = 1
+            break
+    st[0, 0], st[0, 1], st[0, 2] = q[0], q[1], q[2]
+    st[1, 0], st[1, 1], st[1, 2] = q[5], q[6], q[7]
+    return caught
+
+
+@leaf_jit
 def choose_all(st, alive, table, seats, k, F, target, pstate, probs, consts, actions, rng):
     """Every live swimmer's action at decision k, in swimmer order (:func:`choose_action`)."""
     for i in range(st.shape[0]):
@@ -334,7 +376,9 @@ def choose_all(st, alive, table, seats, k, F, target, pstate, probs, consts, act
             actions[i] = -1
             continue
         j = target[i]
-        bear = bearing_angle(st[i, 0], st[i, 1], st[i, 2], st[j, 0], st[j, 1]) if j >= 0 else 0.0
+        # only pure pursuit reads the true bearing: the other kinds skip its atan2
+        bear = (bearing_angle(st[i, 0], st[i, 1], st[i, 2], st[j, 0], st[j, 1])
+                if j >= 0 and seats.kinds[i] == PURE_PURSUIT else 0.0)
         ni = seats.n_schedule[i]
         actions[i] = choose_action(seats.kinds[i], seats.schedule[i, :ni], seats.xi[i], k, F[i], bear,
                                    0.5 * table[i, VARPI] * consts.tau, pstate[i], probs[i], rng)
