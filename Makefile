@@ -4,7 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: figures test test-all venv bench notebooks docs clean
+.PHONY: figures test test-all venv kernels bench notebooks docs clean
 
 $(STAMP): pyproject.toml
 	$(PY) -m venv $(VENV)
@@ -14,15 +14,19 @@ $(STAMP): pyproject.toml
 
 venv: $(STAMP)
 
-figures: $(STAMP)
+# One process compiles the kernels into numba's cache; the workers that follow load them.
+kernels: $(STAMP)
+	$(BIN)/python -m hydrotheory.commands.warm
+
+figures: kernels
 	$(BIN)/hydrotheory reproduce --out paper_figures
 
 # The fast tier on every core (physics, symbolic, properties, goldens, command-line errors);
 # test-all adds the slow tier (pipelines, docs, notebooks, interruptions), as CI runs it.
-test: $(STAMP)
+test: kernels
 	$(BIN)/python -m pytest -m "not slow" -n auto
 
-test-all: $(STAMP)
+test-all: kernels
 	$(BIN)/python -m pytest -n auto
 
 notebooks: $(STAMP)

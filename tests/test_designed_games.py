@@ -16,6 +16,9 @@ from hydrotheory.figures.fig2_gallery import fig2_gallery
 from hydrotheory.reproduce.runs import gallery_from_runs
 from hydrotheory.sim.game import TRAJECTORY_COLUMNS, play_episode
 
+#: Drawing and the gallery's sources, not physics: the slow tier (make test-all).
+pytestmark = pytest.mark.slow
+
 R, ACTION_E = TRAJECTORY_COLUMNS.index("R"), TRAJECTORY_COLUMNS.index("action_e")
 #: The seed of make figures (plan.seed), under which the designed games of panel (i) are drawn.
 PLAN_SEED = 0

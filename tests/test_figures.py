@@ -22,6 +22,9 @@ from hydrotheory.figures.tracks import fading_cmap
 from hydrotheory.core.params import Params
 from hydrotheory.analysis.tables import REFERENCE_OBSERVATIONS, feature_rows, table1_latex, table1_markdown
 
+#: Drawing and the gallery's sources, not physics: the slow tier (make test-all).
+pytestmark = pytest.mark.slow
+
 SHORT = Params().with_overrides(["game.Tmax_over_T0=2"])
 
 

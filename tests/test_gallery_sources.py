@@ -26,6 +26,9 @@ from hydrotheory.sim.game import play_episode
 from hydrotheory.sim.kinematic import controller
 from hydrotheory.agents.policies import straight_policy
 
+#: Drawing and the gallery's sources, not physics: the slow tier (make test-all).
+pytestmark = pytest.mark.slow
+
 SHORT = Params().with_overrides(["game.Tmax_over_T0=5"])
 TARGETS = (("pursuer", "mirroring"), ("evader", "actions:+"))
 BUDGET, GAMES, SEED = 3, 3, 5

@@ -16,6 +16,9 @@ from hydrotheory.figures import movie, style
 from hydrotheory.learning import runs
 from hydrotheory.sim.game import TRAJECTORY_COLUMNS
 
+#: Drawing and the gallery's sources, not physics: the slow tier (make test-all).
+pytestmark = pytest.mark.slow
+
 
 def tiny_trajectory(n=40, seed=3):
     """A made-up game of ``n`` rows in the trajectory's columns: the evader swims on an arc, the

@@ -56,6 +56,7 @@ def test_frozen_learner_plays_the_foundation_game(learner_is_pursuer, opponent):
         np.testing.assert_array_equal(trajs[0][2], trajs[1][2])
 
 
+@pytest.mark.slow
 def test_short_training_beats_the_uniform_pursuer_beyond_noise():
     p = Params()
     res = train_learner(p, "pursuer", random_policy(), 200, seed=5)
