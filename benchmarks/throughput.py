@@ -1,31 +1,41 @@
-"""Decisions per second of random-vs-random games on one core, against a baseline commit and
-against the number of swimmers.
+"""Speed of the game loop, measured against earlier commits in one interleaved run.
 
-Compiled: the numba game loop after warm-up, best of several repeats.  ``--baseline REV`` checks
-out REV of this repository in a temporary worktree and measures its game loop in a subprocess
-within the same run, so the two numbers share the machine's state (compare their ratio, not
-absolute figures across runs).  ``--teams`` adds the N-swimmer table: N/2 random pursuers
-against N/2 random evaders, every swimmer carried by and sensing the flows of all others.
-The same for a pursuer learning against the uniform evader (``train_learner``, natural
-actor-critic updates at every decision).  Plain: the same functions interpreted (NUMBA_DISABLE_JIT=1, a subprocess).
+Prints one table: decisions per second of this tree and of each baseline commit, and their
+ratios, for
 
-    .venv/bin/python benchmarks/throughput.py [--episodes 40] [--baseline a95796c [--rounds 3]] [--teams] [--plain]
+* ``play``: random against random games (the paper's parameters), in-process after warm-up;
+* ``learn``: a pursuer learning against the uniform evader (``train_learner``: natural
+  actor-critic updates at every decision, strategy labels of every game);
+* ``teams N``: N/2 random pursuers against N/2 random evaders, N = 2, 4, 8, 16 (trees that
+  have teams), and each N's cost per decision relative to the pair of the same tree;
+* ``cold start``: seconds of a whole ``hydrotheory simulate --episodes 1`` process with an
+  empty numba cache (``--cold``; minutes per tree).
+
+Every number comes from a fresh interpreter on one core (``taskset`` when available) with
+``PYTHONPATH`` set to the tree measured; baselines are checked out in temporary worktrees.
+Rounds interleave the trees (this, base 1, base 2, this, ...) because the machine's speed
+drifts by tens of percent over minutes: compare the ratios of one run, not absolute figures
+across runs.  The table shows the best of the rounds for each tree.
+
+    .venv/bin/python benchmarks/throughput.py [--baselines fec5eee,3c3f1d3] [--rounds 3] [--cold]
 """
 from __future__ import annotations
 
 import argparse
 import os
+import shutil
 import subprocess
 import sys
 import tempfile
 import time
 
-MEASURE = """
-import sys, time
-import os
-# Decide the layout from the files of the tree measured: an import attempt would fall through to
-# the editable install of the working tree for a module the old tree lacks.
-if os.path.exists(os.path.join(sys.argv[4], "hydrotheory", "sim", "game.py")):
+MEASURE = r"""
+import os, sys, time
+mode, episodes, repeats, tree = sys.argv[1], int(sys.argv[2]), int(sys.argv[3]), sys.argv[4]
+# The layout is read from the files of the tree measured: an import attempt would fall through to
+# the editable install of another tree for a module the measured one lacks.
+layered = os.path.exists(os.path.join(tree, "hydrotheory", "sim", "game.py"))
+if layered:
     from hydrotheory.sim.game import play_episode
     from hydrotheory.core.params import Params
     from hydrotheory.agents.policies import random_policy
@@ -35,104 +45,120 @@ else:                                                 # the flat layout before t
     from hydrotheory.params import Params
     from hydrotheory.policies import random_policy
     from hydrotheory.training import train_learner
-assert os.path.dirname(os.path.dirname(os.path.abspath(play_episode.__code__.co_filename))).startswith(
-    os.path.abspath(sys.argv[4])), "measured a module outside the tree"
-episodes, repeats, max_decisions = (int(a) for a in sys.argv[1:4])
+assert os.path.abspath(play_episode.__code__.co_filename).startswith(os.path.abspath(tree)), "measured another tree"
 p = Params()
-if max_decisions > 0:
-    p = p.with_overrides([f"game.Tmax_over_T0={max_decisions * p.game.tau_over_T0}"])
-learn = sys.argv[5] == "learn"
+if mode.startswith("teams"):
+    if not layered:
+        print("nan")
+        sys.exit()
+    from hydrotheory.sim.game import episode_rng, game_of, play_game, team_start
+    n = int(mode[5:])
+    half = n // 2
+    game = game_of(p, [random_policy()] * n, n_pursuers=half)
 
-
-def decisions(k):
-    if learn:   # a pursuer learning against the uniform evader, 10 games per call
+    def decisions(k):
+        rng = episode_rng(0, k)
+        return play_game(game, team_start(p, half, half, rng), rng).T
+elif mode == "learn":
+    def decisions(k):   # a pursuer learning against the uniform evader, 10 games per call
         return int(train_learner(p, "pursuer", random_policy(), 10, seed=k).T.sum())
-    return play_episode(p, random_policy(), random_policy(), seed=0, episode=k).T
-
-
+else:
+    def decisions(k):
+        return play_episode(p, random_policy(), random_policy(), seed=0, episode=k).T
 decisions(99)  # warm-up / compile
 best = 0.0
 for _ in range(repeats):
-    t0, n = time.perf_counter(), 0
+    t0, n_dec = time.perf_counter(), 0
     for k in range(episodes):
-        n += decisions(k)
-    best = max(best, n / (time.perf_counter() - t0))
+        n_dec += decisions(k)
+    best = max(best, n_dec / (time.perf_counter() - t0))
 print(best)
 """
 
+#: Games per repeat of each mode (learn: calls of 10 games; teams: fewer games as N grows).
+EPISODES = {"play": 40, "learn": 10, "teams2": 40, "teams4": 20, "teams8": 8, "teams16": 4}
 
-def pair_rate(path: str, episodes: int, repeats: int = 3, max_decisions: int = 0, plain: bool = False,
-              mode: str = "play") -> float:
-    """Decisions per second of the package at ``path`` (a source tree), in a fresh interpreter:
-    random against random games (``mode="play"``) or a pursuer learning (``"learn"``)."""
-    env = dict(os.environ, PYTHONPATH=path, OMP_NUM_THREADS="1")
-    if plain:
-        env["NUMBA_DISABLE_JIT"] = "1"
-    out = subprocess.run([sys.executable, "-c", MEASURE, str(episodes), str(repeats), str(max_decisions), path, mode],
-                         env=env, capture_output=True, text=True, check=True, cwd=path)
+
+def _pinned(cmd: list) -> list:
+    return (["taskset", "-c", "0"] + cmd) if shutil.which("taskset") else cmd
+
+
+def rate(tree: str, mode: str, repeats: int = 3) -> float:
+    """Decisions per second of ``mode`` for the package at ``tree``, in a fresh interpreter."""
+    env = dict(os.environ, PYTHONPATH=tree, OMP_NUM_THREADS="1")
+    out = subprocess.run(_pinned([sys.executable, "-c", MEASURE, mode, str(EPISODES[mode]), str(repeats), tree]),
+                         env=env, capture_output=True, text=True, check=True, cwd=tree)
     return float(out.stdout.strip().splitlines()[-1])
 
 
-def team_rate(n: int, episodes: int, repeats: int = 3) -> float:
-    """Decisions per second of n/2 random pursuers against n/2 random evaders."""
-    from hydrotheory.agents.policies import random_policy
-    from hydrotheory.core.params import Params
-    from hydrotheory.sim.game import episode_rng, game_of, play_game, team_start
+def cold_start(tree: str) -> float:
+    """Seconds of ``simulate --episodes 1`` with an empty numba cache (a whole process)."""
+    with tempfile.TemporaryDirectory() as cache:
+        env = dict(os.environ, PYTHONPATH=tree, NUMBA_CACHE_DIR=cache, OMP_NUM_THREADS="1")
+        t0 = time.perf_counter()
+        subprocess.run(_pinned([sys.executable, "-m", "hydrotheory.cli", "simulate", "--pursuer", "random",
+                                "--evader", "random", "--episodes", "1", "--seed", "0"]),
+                       env=env, capture_output=True, check=True, cwd=tree)
+        return time.perf_counter() - t0
 
-    p = Params()
-    half = n // 2
-    game = game_of(p, [random_policy()] * n, n_pursuers=half)
-    play_game(game, team_start(p, half, half, episode_rng(99, 0)), episode_rng(99, 0))
-    best = 0.0
-    for _ in range(repeats):
-        t0, total = time.perf_counter(), 0
-        for k in range(episodes):
-            rng = episode_rng(0, k)
-            total += play_game(game, team_start(p, half, half, rng), rng)[0]
-        best = max(best, total / (time.perf_counter() - t0))
-    return best
+
+def _table(trees: dict, best: dict, modes: list) -> None:
+    names = list(trees)
+    head = f"{'what':<22s}" + "".join(f"{n:>14s}" for n in names) + "".join(f"{'/ ' + n:>12s}" for n in names[1:])
+    print(head)
+    for mode in modes:
+        vals = [best[n].get(mode, float("nan")) for n in names]
+        unit = "s" if mode == "cold" else "decisions/s"
+        label = {"cold": "cold start (s)"}.get(mode, f"{mode} ({unit})")
+        row = f"{label:<22s}" + "".join(f"{v:14,.1f}" if mode == "cold" else f"{v:14,.0f}" for v in vals)
+        # ratios > 1 mean this tree is better: faster rate, or a shorter cold start
+        ratios = [(b / vals[0] if mode == "cold" else vals[0] / b) if b == b and b > 0 else float("nan")
+                  for b in vals[1:]]
+        print(row + "".join(f"{r:12.2f}" for r in ratios))
+    teams = [m for m in modes if m.startswith("teams")]
+    if teams:
+        print("\ncost per decision relative to the pair (teams2) of the same tree:")
+        for mode in teams:
+            print(f"{'N = ' + mode[5:]:<22s}" + "".join(
+                f"{best[n]['teams2'] / best[n][mode]:14.1f}" if best[n].get(mode, 0) > 0 else f"{'n/a':>14s}"
+                for n in names))
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--episodes", type=int, default=40)
-    ap.add_argument("--baseline", metavar="REV", help="git revision to compare against, in the same run")
-    ap.add_argument("--rounds", type=int, default=3, help="rounds of (this tree, baseline) measurements")
-    ap.add_argument("--teams", action="store_true", help="decisions/s for N = 2, 4, 8, 16 swimmers")
-    ap.add_argument("--plain", action="store_true", help="also the interpreted loop (slow)")
+    ap.add_argument("--baselines", default="fec5eee,3c3f1d3", help="commits to compare against (comma-separated)")
+    ap.add_argument("--rounds", type=int, default=2, help="interleaved rounds over all trees")
+    ap.add_argument("--no-teams", action="store_true", help="skip the N-swimmer rows")
+    ap.add_argument("--cold", action="store_true", help="also the cold start of each tree (one round)")
     args = ap.parse_args()
     here = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-    modes = (("play", args.episodes), ("learn", max(2, args.episodes // 4)))
-    if not args.baseline:
-        for m, e in modes:
-            print(f"{m:5s} compiled (numba, 1 core), this tree : {pair_rate(here, e, mode=m):,.0f} decisions/s")
-    else:
-        # Rounds of (this tree, baseline) back to back: the machine's speed drifts by tens of
-        # percent over minutes, so each ratio compares neighbours and the median is reported.
-        with tempfile.TemporaryDirectory() as tmp:
-            wt = os.path.join(tmp, "baseline")
-            subprocess.run(["git", "-C", here, "worktree", "add", "--detach", wt, args.baseline], check=True,
-                           capture_output=True)
-            try:
-                rows = [(m, pair_rate(here, e, mode=m), pair_rate(wt, e, mode=m))
-                        for _ in range(args.rounds) for m, e in modes]
-            finally:
-                subprocess.run(["git", "-C", here, "worktree", "remove", "--force", wt], check=True)
-        print(f"{'mode':5s} {'this tree':>12s} {args.baseline:>12s} {'ratio':>6s}   (decisions/s, 1 core)")
-        for m, this, base in rows:
-            print(f"{m:5s} {this:12,.0f} {base:12,.0f} {this / base:6.3f}")
-        for m, _ in modes:
-            r = sorted(this / base for mm, this, base in rows if mm == m)
-            print(f"{m:5s} median ratio this / {args.baseline}: {r[len(r) // 2]:.3f} (range {r[0]:.3f}-{r[-1]:.3f})")
-    if args.teams:
-        print(f"{'N':>3s} {'decisions/s':>12s} {'swimmer-decisions/s':>20s}")
-        for n in (2, 4, 8, 16):
-            r = team_rate(n, max(4, args.episodes // n))
-            print(f"{n:3d} {r:12,.0f} {n * r:20,.0f}")
-    if args.plain:
-        current = pair_rate(here, args.episodes)
-        plain = pair_rate(here, 1, repeats=1, max_decisions=3000, plain=True)
-        print(f"plain Python/numpy loop : {plain:,.0f} decisions/s ({current / plain:,.0f}x slower)")
+    commit = subprocess.run(["git", "-C", here, "rev-parse", "--short", "HEAD"], capture_output=True, text=True).stdout.strip()
+    modes = ["play", "learn"] + ([] if args.no_teams else ["teams2", "teams4", "teams8", "teams16"])
+    with tempfile.TemporaryDirectory() as tmp:
+        trees = {f"this ({commit})": here}
+        for rev in filter(None, args.baselines.split(",")):
+            wt = os.path.join(tmp, rev)
+            subprocess.run(["git", "-C", here, "worktree", "add", "--detach", wt, rev], check=True, capture_output=True)
+            trees[rev] = wt
+        try:
+            best = {n: {} for n in trees}
+            for r in range(args.rounds):
+                for mode in modes:
+                    for name, tree in trees.items():
+                        v = rate(tree, mode)
+                        best[name][mode] = v if v != v else max(best[name].get(mode, 0.0), v)  # nan: no teams
+                        print(f"round {r + 1} {mode:8s} {name:>16s}: {v:12,.0f} decisions/s", file=sys.stderr)
+            if args.cold:
+                for name, tree in trees.items():
+                    best[name]["cold"] = cold_start(tree)
+                    print(f"cold start {name:>16s}: {best[name]['cold']:.1f} s", file=sys.stderr)
+                modes.append("cold")
+        finally:
+            for name, tree in trees.items():
+                if tree != here:
+                    subprocess.run(["git", "-C", here, "worktree", "remove", "--force", tree], capture_output=True)
+    print(f"\nbest of {args.rounds} interleaved rounds, one core each; ratios: this tree over the baseline")
+    _table(trees, best, modes)
 
 
 if __name__ == "__main__":
