@@ -235,7 +235,8 @@ def rk4_substep(st, alive, table, Om, law, Gamma, target, boundary, h, work, con
 
 @leaf_jit
 def pair_rates(x0, y0, c0, s0, x1, y1, c1, s1, sw, Om0, Om1):
-    """:func:`rates` of two live swimmers of shape B = 0 in free space, in registers.
+    """:func:`rates` of two live swimmers of shape B = 0 in free space, in registers: Eqs. (1)-(2)
+    with each swimmer carried by the other's dipole flow, Eqs. (A5) and (A7).
 
     ``sw = (v_0, D_0, flow kind_0, v_1, D_1, flow kind_1)``.  The operations are those of
     :func:`rates` in the same order (the sums start from 0.0, as there), so the results are the

@@ -25,6 +25,10 @@ Why the agents' layer sits below this one: the compiled loop calls the policies'
 choice and the controllers' heading laws, so :mod:`hydrotheory.agents` is imported here, never
 the other way round.
 
+The paper's pair (two live opponents of shape B = 0, free space, no controller) takes the
+register path :func:`_advance_pair`: the same operations in the same order as the general
+substep, without its scratch array and loops over swimmers, so the same bits at a lower cost.
+
 Noise: with D_r > 0, after every substep each free swimmer (no imposed heading) draws one
 normal ``sqrt(2 D_r h) N(0, 1)`` kick on its heading, in swimmer order.  Substeps: the
 configured minimum, refined near contact (``adaptive``) from the smallest separation of live
