@@ -249,7 +249,9 @@ def pair_rates(x0, y0, c0, s0, x1, y1, c1, s1, sw, Om0, Om1):
             v1 * c1 + (0.0 + ux1), v1 * s1 + (0.0 + uy1), Om1 + 0.5 * (0.0 + w1))
 
 
-@leaf_jit
+# A compiled call, not inlined IR: compiled once, LLVM still inlines it into the substep loop, and
+# numba's typing of ``advance`` shrinks (benchmarks/throughput.py: faster, and a shorter cold start).
+@jit
 def rk4_pair_substep(q, sw, Om0, Om1, h):
     """:func:`rk4_substep` for the paper's pair (two free swimmers of shape 0, free space), on the
     register state ``q = (x0, y0, theta0, cos0, sin0, x1, y1, theta1, cos1, sin1)``; returns it
