@@ -360,9 +360,7 @@ def _advance_pair(st, alive, table, Om, m, h, noise, rc2, rng):
             c1, s1 = rotate(c1, s1, kick)
             t1 += kick
             q = (x0, y0, t0, c0, s0, x1, y1, t1, c1, s1)
-        dx, dy = q[5] - q[0], q[6] - q[1]            # evader minus pursuer, as in _capture
-        if e == 0:
-            dx, dy = q[0] - q[5], q[1] - q[6]
+        dx, dy = q[5] - q[0], q[6] - q[1]     # a - b = -(b - a) exactly: the squares of _capture
         if dx * dx + dy * dy <= rc2:
             alive[e] = 0
             caught = 1
