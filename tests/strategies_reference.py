@@ -8,12 +8,16 @@ import math
 
 import numpy as np
 
-from hydrotheory.physics.geometry import wrap_angle
 from hydrotheory.sim.game import TRAJECTORY_COLUMNS
 from hydrotheory.analysis.strategies import (DEFENSE, LINEAR_ESCAPE, MIRRORING, SWITCHING, TAILGATING, TWIRLING,
                                              Segment, Switch, Thresholds)
 
 _COL = {name: i for i, name in enumerate(TRAJECTORY_COLUMNS)}
+
+
+def wrap_angle(a):
+    """(-pi, pi] by numpy's mod: independent of the kernel's branch."""
+    return np.pi - np.mod(np.pi - np.asarray(a), 2.0 * math.pi)
 
 
 def _array(traj) -> np.ndarray:

@@ -71,7 +71,7 @@ from typing import NamedTuple
 import numpy as np
 import pandas as pd
 
-from hydrotheory.physics.geometry import wrap_angle
+from hydrotheory.physics.geometry import wrap_angles
 from hydrotheory.sim.game import TRAJECTORY_COLUMNS
 from hydrotheory.sim.recognisers import (DEFENSE, LABELS, LINEAR_ESCAPE, MIRRORING, SWITCHING, TAILGATING, TWIRLING,
                                          Thresholds, episode_labels, label_names, pursuer_rows, recogniser_constants,
@@ -110,7 +110,7 @@ def _array(traj) -> np.ndarray:
 def bearing_sum(traj) -> np.ndarray:
     """Sigma = Phi_e + Phi_p per row, wrapped to (-pi, pi] (Fig. 3a)."""
     arr = _array(traj)
-    return wrap_angle(arr[:, _COL["Phi_e"]] + arr[:, _COL["Phi_p"]])
+    return wrap_angles(arr[:, _COL["Phi_e"]] + arr[:, _COL["Phi_p"]])
 
 
 def pursuit_relation(traj, tol: float = math.pi / 4) -> np.ndarray:
@@ -118,7 +118,7 @@ def pursuit_relation(traj, tol: float = math.pi / 4) -> np.ndarray:
     sigma = bearing_sum(traj)
     out = np.zeros(sigma.shape, dtype=np.int8)
     out[np.abs(sigma) < tol] = 1
-    out[np.abs(wrap_angle(sigma - np.pi)) < tol] = -1
+    out[np.abs(wrap_angles(sigma - np.pi)) < tol] = -1
     return out
 
 

@@ -8,15 +8,34 @@ here are wrapped to (-pi, pi].
 """
 import math
 
-from hydrotheory.core.jit import leaf_jit
+import numpy as np
 
-__all__ = ["wrap_angle", "bearing_angle", "relative_heading", "separation"]
+from hydrotheory.core.jit import jit, leaf_jit
+
+__all__ = ["wrap_angle", "wrap_angles", "bearing_angle", "relative_heading", "separation"]
+
+_TWO_PI = 2.0 * math.pi
 
 
 @leaf_jit
 def wrap_angle(a):
-    """Map an angle to (-pi, pi]."""
-    return math.pi - (math.pi - a) % (2.0 * math.pi)
+    """Map an angle to (-pi, pi]: pi - (pi - a) mod 2 pi (Python's mod, sign of the divisor).
+
+    The mod is exact and returns y itself for 0 <= y < 2 pi, so the branch that skips its library
+    call in that (the usual) case gives the same bits."""
+    y = math.pi - a
+    if not (0.0 <= y < _TWO_PI):
+        y = y % _TWO_PI
+    return math.pi - y
+
+
+@jit
+def wrap_angles(a):
+    """:func:`wrap_angle` of every element of the 1-d array ``a`` (a new array)."""
+    out = np.empty(a.shape[0])
+    for i in range(a.shape[0]):
+        out[i] = wrap_angle(a[i])
+    return out
 
 
 @leaf_jit

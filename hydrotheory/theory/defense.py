@@ -39,7 +39,7 @@ import numpy as np
 from scipy.optimize import fsolve
 from hydrotheory.sim.game import play_episode
 from hydrotheory.agents.policies import straight_policy
-from hydrotheory.physics.geometry import wrap_angle
+from hydrotheory.physics.geometry import wrap_angles
 
 __all__ = ["closing_rate", "stall_radius", "relative_rates", "stall_points", "stall_stability",
            "axis_stalls", "configuration_state", "play_straight", "stall_map"]
@@ -121,8 +121,8 @@ def stall_points(params, n_starts: int = 400, seed: int = 0, R_range=(0.02, 5.0)
             continue
         if np.max(np.abs(relative_rates(params, *x))) > 1e-10:
             continue
-        x = np.array([x[0], *wrap_angle(x[1:])])
-        if not any(abs(x[0] - y[0]) < tol and np.all(np.abs(wrap_angle(x[1:] - y[1:])) < tol)
+        x = np.array([x[0], *wrap_angles(x[1:])])
+        if not any(abs(x[0] - y[0]) < tol and np.all(np.abs(wrap_angles(x[1:] - y[1:])) < tol)
                    for y in found):
             found.append(x)
     return [tuple(float(v) for v in x) for x in sorted(found, key=lambda x: x[0])]

@@ -41,7 +41,7 @@ from hydrotheory.sim.step import REFINE
 import pandas as pd
 from hydrotheory.sim.kinematic import play_kinematic
 from hydrotheory.agents.policies import sequence_policy
-from hydrotheory.physics.geometry import wrap_angle
+from hydrotheory.physics.geometry import wrap_angles
 
 #: The pair's constants for the compiled reduced integrator.
 PairConstants = namedtuple("PairConstants", "v_p v_e D_p D_e varpi_e tau Rc substeps adaptive")
@@ -163,7 +163,7 @@ def compare_full_reduced(params, strategy: str, evader_actions, init):
     phi_full = np.unwrap(full[:n, 8])
 
     def near(phi):  # the branch of the unwrapped angle closest to the full run's
-        return phi_full + wrap_angle(phi[:n] - phi_full)
+        return phi_full + wrap_angles(phi[:n] - phi_full)
 
     return pd.DataFrame({"t": full[:n, 0], "R_full": full[:n, 7], "Phi_full": phi_full,
                          "R_paper": paper.R[:n], "Phi_paper": near(paper.Phi_e),
