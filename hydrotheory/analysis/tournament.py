@@ -24,6 +24,7 @@ pair whose identity matches and plays only the episodes it lacks.
 from __future__ import annotations
 
 import hashlib
+import itertools
 import json
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, replace
@@ -302,9 +303,14 @@ def play_tournament(population: Population, params, episodes: int, seed: int, *,
     bar = tqdm(total=len(jobs), initial=len(jobs) - len(todo), unit="pair", desc="cross-play",
                disable=not progress)
     tasks = [(params, j.pursuer.policy, j.evader.policy, _done(j), episodes - _done(j), seed) for j in todo]
-    pool = ProcessPoolExecutor(max_workers=min(workers, len(todo))) if workers > 1 and len(todo) > 1 else None
+    parallel = workers > 1 and len(todo) > 1
+    # With a pool, this process plays the first pair alone before the workers start: it compiles
+    # (or loads) the kernels once and fills the on-disk cache, so they never compile in parallel.
+    head = [_play_job(tasks[0])] if parallel else []
+    pool = ProcessPoolExecutor(max_workers=min(workers, len(todo) - 1)) if parallel else None
     try:
-        for job, games in zip(todo, pool.map(_play_job, tasks) if pool else map(_play_job, tasks)):
+        rest = pool.map(_play_job, tasks[1:]) if pool else map(_play_job, tasks)
+        for job, games in zip(todo, itertools.chain(head, rest)):
             games = games if job.have is None else job.have.join(games)
             if job.path is not None:
                 _write_pair(job.path, job.identity, games)

@@ -36,7 +36,7 @@ from hydrotheory.core.io import atomic_write_bytes, bytes_record, file_record
 from hydrotheory.core.params import Params
 from hydrotheory.agents.policies import Policy
 from hydrotheory.learning.runs import RunPlan
-from hydrotheory.learning.training import LearnerState, feature_scale, train_episodes
+from hydrotheory.learning.training import LearnerState, compile_learning, feature_scale, train_episodes
 from hydrotheory.physics.sensing import feature_width
 import multiprocessing as mp
 import queue as queue_module
@@ -343,6 +343,7 @@ def train_runs(params: Params, out_dir, *, runs_: int = 3, seed: int = 0, phases
         for params_, d, kw in jobs:
             train_run(params_, d, progress=progress, **kw)
         return [d for _, d, _ in jobs]
+    compile_learning(params)              # once here, so that the workers load the kernels
     return _parallel(jobs, workers, progress, phases * episodes_per_phase)
 
 

@@ -55,7 +55,7 @@ from hydrotheory.sim.game import game_of, team_start
 from hydrotheory.sim.recognisers import UNLABELLED, episode_labels
 from hydrotheory.sim.step import advance, begin_decision, count_captures, nearest_opponents, record_last, row_width
 
-__all__ = ["learn_episode", "Learners", "Sides", "learners_of", "one_side", "LearnerState", "LearnerResult", "feature_scale", "episode_stream",
+__all__ = ["learn_episode", "compile_learning", "Learners", "Sides", "learners_of", "one_side", "LearnerState", "LearnerResult", "feature_scale", "episode_stream",
            "Played", "train_episodes", "train_learner"]
 
 
@@ -243,6 +243,18 @@ def feature_scale(params: Params) -> np.ndarray:
 def _extended_scale(cue: int, learner) -> float:
     return {RHAT: learner.scale_Rhat, ABS_OMEGA: learner.scale_omega, RHAT_SQUARED: learner.scale_Rhat ** 2,
             OMEGA_OVER_RHAT: 0.5, LOG_RHAT: 0.125}.get(cue, 1.0)
+
+
+def compile_learning(params: Params) -> None:
+    """Compile (or load from the on-disk cache) the kernels of :func:`learn_episode` in this process:
+    one learning game of two decisions, on a stream of its own.  A pool of training workers calls
+    it in the parent first, so that the workers load the cache instead of compiling in parallel.
+    Every learning game has the one compiled signature (the arrays' dtypes and ranks do not depend
+    on the parameters, the opponents or the feature set)."""
+    short = params.with_overrides([f"game.Tmax_over_T0={2.0 * params.game.tau_over_T0!r}"])   # two decisions
+    train_episodes(short, "pursuer", LearnerState.uniform(feature_width(params.features.set)),
+                   Policy(SOFTMAX, xi=np.zeros((N_ACTIONS, feature_width(params.features.set))), name="warm-up"),
+                   range(1), seed=0)
 
 
 def episode_stream(seed: int, key: tuple) -> np.random.Generator:
