@@ -1,8 +1,13 @@
 """The ``hydrotheory`` command: one subcommand per module in ``hydrotheory.commands``.
 
-Each command module defines ``register(subparsers)``, which adds its parser and
-sets ``func``.  Only the module of the command being run is imported (all of
-them for ``--help``), so that a command does not pay for the others' imports.
+Each command is two modules of one name.  ``hydrotheory.commands.parsers.NAME`` holds its options
+(``register(subparsers)``) and the checks that need only their values (``check(args)``), and
+imports nothing but the standard library and plain constants; ``hydrotheory.commands.NAME``
+holds the work (``run(args)``) and imports the compiled kernels, sympy, pandas, matplotlib or
+Dask, seconds of imports and compilation-cache loading.  The split is so that ``--help``, every
+``COMMAND --help`` and a refused option answer at once: the work module is imported, by name, only
+after the options have parsed and passed their checks.  ``tests/test_cli_startup.py`` holds help
+free of those imports.
 
 One error path: whatever a user or the machine can cause -- a bad value, a
 damaged or foreign file, a folder that cannot be written, a full disk -- ends
@@ -27,14 +32,9 @@ _TRACKER_NOTE = "ignore:resource_tracker:UserWarning"
 COMMANDS = ("simulate", "verify", "baseline", "train", "reproduce", "sweep", "exploit", "tournament", "gap", "movie")
 
 
-def _register(sub, name: str) -> None:
-    try:
-        module = importlib.import_module(f"hydrotheory.commands.{name}")
-    except ModuleNotFoundError as exc:
-        if exc.name == f"hydrotheory.commands.{name}":
-            return  # command not built yet
-        raise
-    module.register(sub)
+def _options(name: str):
+    """The light module of a command: its parser and first checks."""
+    return importlib.import_module(f"hydrotheory.commands.parsers.{name}")
 
 
 class _Parser(argparse.ArgumentParser):
@@ -45,14 +45,15 @@ class _Parser(argparse.ArgumentParser):
 
 
 def build_parser(argv: list[str] | None = None) -> argparse.ArgumentParser:
-    """The parser; with ``argv`` naming a command, only that command is registered."""
+    """The parser (light: no command's work is imported); with ``argv`` naming a command, only that
+    command is registered."""
     parser = _Parser(
         prog="hydrotheory",
         description="Pursuit and evasion of microswimmers at low Reynolds number (Borra et al. 2022).")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     wanted = [argv[0]] if argv and argv[0] in COMMANDS else COMMANDS
     for name in wanted:
-        _register(sub, name)
+        _options(name).register(sub)
     return parser
 
 
@@ -84,7 +85,7 @@ def main(argv: list[str] | None = None) -> int:
     entry = argv is None
     argv = sys.argv[1:] if argv is None else list(argv)
     try:
-        args = build_parser(argv).parse_args(argv)   # imports the command: Ctrl-C may come here too
+        args = build_parser(argv).parse_args(argv)
     except KeyboardInterrupt:
         return _interrupted(argv[0] if argv and argv[0] in COMMANDS else "?", entry)
     _quiet_resource_tracker()
@@ -92,9 +93,12 @@ def main(argv: list[str] | None = None) -> int:
 
 
 def _run(args, entry: bool) -> int:
-    """The command, every failure it can meet mapped to one line and an exit status."""
+    """The command's checks, then its work (imported only now: Ctrl-C may come during the import
+    too), every failure it can meet mapped to one line and an exit status."""
     try:
-        return int(args.func(args) or 0)
+        _options(args.command).check(args)
+        work = importlib.import_module(f"hydrotheory.commands.{args.command}")
+        return int(work.run(args) or 0)
     except StorageError as exc:
         return _fail(args.command, str(exc), 1)
     except HydrotheoryError as exc:

@@ -19,6 +19,7 @@ import math
 
 import numpy as np
 
+from hydrotheory.analysis.defaults import DEFAULT_EPISODES, DEFAULT_NP
 from hydrotheory.core.errors import HydrotheoryError
 import pandas as pd
 from hydrotheory.sim.game import play_episodes
@@ -29,8 +30,6 @@ from tqdm import tqdm
 __all__ = ["DEFAULT_NP", "DEFAULT_EPISODES", "SCAN_COLUMNS", "parse_np_list", "check_scan",
            "pure_pursuit_scan", "best_persistency"]
 
-DEFAULT_NP = (1, 5, 20, 50, 100, 200, 400, 800, 1600, 5000)
-DEFAULT_EPISODES = 2000
 SCAN_COLUMNS = ("N_p", "episodes", "mean_T_over_Tmax", "sem", "capture_fraction")
 
 

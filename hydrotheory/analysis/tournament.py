@@ -36,6 +36,7 @@ from tqdm import tqdm
 
 from hydrotheory.agents.policies import Policy, parse_policy
 from hydrotheory.analysis.census import census_table
+from hydrotheory.analysis.defaults import BASELINES, ROLES
 from hydrotheory.analysis.cue_control import cue_policy
 from hydrotheory.analysis.metagame import MetaGameSolution, solve_zero_sum
 from hydrotheory.core.errors import HydrotheoryError
@@ -52,9 +53,6 @@ __all__ = ["ROLES", "BASELINES", "LABELS", "CROSSPLAY_COLUMNS", "Member", "Popul
            "code_digest", "play_labelled", "play_tournament", "crossplay_frame", "crossplay_matrix",
            "metagame_of", "metagame_json", "metagame_table", "run_tournament"]
 
-ROLES = ("pursuer", "evader")
-#: Baselines of a population; the last four only pursue.
-BASELINES = ("random", "straight", "actions:+", "actions:-", "pure-pursuit:400", "cue", "mirroring", "tailgating")
 _PURSUER_ONLY = ("pure-pursuit:", "cue", "mirroring", "tailgating")
 CROSSPLAY_COLUMNS = ("pursuer", "evader", "episodes", "mean_T_over_Tmax", "sem", "capture_fraction")
 PAIR_FORMAT = "hydrotheory-crossplay-pair-v1"

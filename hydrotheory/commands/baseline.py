@@ -1,4 +1,9 @@
-"""``hydrotheory baseline``: the randomized pure-pursuit scan of Fig. 4 (Sec. IV.A.1)."""
+"""``hydrotheory baseline``: the randomized pure-pursuit scan of Fig. 4 (Sec. IV.A.1).
+
+Its options, and the checks of their values that ``run`` relies on:
+:mod:`hydrotheory.commands.parsers.baseline` (the command line runs them before importing this
+module).
+"""
 from __future__ import annotations
 
 import argparse
@@ -7,9 +12,7 @@ from pathlib import Path
 
 from hydrotheory.agents.policies import MAX_PERSISTENCY, load_policy, random_policy
 from hydrotheory.analysis.baseline import best_persistency, check_scan, parse_np_list, pure_pursuit_scan
-from hydrotheory.commands._common import (MAX_EPISODES, add_param_options, add_role_swap_option, check_int,
-                                          check_output_dir, check_seed, check_workers,
-                                          default_workers, params_from_args)
+from hydrotheory.commands._common import check_output_dir, default_workers, params_from_args
 from hydrotheory.core.errors import HydrotheoryError
 from hydrotheory.core.io import atomic_write_text
 from hydrotheory.core.stats import game_summary
@@ -17,30 +20,8 @@ from hydrotheory.figures import style
 from hydrotheory.figures.fig4_pure_pursuit import fig4_pure_pursuit_scan
 from hydrotheory.sim.game import play_episodes
 
-DEFAULT_NP_TEXT = "1,5,20,50,100,200,400,800,1600,5000"
 SCAN_FILE = "pure_pursuit_scan.csv"
 FIGURE_STEM = "fig4_pure_pursuit"
-
-
-def register(sub) -> None:
-    p = sub.add_parser(
-        "baseline", help="randomized pure-pursuit scan over the persistency N_p (Fig. 4)",
-        description="Play the randomized pure pursuer against the uniform-random evader for each N_p "
-                    "and write DIR/pure_pursuit_scan.csv (N_p, episodes, mean_T_over_Tmax, sem, "
-                    "capture_fraction).")
-    p.add_argument("--np", dest="n_p", default=DEFAULT_NP_TEXT, metavar="LIST",
-                   help=f"comma-separated persistencies (default {DEFAULT_NP_TEXT})")
-    p.add_argument("--episodes", type=int, default=2000, metavar="N", help="games per N_p (default 2000)")
-    p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--out", required=True, metavar="DIR", help="output folder (created if needed)")
-    p.add_argument("--workers", type=int, default=None, help="processes (default: all cores)")
-    p.add_argument("--learned", metavar="POLICY.npz",
-                   help="also play this learned pursuer against the random evader (same seed) "
-                        "and draw it on the figure")
-    p.add_argument("--figure", action="store_true", help="also write DIR/fig4_pure_pursuit.pdf/.png")
-    add_role_swap_option(p)
-    add_param_options(p)
-    p.set_defaults(func=run)
 
 
 def _n_p_values(text: str) -> tuple:
@@ -64,10 +45,7 @@ def _check_outputs(args) -> None:
 def run(args: argparse.Namespace) -> int:
     params = params_from_args(args)
     n_p = _n_p_values(args.n_p)
-    check_int("--episodes", args.episodes, 1, MAX_EPISODES)
     check_scan(n_p, args.episodes)
-    check_seed(args.seed)
-    check_workers(args.workers)
     learned = load_policy(args.learned, "pursuer", args.allow_role_swap) if args.learned else None
     _check_outputs(args)
     return _scan(params, n_p, learned, args)

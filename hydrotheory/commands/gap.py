@@ -1,4 +1,8 @@
-"""``hydrotheory gap PURSUER EVADER``: the duality gap of a pair, from trained best responses."""
+"""``hydrotheory gap PURSUER EVADER``: the duality gap of a pair, from trained best responses.
+
+Its options, and the checks of their values that ``run`` relies on:
+:mod:`hydrotheory.commands.parsers.gap` (the command line runs them before importing this module).
+"""
 from __future__ import annotations
 
 import argparse
@@ -6,29 +10,9 @@ import json
 
 from hydrotheory.agents.mixtures import Mixture, load_mixture
 from hydrotheory.agents.policies import parse_policy
-from hydrotheory.commands._common import (MAX_EPISODES, add_param_options, add_role_swap_option, check_int,
-                                          check_output_file, check_seed, params_from_args)
+from hydrotheory.commands._common import check_output_file, params_from_args
 from hydrotheory.core.io import atomic_write_text
 from hydrotheory.learning.gap import duality_gap
-
-
-def register(sub) -> None:
-    p = sub.add_parser(
-        "gap", help="duality gap G = max_e V(P, e) - min_p V(p, E) of a pursuer-evader pair",
-        description="Train a fresh evader against PURSUER and a fresh pursuer against EVADER (the natural "
-                    "actor-critic, from the uniform policy), evaluate both on fresh games and print "
-                    "G = max_e V(P, e) - min_p V(p, E) with V = <T>/Tmax, and the bracket of the game value. "
-                    "G is a lower bound that grows with --episodes. Each side is a policy .npz, a baseline "
-                    "KIND (random, straight, actions:SEQ, pure-pursuit:N_P) or a mixture .json.")
-    p.add_argument("pursuer", metavar="PURSUER")
-    p.add_argument("evader", metavar="EVADER")
-    p.add_argument("--episodes", type=int, default=10000, metavar="N", help="training games of each best response")
-    p.add_argument("--eval-episodes", type=int, default=1000, metavar="M", help="fresh games of each evaluation")
-    p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--json", metavar="FILE", help="also write the result as JSON")
-    add_role_swap_option(p)
-    add_param_options(p)
-    p.set_defaults(func=run)
 
 
 def _side(spec: str, role: str, allow_swap: bool):
@@ -39,9 +23,6 @@ def _side(spec: str, role: str, allow_swap: bool):
 
 def run(args: argparse.Namespace) -> int:
     params = params_from_args(args)
-    check_int("--episodes", args.episodes, 1, MAX_EPISODES)
-    check_int("--eval-episodes", args.eval_episodes, 2, MAX_EPISODES)
-    check_seed(args.seed)
     if args.json:
         check_output_file(args.json, "--json")
     pursuer = _side(args.pursuer, "pursuer", args.allow_role_swap)

@@ -1,4 +1,9 @@
-"""``hydrotheory simulate``: one game from a given start, or many from random starts."""
+"""``hydrotheory simulate``: one game from a given start, or many from random starts.
+
+Its options, and the checks of their values that ``run`` relies on:
+:mod:`hydrotheory.commands.parsers.simulate` (the command line runs them before importing this
+module).
+"""
 from __future__ import annotations
 
 import argparse
@@ -8,9 +13,7 @@ import numpy as np
 import pandas as pd
 
 from hydrotheory.agents.policies import parse_policy
-from hydrotheory.commands._common import (MAX_EPISODES, add_param_options, add_role_swap_option, check_int,
-                                          check_output_file, check_seed, check_workers, default_workers,
-                                          params_from_args)
+from hydrotheory.commands._common import check_output_file, default_workers, params_from_args
 from hydrotheory.core.errors import HydrotheoryError
 from hydrotheory.core.io import atomic_write_text
 from hydrotheory.core.stats import mean_sem
@@ -21,25 +24,6 @@ from hydrotheory.sim.recognisers import LABELS
 #: so that the game stays far from overflow (and a start is a place, not a numerical accident).
 MAX_POSITION_OVER_R0 = 1e6
 MAX_HEADING = 1e6
-
-
-def register(sub) -> None:
-    p = sub.add_parser(
-        "simulate", help="play games between two policies",
-        description="Play one game (--init) or many (--episodes). KIND is random, straight, "
-                    "actions:SEQ (comma-separated 0,+,-; last repeated), pure-pursuit:N_P, or a policy .npz file.")
-    p.add_argument("--pursuer", required=True, metavar="KIND")
-    p.add_argument("--evader", required=True, metavar="KIND")
-    p.add_argument("--init", metavar="XP,YP,THETA_P,XE,YE,THETA_E",
-                   help="explicit initial state: x, y, theta per swimmer, pursuers first (teams: 3 numbers each)")
-    p.add_argument("--trajectory", metavar="FILE.csv", help="with --init: write the trajectory")
-    p.add_argument("--episodes", type=int, metavar="N", help="number of games from random starts")
-    p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--out", metavar="FILE.csv", help="with --episodes: one row per game")
-    p.add_argument("--workers", type=int, default=None, help="processes (default: all cores)")
-    add_role_swap_option(p)
-    add_param_options(p)
-    p.set_defaults(func=run)
 
 
 def _parse_init(text: str, params):
@@ -72,21 +56,13 @@ def _parse_init(text: str, params):
 
 
 def _check(args, params):
-    """Every input and output location, before any game is played; returns the initial state or None."""
-    if (args.init is None) == (args.episodes is None):
-        raise HydrotheoryError("give exactly one of --init (one game) or --episodes N (many games)")
-    check_seed(args.seed)
-    check_workers(args.workers)
+    """The start and the output location, before any game is played (the rest:
+    :func:`hydrotheory.commands.parsers.simulate.check`); returns the initial state or None."""
     if args.init is not None:
-        if args.out:
-            raise HydrotheoryError("--out goes with --episodes; use --trajectory with --init")
         init = _parse_init(args.init, params)
         if args.trajectory:
             check_output_file(args.trajectory, "--trajectory")
         return init
-    check_int("--episodes", args.episodes, 1, MAX_EPISODES)
-    if args.trajectory:
-        raise HydrotheoryError("--trajectory goes with --init")
     if args.out:
         check_output_file(args.out, "--out")
     return None

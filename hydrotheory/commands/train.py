@@ -5,6 +5,10 @@
 mirror descent (:mod:`hydrotheory.learning.mmd`), ``phases x episodes-per-phase`` games per run.
 ``--scheme psro``: policy-space response oracles (:mod:`hydrotheory.learning.psro`), two mixtures
 and their members per run.
+
+Its options, and the checks of their values that ``run`` relies on:
+:mod:`hydrotheory.commands.parsers.train` (the command line runs them before importing this
+module).
 """
 from __future__ import annotations
 
@@ -17,8 +21,8 @@ from pathlib import Path
 import pandas as pd
 from tqdm import tqdm
 
-from hydrotheory.commands._common import (MAX_EPISODES, add_param_options, check_int, check_output_dir,
-                                          check_seed, check_workers, params_from_args)
+from hydrotheory.commands._common import check_output_dir, params_from_args
+from hydrotheory.commands.parsers.train import CHECKPOINT_EVERY, PAPER_PLAN, check_plan
 from hydrotheory.core.errors import HydrotheoryError, StorageError
 from hydrotheory.core.params import Params
 from hydrotheory.core.seeding import child_seed
@@ -27,68 +31,10 @@ from hydrotheory.learning.mmd import MmdConfig, read_mmd_manifest, train_mmd_run
 from hydrotheory.learning.phases import train_runs
 from hydrotheory.learning.psro import PsroPlan, read_psro_manifest, write_psro_run
 
-#: The paper's plan (Sec. III.B, Fig. 2a): 3 runs x 6 phases x M = 5000 episodes.
-PAPER_PLAN = {"runs": 3, "phases": 6, "episodes_per_phase": 5000, "seed": 0,
-              "trajectory_every": 250, "trajectory_last": 10}
-MAX_RUNS = 1000
-SCHEMES = ("alternating", "psro", "mmd")
 _MMD_OPTIONS = (("mmd_eta", "eta"), ("mmd_alpha", "alpha"), ("mmd_magnet_rate", "magnet_rate"))
 _PSRO_OPTIONS = (("psro_iterations", "iterations"), ("psro_episodes", "episodes"),
                  ("psro_eval_episodes", "eval_episodes"))
 _RUN_DIR = re.compile(r"^run\d+$")
-
-
-def register(sub) -> None:
-    p = sub.add_parser(
-        "train", help="train pursuer and evader (alternating phases; or --scheme mmd / psro)",
-        description="Train independent runs (run0, run1, ... under --out) of alternating phases: phase 1 the "
-                    "pursuer against the frozen uniform evader, phase 2 the evader against the frozen phase-1 "
-                    "pursuer, and so on. Runs go in parallel, one progress bar each; a per-phase summary is "
-                    "printed at the end. With --resume, a killed run continues from its last checkpoint and "
-                    "ends identical to an uninterrupted one, and damaged or missing files of a run are "
-                    "rebuilt; the plan and parameters default to the stored ones. --scheme mmd: both learners learn in the "
-                    "same games by magnetic mirror descent (phases x episodes-per-phase games per run; checkpoints, "
-                    "and --resume continues a killed run identically and rebuilds damaged or missing files; "
-                    "policies/pursuer.npz, evader.npz). --scheme psro: policy-space response "
-                    "oracles (pursuers.json, evaders.json mixtures and their members; a checkpoint after every "
-                    "iteration, and --resume continues a killed run identically and rebuilds its outputs).")
-    p.add_argument("--scheme", choices=SCHEMES, default=None,
-                   help="alternating phases (default, Sec. III.B; with --resume: the stored run's scheme); mmd: magnetic mirror descent, both learners "
-                        "in the same games, phases x episodes-per-phase games; psro: policy-space response "
-                        "oracles (meta-Nash mixtures)")
-    p.add_argument("--runs", type=int, default=None, help="independent runs (default 3)")
-    p.add_argument("--phases", type=int, default=None, help="phases per run (default 6; may grow on --resume)")
-    p.add_argument("--episodes-per-phase", type=int, default=None, metavar="M", help="episodes per phase "
-                   "(default 5000)")
-    p.add_argument("--seed", type=int, default=None, help="root seed (default 0)")
-    p.add_argument("--out", required=True, metavar="DIR", help="folder of the run directories")
-    p.add_argument("--resume", action="store_true", help="continue the runs in DIR")
-    p.add_argument("--workers", type=int, default=None,
-                   help="processes (default: one per run, at most 4 per core); alternating only: mmd and psro "
-                        "runs go one after another")
-    p.add_argument("--checkpoint-every", type=int, default=None, metavar="K",
-                   help="episodes between checkpoints (default 250; phase ends always; mmd --resume: the stored "
-                        "value; psro: after every iteration)")
-    p.add_argument("--trajectory-every", type=int, default=None, metavar="K",
-                   help="keep the trajectory of every K-th episode of a phase (default 250)")
-    p.add_argument("--trajectory-last", type=int, default=None, metavar="N",
-                   help="and of the last N episodes of each phase (default 10)")
-    d = MmdConfig()
-    p.add_argument("--mmd-eta", type=float, default=None, help=f"mmd: actor step per decision (default {d.eta:g})")
-    p.add_argument("--mmd-alpha", type=float, default=None,
-                   help=f"mmd: pull toward the magnet (default {d.alpha:g})")
-    p.add_argument("--mmd-magnet-rate", type=float, default=None,
-                   help=f"mmd: per-game move of the magnet toward the policy (default {d.magnet_rate:g}: the "
-                        "uniform magnet)")
-    q = PsroPlan()
-    p.add_argument("--psro-iterations", type=int, default=None,
-                   help=f"psro: response rounds (default {q.iterations})")
-    p.add_argument("--psro-episodes", type=int, default=None,
-                   help=f"psro: training games of each response (default {q.episodes})")
-    p.add_argument("--psro-eval-episodes", type=int, default=None,
-                   help=f"psro: games per cross-play entry (default {q.eval_episodes})")
-    add_param_options(p)
-    p.set_defaults(func=run)
 
 
 def _run_dirs(out: Path) -> list[Path]:
@@ -131,21 +77,6 @@ def _plan(args, out):
         plan[key] = value if value is not None else stored.get(key, PAPER_PLAN[key])
     params = params_from_args(args) if explicit_params or stored_params is None else stored_params
     return plan, params
-
-
-def _check(plan, args) -> None:
-    """Every number in its range (the message names the option and the range)."""
-    check_int("--runs", plan["runs"], 1, MAX_RUNS)
-    check_int("--phases", plan["phases"], 1, MAX_EPISODES)
-    check_int("--episodes-per-phase", plan["episodes_per_phase"], 1, MAX_EPISODES)
-    if plan["phases"] * plan["episodes_per_phase"] > MAX_EPISODES:
-        raise HydrotheoryError(f"--phases x --episodes-per-phase = {plan['phases'] * plan['episodes_per_phase']} "
-                               f"episodes per run; allowed at most {MAX_EPISODES}")
-    check_seed(plan["seed"])
-    check_int("--trajectory-every", plan["trajectory_every"], 1, MAX_EPISODES)
-    check_int("--trajectory-last", plan["trajectory_last"], 0, MAX_EPISODES)
-    check_int("--checkpoint-every", args.checkpoint_every, 1, MAX_EPISODES)
-    check_workers(args.workers)
 
 
 def _check_out(out: Path, resume: bool) -> None:
@@ -195,7 +126,7 @@ def run(args: argparse.Namespace) -> int:
     if args.resume and scheme == "mmd" and args.checkpoint_every is None:
         args.checkpoint_every = _stored_mmd(out)[0]["checkpoint_every"]
     if args.checkpoint_every is None:
-        args.checkpoint_every = 250
+        args.checkpoint_every = CHECKPOINT_EVERY
     options = _scheme_options(args)
     if scheme == "alternating":
         return _run_alternating(args, out)
@@ -210,7 +141,7 @@ def run(args: argparse.Namespace) -> int:
             options = {**stored_options, **options}
     plan = {key: getattr(args, key) if getattr(args, key) is not None else stored.get(key, PAPER_PLAN[key])
             for key in PAPER_PLAN}
-    _check(plan, args)
+    check_plan(plan, args)
     if scheme == "psro":
         for run_ in range(plan["runs"]):       # every plan validated before anything is written
             PsroPlan(**options, seed=child_seed(plan["seed"], run_))
@@ -272,7 +203,7 @@ def _stored_psro(out: Path):
 
 def _run_alternating(args, out: Path) -> int:
     plan, params = _plan(args, out)
-    _check(plan, args)
+    check_plan(plan, args)
     _check_out(out, args.resume)
     try:
         train_runs(params, out, runs_=plan["runs"], seed=plan["seed"], phases=plan["phases"],

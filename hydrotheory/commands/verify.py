@@ -12,6 +12,7 @@ Without ``--equation`` a second table follows: the checks of the derivations bey
 import json
 import sys
 
+from hydrotheory.commands.parsers import verify as verify_options
 from hydrotheory.core.io import atomic_write_text, check_output_file
 from hydrotheory.symbolic.audit import as_records, render_markdown, render_table, run_audit
 from hydrotheory.symbolic.derivations import FAILS, render_derivations, run_derivation_checks
@@ -20,15 +21,9 @@ __all__ = ["register", "run"]
 
 
 def register(subparsers):
-    """Add the ``verify`` subcommand."""
-    p = subparsers.add_parser(
-        "verify", help="audit the paper's equations against the sympy derivations",
-        description=__doc__.splitlines()[0])
-    p.add_argument("--json", metavar="FILE", help="write the audit as a JSON list")
-    p.add_argument("--markdown", metavar="FILE", help="write the audit as a Markdown table")
-    p.add_argument("--equation", action="append", metavar="EQ",
-                   help="only this equation label, e.g. '(A1)' (repeatable)")
-    p.set_defaults(func=run)
+    """Add the ``verify`` subcommand, bound to :func:`run` (for a parser built elsewhere; the
+    ``hydrotheory`` command registers :mod:`hydrotheory.commands.parsers.verify` alone)."""
+    verify_options.register(subparsers).set_defaults(func=run)
 
 
 def run(args):

@@ -80,24 +80,29 @@ def worker_pool(workers: int, **kwargs):
 
 
 def _chunk(args):
-    play_one, spec, seed, indices = args
+    play_one, spec, seed, indices, play_chunk = args
+    if play_chunk is not None:
+        return indices, np.asarray(play_chunk(spec, seed, indices), dtype=np.int64).reshape(len(indices), -1)
     rows = [play_one(spec, seed, int(k)) for k in indices]
     return indices, np.array(rows, dtype=np.int64).reshape(len(indices), -1)
 
 
 def run_batch(play_one, spec, n: int, *, seed: int = 0, first: int = 0, workers: int = 1,
-              progress: bool = False, desc: str = "games", chunk: int = 50):
+              progress: bool = False, desc: str = "games", chunk: int = 50, play_chunk=None):
     """Play episodes ``first .. first + n - 1``; returns (T, captured) arrays, then one int64 array
-    per further integer that ``play_one`` returns (e.g. the games' labels)."""
+    per further integer that ``play_one`` returns (e.g. the games' labels).
+
+    ``play_chunk(spec, seed, indices)``, if given, plays a whole chunk at once (the lockstep kernel,
+    :mod:`hydrotheory.sim.lockstep`) and returns its rows, one per index, as ``play_one`` would."""
     if n < 0:
         raise ValueError("number of episodes must be >= 0")
     idx = np.arange(first, first + n)
     workers = max(1, min(workers, -(-n // chunk) or 1, os.cpu_count() or 1))
     # With a pool, this process plays the first game alone: it compiles (or loads) the kernels
     # once and fills the on-disk cache before the workers start, so they never compile in parallel.
-    head = [_chunk((play_one, spec, seed, idx[:1]))] if workers > 1 else []
+    head = [_chunk((play_one, spec, seed, idx[:1], play_chunk))] if workers > 1 else []
     rest = idx[len(head):]
-    jobs = [(play_one, spec, seed, rest[i:i + chunk]) for i in range(0, rest.size, chunk)]
+    jobs = [(play_one, spec, seed, rest[i:i + chunk], play_chunk) for i in range(0, rest.size, chunk)]
     out = None
     with tqdm(total=n, unit="ep", desc=desc, leave=False, disable=not progress) as bar, \
             (worker_pool(workers) if workers > 1 else contextlib.nullcontext()) as pool:

@@ -58,20 +58,14 @@ from hydrotheory.core.errors import HydrotheoryError
 from hydrotheory.core.io import atomic_write_bytes
 from hydrotheory.figures import style
 from hydrotheory.figures.fig1_model import dipole_flow_grid
+from hydrotheory.figures.movie_options import FIELDS, FPS, FRAMES, MAX_FRAMES
 from hydrotheory.sim.game import TRAJECTORY_COLUMNS
 
 __all__ = ["FRAMES", "FIELDS", "SUFFIXES", "PAPER_MOVIES", "MovieSpec", "body_frame", "frame_coordinates",
            "frame_indices", "check_trajectory", "movie_format", "write_movie", "write_still", "paper_movies"]
 
-#: Frames of reference a movie can be drawn in.
-FRAMES = ("lab", "evader", "pursuer")
-#: Whose flow is the background: ``"auto"`` is the frame's own swimmer (the evader in the lab frame).
-FIELDS = ("auto", "evader", "pursuer", "none")
 #: Movie file types: MP4 needs ffmpeg on the path, GIF is written with pillow.
 SUFFIXES = (".mp4", ".gif")
-#: Frames per movie unless asked otherwise: rows are subsampled evenly down to this many.
-MAX_FRAMES = 200
-FPS = 20
 #: Pixel size of a movie: inches at dots per inch (a GIF of 200 frames stays a few MB).
 SIZE_IN = 4.0
 MOVIE_DPI = 100

@@ -72,6 +72,7 @@ from hydrotheory.core.errors import HydrotheoryError, ParameterError
 from hydrotheory.core.io import atomic_savez, atomic_write_bytes, file_record, record_problem
 from hydrotheory.core.params import Params
 from hydrotheory.learning import runs
+from hydrotheory.learning.defaults import MMD_ALPHA, MMD_ETA, MMD_MAGNET_RATE
 from hydrotheory.learning.nac import ALPHA_ACTOR, XI_BOUND, hyper_array, mmd_actor_step
 from hydrotheory.learning.training import Sides, episode_stream, feature_scale, learn_episode, learners_of
 from hydrotheory.physics.sensing import N_FEATURES, feature_width
@@ -106,9 +107,9 @@ class MmdConfig:
         Per-game move of the magnet toward the current policy (0: the uniform magnet stays).
     """
 
-    eta: float = 1e-4
-    alpha: float = 0.1
-    magnet_rate: float = 0.0
+    eta: float = MMD_ETA
+    alpha: float = MMD_ALPHA
+    magnet_rate: float = MMD_MAGNET_RATE
 
     def __post_init__(self):
         for name, lo, hi, lo_open in (("eta", 0.0, 1.0, True), ("alpha", 0.0, 1e6, True),

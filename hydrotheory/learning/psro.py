@@ -51,6 +51,7 @@ from hydrotheory.core.params import Params
 from hydrotheory.core.seeding import child_seed
 from hydrotheory.learning.gap import mixed_value
 from hydrotheory.learning import runs
+from hydrotheory.learning.defaults import PSRO_EPISODES, PSRO_EVAL_EPISODES, PSRO_ITERATIONS
 from hydrotheory.learning.training import train_learner
 from hydrotheory.physics.sensing import feature_width
 
@@ -66,9 +67,9 @@ class PsroPlan:
     """iterations: response rounds; episodes: training games of each response; eval_episodes: games
     per cross-play entry; seed: root seed."""
 
-    iterations: int = 15
-    episodes: int = 1000
-    eval_episodes: int = 200
+    iterations: int = PSRO_ITERATIONS
+    episodes: int = PSRO_EPISODES
+    eval_episodes: int = PSRO_EVAL_EPISODES
     seed: int = 0
 
     def __post_init__(self):

@@ -43,7 +43,7 @@ from hydrotheory.core.jit import jit, leaf_jit
 from hydrotheory.physics.flows import FLOW_MODELS, FREE, flow, flow_gradient_n, image_flow, image_gradient
 
 __all__ = ["V", "VARPI", "D", "TEAM", "FLOW", "SHAPE", "PURSUER", "EVADER", "swimmer_table", "turn_rate", "rates",
-           "rotate", "rk4_substep", "pair_rates", "rk4_pair_substep", "substeps_for", "new_work", "COURANT", "C0", "S0", "OM", "GAMMA_LAW"]
+           "rotate", "rotate_series", "rk4_substep", "pair_rates", "rk4_pair_substep", "rk4_pair_series", "substeps_for", "new_work", "COURANT", "C0", "S0", "OM", "GAMMA_LAW"]
 
 V, VARPI, D, TEAM, FLOW, SHAPE = range(6)
 N_COLUMNS = 6
@@ -164,10 +164,17 @@ def rotate(c, s, d):
     """
     if abs(d) > 0.5:
         cd, sd = math.cos(d), math.sin(d)
-    else:
-        q = d * d
-        cd = 1.0 + q * (_C1 + q * (_C2 + q * (_C3 + q * (_C4 + q * (_C5 + q * _C6)))))
-        sd = d * (1.0 + q * (_S1 + q * (_S2 + q * (_S3 + q * (_S4 + q * (_S5 + q * _S6))))))
+        return c * cd - s * sd, s * cd + c * sd
+    return rotate_series(c, s, d)
+
+
+@leaf_jit
+def rotate_series(c, s, d):
+    """:func:`rotate` by its Taylor series alone, exact to < 3e-17 for |d| <= 0.5: no branch and no
+    library call, so that a loop over many games of it vectorises (:mod:`hydrotheory.sim.lockstep`)."""
+    q = d * d
+    cd = 1.0 + q * (_C1 + q * (_C2 + q * (_C3 + q * (_C4 + q * (_C5 + q * _C6)))))
+    sd = d * (1.0 + q * (_S1 + q * (_S2 + q * (_S3 + q * (_S4 + q * (_S5 + q * _S6))))))
     return c * cd - s * sd, s * cd + c * sd
 
 
@@ -299,3 +306,38 @@ def substeps_for(R, vsum, dsum, tau, Rc, n_min, adaptive):
         h = min(h, COURANT * r * r / dsum)
     need = int(math.ceil(tau / h))
     return max(n, min(need, 100_000))
+
+
+@leaf_jit
+def rk4_pair_series(q, sw, Om0, Om1, h):
+    """:func:`rk4_pair_substep` with every turn by :func:`rotate_series`; returns (q advanced by h,
+    ok).  ``ok``: every turn of the step was within |d| <= 0.5, where :func:`rotate` takes the
+    same series, so the result is the same bits as :func:`rk4_pair_substep`'s; otherwise the
+    caller redoes the step with it.  Branch-free, for the lockstep kernel's loop over games
+    (:mod:`hydrotheory.sim.lockstep`); ``tests/test_lockstep.py`` holds the two equal."""
+    x0, y0, t0, c0, s0, x1, y1, t1, c1, s1 = q
+    d = 0.5 * h
+    k1 = pair_rates(x0, y0, c0, s0, x1, y1, c1, s1, sw, Om0, Om1)
+    big = max(abs(d * k1[2]), abs(d * k1[5]))
+    ca, sa = rotate_series(c0, s0, d * k1[2])
+    cb, sb = rotate_series(c1, s1, d * k1[5])
+    k2 = pair_rates(x0 + d * k1[0], y0 + d * k1[1], ca, sa, x1 + d * k1[3], y1 + d * k1[4], cb, sb, sw, Om0, Om1)
+    big = max(big, max(abs(d * k2[2]), abs(d * k2[5])))
+    ca, sa = rotate_series(c0, s0, d * k2[2])
+    cb, sb = rotate_series(c1, s1, d * k2[5])
+    k3 = pair_rates(x0 + d * k2[0], y0 + d * k2[1], ca, sa, x1 + d * k2[3], y1 + d * k2[4], cb, sb, sw, Om0, Om1)
+    d = 1.0 * h
+    big = max(big, max(abs(d * k3[2]), abs(d * k3[5])))
+    ca, sa = rotate_series(c0, s0, d * k3[2])
+    cb, sb = rotate_series(c1, s1, d * k3[5])
+    k4 = pair_rates(x0 + d * k3[0], y0 + d * k3[1], ca, sa, x1 + d * k3[3], y1 + d * k3[4], cb, sb, sw, Om0, Om1)
+    h6 = h / 6.0
+    dt0 = h6 * (k1[2] + 2.0 * k2[2] + 2.0 * k3[2] + k4[2])
+    dt1 = h6 * (k1[5] + 2.0 * k2[5] + 2.0 * k3[5] + k4[5])
+    big = max(big, max(abs(dt0), abs(dt1)))
+    c0, s0 = rotate_series(c0, s0, dt0)
+    c1, s1 = rotate_series(c1, s1, dt1)
+    return ((x0 + h6 * (k1[0] + 2.0 * k2[0] + 2.0 * k3[0] + k4[0]),
+             y0 + h6 * (k1[1] + 2.0 * k2[1] + 2.0 * k3[1] + k4[1]), t0 + dt0, c0, s0,
+             x1 + h6 * (k1[3] + 2.0 * k2[3] + 2.0 * k3[3] + k4[3]),
+             y1 + h6 * (k1[4] + 2.0 * k2[4] + 2.0 * k3[4] + k4[4]), t1 + dt1, c1, s1), big <= 0.5)

@@ -22,9 +22,11 @@ the noise of each substep.
 from __future__ import annotations
 
 import math
+from collections import namedtuple
 from dataclasses import dataclass
 
 import numpy as np
+from numba.typed import List
 
 from hydrotheory.agents.policies import N_ACTIONS, Policy, needs_features
 from hydrotheory.core.batch import run_batch
@@ -34,12 +36,14 @@ from hydrotheory.core.params import Params
 from hydrotheory.core.seeding import stream
 from hydrotheory.physics.dynamics import WORK_COLUMNS, swimmer_table
 from hydrotheory.physics.sensing import feature_width
+from hydrotheory.sim.lockstep import LANES, lockstep_enabled, lockstep_supported, new_lanes, run_lockstep
 from hydrotheory.sim.recognisers import UNLABELLED, episode_labels, recogniser_constants
 from hydrotheory.sim.step import (TRAJECTORY_COLUMNS, Seats, advance, begin_decision, count_captures, nearest_opponents, record_last,
                                   row_width, seats_of, sensing_swimmers, step_constants)
 
 __all__ = ["TRAJECTORY_COLUMNS", "trajectory_columns", "EpisodeResult", "episode_rng", "random_start", "team_start", "Game", "game_of", "play_game",
-           "play_episode", "run_episode", "play_episodes"]
+           "play_episode", "run_episode", "play_episodes",
+           "LockstepResult", "play_lockstep"]
 
 
 
@@ -211,14 +215,62 @@ def _play_one(spec, seed, k):
     return (res.T, res.captured, res.labels) if labels else (res.T, res.captured)
 
 
+#: Results of :func:`play_lockstep`, one entry per game: T, captured, final (G, 6) states, labels.
+LockstepResult = namedtuple("LockstepResult", "T captured final labels")
+
+
+def play_lockstep(params: Params, pursuer: Policy, evader: Policy, episodes, *, seed: int = 0,
+                  labels: bool = False, lanes: int = LANES) -> LockstepResult:
+    """Play the episodes ``episodes`` (indices) of the paper's pair in the lockstep kernel
+    (:mod:`hydrotheory.sim.lockstep`): the same bits as :func:`play_episode` for each, whose
+    ``labels`` come from rows recorded per lane.  Only for games :func:`lockstep_supported` accepts."""
+    episodes = np.asarray(episodes, dtype=np.int64).reshape(-1)
+    game = game_of(params, [pursuer, evader])
+    n = episodes.size
+    starts, gens = np.empty((n, 6)), List()
+    for j, k in enumerate(episodes):
+        rng = episode_rng(seed, int(k))
+        starts[j] = random_start(params, rng)
+        gens.append(rng)
+    T, captured = np.zeros(n, dtype=np.int64), np.zeros(n, dtype=np.bool_)
+    final, bits = np.zeros((n, 6)), np.full(n, UNLABELLED, dtype=np.int64)
+    if n:
+        rows = game.max_decisions + 1 if labels else 0
+        hot, cold, scratch = new_lanes(min(lanes, n), game.seats.xi.shape[2], rows)
+        run_lockstep(starts, gens, game.table, game.consts, game.seats, game.needs, game.mu, game.max_decisions,
+                     recogniser_constants(params), hot, cold, scratch, T, captured, final, bits)
+    return LockstepResult(T, captured, final, bits)
+
+
+def _play_chunk(spec, seed, indices):
+    params, pursuer, evader, labels = spec
+    res = play_lockstep(params, pursuer, evader, indices, seed=seed, labels=labels)
+    cols = (res.T, res.captured, res.labels) if labels else (res.T, res.captured)
+    return np.stack([np.asarray(c, dtype=np.int64) for c in cols], axis=1)
+
+
+#: Games per chunk of the lockstep path: a worker's chunk fills its lanes many times over.
+LOCKSTEP_CHUNK = 4096
+
+
 def play_episodes(params: Params, pursuer: Policy, evader: Policy, n: int, *, seed: int = 0,
                   first: int = 0, workers: int = 1, progress: bool = False, chunk: int = 50,
-                  labels: bool = False):
+                  labels: bool = False, lockstep: bool | None = None):
     """Play episodes ``first .. first + n - 1``; returns (T, captured) arrays, and with ``labels``
     a third, each game's strategy labels (:attr:`EpisodeResult.labels`).
 
     Results do not depend on ``workers`` or ``chunk``: each episode owns its stream
-    (the worker pool is :func:`hydrotheory.core.batch.run_batch`).
+    (the worker pool is :func:`hydrotheory.core.batch.run_batch`).  The paper's pair plays in the
+    lockstep kernel (:func:`play_lockstep`, the same bits), each worker over its own chunk of
+    games, unless ``lockstep`` is False or ``HYDROTHEORY_LOCKSTEP=0``
+    (:func:`hydrotheory.sim.lockstep.lockstep_enabled`); other games play one at a time.
     """
-    return run_batch(_play_one, (params, pursuer, evader, labels), n, seed=seed, first=first, workers=workers,
-                     progress=progress, desc=f"{pursuer.name} vs {evader.name}", chunk=chunk)
+    use = lockstep_enabled() if lockstep is None else lockstep
+    spec = (params, pursuer, evader, labels)
+    desc = f"{pursuer.name} vs {evader.name}"
+    if use and lockstep_supported(params, [pursuer, evader]):
+        per_worker = -(-max(n - 1, 1) // max(workers, 1))
+        return run_batch(_play_one, spec, n, seed=seed, first=first, workers=workers, progress=progress, desc=desc,
+                         chunk=max(chunk, min(per_worker, LOCKSTEP_CHUNK)), play_chunk=_play_chunk)
+    return run_batch(_play_one, spec, n, seed=seed, first=first, workers=workers,
+                     progress=progress, desc=desc, chunk=chunk)

@@ -1,0 +1,63 @@
+"""``hydrotheory tournament``: its options, and the checks that need no run or policy."""
+from __future__ import annotations
+
+import os
+
+from hydrotheory.analysis.defaults import BASELINES, ROLES
+from hydrotheory.commands.parsers.common import add_param_options
+from hydrotheory.core.errors import HydrotheoryError
+
+
+def register(sub):
+    p = sub.add_parser(
+        "tournament", help="cross-play tournament of a population and its zero-sum meta-game",
+        description="Play every pursuer against every evader of a population: the learner of every phase of "
+                    "every run given, plus baselines (and optional best responses trained here). Writes "
+                    "OUT/crossplay.csv (one row per pair: <T>/Tmax, sem, capture fraction, share of games per "
+                    "strategy label), OUT/metagame.json (value, Nash mixtures, regrets), OUT/census.csv (each "
+                    "learner's games against its training opponent by strategy) and OUT/pairs/ (reused by a "
+                    "rerun), and prints the meta-game and the census.")
+    p.add_argument("--runs", nargs="+", required=True, metavar="DIR",
+                   help="training run directories (runK/ with a manifest) or folders holding run*/")
+    p.add_argument("--episodes", type=int, required=True, metavar="N", help="games per pair")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--out", required=True, metavar="OUT", help="output folder (created; its parent must exist)")
+    p.add_argument("--workers", type=int, default=None, help="processes (default: all cores)")
+    p.add_argument("--baselines", nargs="*", default=list(BASELINES), metavar="NAME",
+                   help=f"baselines to add (default: {' '.join(BASELINES)}); none with an empty list")
+    p.add_argument("--best-response", dest="targets", action="append", default=[], metavar="ROLE:NAME",
+                   help="train a fresh learner against this member, e.g. pursuer:mirroring (repeatable)")
+    p.add_argument("--br-episodes", type=int, default=3000, metavar="M",
+                   help="training games of each best response (default 3000)")
+    add_param_options(p)
+    return p
+
+
+def best_response_targets(items) -> list[tuple[str, str]]:
+    """The (role, member name) pairs of --best-response."""
+    out = []
+    for item in items:
+        role, sep, name = item.partition(":")
+        if not sep or role not in ROLES or not name:
+            raise HydrotheoryError(f"--best-response expects ROLE:NAME with ROLE pursuer or evader, got {item!r}")
+        out.append((role, name))
+    return out
+
+
+def check(args) -> None:
+    """Counts, seed, workers, the output folder's place and --best-response; the runs are checked by
+    the command."""
+    if args.episodes < 1:
+        raise HydrotheoryError(f"--episodes must be >= 1, got {args.episodes}")
+    if not 0 <= args.seed < 2**63:
+        raise HydrotheoryError(f"--seed must be in [0, 2^63), got {args.seed}")
+    if args.workers is not None and args.workers < 1:
+        raise HydrotheoryError(f"--workers must be >= 1, got {args.workers}")
+    if args.br_episodes < 1:
+        raise HydrotheoryError(f"--br-episodes must be >= 1, got {args.br_episodes}")
+    parent = os.path.dirname(os.path.abspath(args.out))
+    if not os.path.isdir(parent):
+        raise HydrotheoryError(f"output folder's parent {parent!r} does not exist")
+    if os.path.exists(args.out) and not os.path.isdir(args.out):
+        raise HydrotheoryError(f"--out {args.out!r} exists and is not a folder")
+    best_response_targets(args.targets)
