@@ -119,3 +119,44 @@ def test_free_swimmers_of_one_team_never_overlap_in_random_games():
     xy = traj[:, 1:13].reshape(len(traj), 4, 3)[:, :, :2]
     gaps = [np.hypot(*(xy[:, i] - xy[:, j]).T).min() for i in range(4) for j in range(i + 1, 4)]
     assert min(gaps) >= p.Rc * (1 - 1e-9)
+
+
+def _reference_error(p, start, acts, n_pursuers, n_dec):
+    """Largest difference to DOP853 (rtol 1e-11) on the sympy rates over n_dec decisions, and the
+    smallest separation of any two swimmers met in the reference."""
+    n = start.shape[0]
+    game = game_of(p, [sequence_policy(a) for a in acts], n_pursuers=n_pursuers)
+    r = play_game(game, start, np.random.default_rng(0), trajectory=True)
+    assert r.T >= n_dec and not r.captured
+    syms = motion.swimmer_symbols(n)
+    f = sp.lambdify([s for row in syms for s in row], [e for q in motion.swimmer_rates(n, syms) for e in q], "math")
+    table = game.table
+    y = start.reshape(-1).copy()
+    worst, closest = 0.0, math.inf
+    for k in range(n_dec):
+        om = [table[i, 1] * (0, 1, -1)[acts[i][k]] for i in range(n)]
+
+        def rhs(t, z):
+            return f(*[v for i in range(n) for v in (z[3 * i], z[3 * i + 1], z[3 * i + 2], table[i, 0],
+                                                      table[i, 2], om[i], table[i, 5])])
+        y = solve_ivp(rhs, (0, p.tau), y, method="DOP853", rtol=1e-11, atol=1e-12).y[:, -1]
+        worst = max(worst, np.abs(y - r.trajectory[k + 1, 1:1 + 3 * n]).max())
+        xy = y.reshape(n, 3)[:, :2]
+        closest = min(closest, min(math.dist(xy[i], xy[j]) for i in range(n) for j in range(i + 1, n)))
+    return worst, closest
+
+
+def test_teammates_four_radii_apart_match_solve_ivp():
+    """Two pursuers and two evaders, each team side by side 4 Rc apart (their mutual flows turn
+    them at ~D/r^2, the fastest time scale of the game), opponents 0.6 R0 away: the per-pair
+    substeps keep the 1e-6 of the three-swimmer test, and the fixed minimum does not."""
+    p = UNEQUAL
+    gap = 4.0 * p.Rc
+    start = np.array([[0.0, 0.0, 0.0], [0.0, gap, 0.3], [0.6, 0.02, 2.0], [0.6, 0.02 + gap, 2.3]])
+    n_dec = 15
+    acts = [_actions(s, n_dec) for s in (7, 8, 9, 10)]
+    worst, closest = _reference_error(p, start, acts, 2, n_dec)
+    assert closest > 1.2 * p.Rc                # no contact: the hard core never acts
+    assert worst <= 1e-6, worst
+    coarse, _ = _reference_error(p.with_overrides(["game.adaptive=false"]), start, acts, 2, n_dec)
+    assert coarse > 1e-5, coarse               # the test tells refined from unrefined substeps

@@ -292,9 +292,12 @@ def advance(st, alive, actions, table, consts, seats, k, target, work, rng):
         Om[i] = turn_rate(actions[i], table[i, VARPI])
         Gamma[i] = seats.Gammas[i, min(k, seats.n_Gammas[i] - 1)]
         controlled = controlled or seats.laws[i] != NO_LAW
-    vsum, dsum = _speed_bounds(alive, table)
-    m = substeps_for(min_distance(st, alive, table, False), vsum, dsum, consts.tau, consts.Rc, consts.substeps,
-                     consts.adaptive != 0.0)
+    pair = n == 2 and not controlled and consts.boundary == FREE and _free_pair(alive, table)
+    if not pair:
+        for i in range(n):
+            work[C0, i] = math.cos(st[i, 2])
+            work[S0, i] = math.sin(st[i, 2])
+    m = _substeps(st, alive, table, consts, work[C0], work[S0])
     if consts.boundary != FREE and consts.adaptive != 0.0:    # a wall or the arena: mind the images
         m = max(m, _image_substeps(st, alive, table, consts.boundary, consts.tau, consts.Rc))
     if controlled:
@@ -302,11 +305,8 @@ def advance(st, alive, actions, table, consts, seats, k, target, work, rng):
     h = consts.tau / m
     noise = math.sqrt(2.0 * consts.D_r * h) if consts.D_r > 0.0 else 0.0
     rc2 = consts.Rc * consts.Rc
-    if n == 2 and not controlled and consts.boundary == FREE and _free_pair(alive, table):
+    if pair:
         return _advance_pair(st, alive, table, Om, m, h, noise, rc2, rng)
-    for i in range(n):
-        work[C0, i] = math.cos(st[i, 2])
-        work[S0, i] = math.sin(st[i, 2])
     caught = 0
     for _ in range(m):
         rk4_substep(st, alive, table, Om, seats.laws, Gamma, target, consts.boundary, h, work, controlled)
@@ -330,6 +330,58 @@ def advance(st, alive, actions, table, consts, seats, k, target, work, rng):
         if left == 0:
             break
     return caught
+
+
+@leaf_jit
+def _substeps(st, alive, table, consts, c, s):
+    """Substeps of the decision: the configured minimum, or with ``adaptive`` the largest need of
+    any pair of live swimmers, each pair judged on its own speeds and dipoles (a distant swimmer
+    does not refine a close pair's neighbours, nor does the size of the crowd):
+
+    * opponents, which meet at capture, by their separation: the pair rule of
+      :func:`hydrotheory.physics.dynamics.substeps_for` (for the paper's pair exactly the rule,
+      hence the bits, of the two-swimmer game);
+    * teammates, which the hard core holds Rc apart, by their relative approach
+      (:func:`_teammate_substeps`).
+
+    ``c``, ``s``: the headings' cosines and sines (read for teammates only)."""
+    n_min = int(consts.substeps)
+    if consts.adaptive == 0.0:
+        return n_min
+    m = n_min
+    n = st.shape[0]
+    for i in range(n):
+        if alive[i] == 0:
+            continue
+        for j in range(i + 1, n):
+            if alive[j] == 0:
+                continue
+            dx, dy = st[j, 0] - st[i, 0], st[j, 1] - st[i, 1]
+            r = math.hypot(dx, dy)
+            vs = table[i, V] + table[j, V]
+            ds = abs(table[i, D]) + abs(table[j, D])
+            if table[i, TEAM] != table[j, TEAM]:
+                need = substeps_for(r, vs, ds, consts.tau, consts.Rc, n_min, True)
+            else:
+                closing = -((table[j, V] * c[j] - table[i, V] * c[i]) * dx
+                            + (table[j, V] * s[j] - table[i, V] * s[i]) * dy) / r
+                need = _teammate_substeps(r, max(closing, 0.0), vs, ds, consts.tau, consts.Rc)
+            m = max(m, need)
+    return m
+
+
+@leaf_jit
+def _teammate_substeps(r, closing, vs, ds, tau, Rc):
+    """Substeps for two teammates at separation r closing at ``closing`` by swimming: the time
+    scales of :func:`hydrotheory.physics.dynamics.substeps_for` (crossing time and dipole time
+    r^2/|D|) at the separation they can reach within tau, their swimming approach plus the bound
+    ds/r of their flows, never below the hard core's Rc.  Teammates swimming apart or side by side
+    are judged at their present separation."""
+    reach = max(r - tau * (closing + ds / r), Rc)
+    h = COURANT * reach / (vs + ds / reach + 1e-300)
+    if ds > 0.0:
+        h = min(h, COURANT * reach * reach / ds)
+    return min(int(math.ceil(tau / h)), 100_000)
 
 
 @leaf_jit
