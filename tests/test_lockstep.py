@@ -12,7 +12,7 @@ from hydrotheory.agents.policies import (controller_policy, pure_pursuit_policy,
 from hydrotheory.core.params import Params
 from hydrotheory.physics.dynamics import rk4_pair_series, rk4_pair_substep
 from hydrotheory.sim.game import play_episode, play_episodes, play_lockstep
-from hydrotheory.sim.lockstep import lockstep_enabled, lockstep_supported
+from hydrotheory.sim.lockstep import LANES, lanes_for, lockstep_enabled, lockstep_supported
 
 #: 300 decisions per game; unequal speeds and dipoles (a pusher chasing a puller).
 SHORT = Params().with_overrides(["game.Tmax_over_T0=3", "pursuer.v=0.5", "evader.v=0.1", "pursuer.D=0.05",
@@ -126,3 +126,9 @@ def test_simulate_writes_the_same_csv_with_lockstep_on_and_off(tmp_path):
                        check=True, env=env, capture_output=True)
         out[flag] = path.read_bytes()
     assert out["1"] == out["0"] and out["1"].count(b"\n") == 41
+
+
+def test_long_games_take_fewer_lanes():
+    """The lanes' row buffers stay within the budget: long games fall back towards one lane."""
+    assert lanes_for(0) == lanes_for(5001) == LANES
+    assert lanes_for(10**6) == 1 and 1 < lanes_for(10**5) < LANES

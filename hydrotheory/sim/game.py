@@ -36,7 +36,7 @@ from hydrotheory.core.params import Params
 from hydrotheory.core.seeding import stream
 from hydrotheory.physics.dynamics import WORK_COLUMNS, swimmer_table
 from hydrotheory.physics.sensing import feature_width
-from hydrotheory.sim.lockstep import LANES, lockstep_enabled, lockstep_supported, new_lanes, run_lockstep
+from hydrotheory.sim.lockstep import LANES, lanes_for, lockstep_enabled, lockstep_supported, new_lanes, run_lockstep
 from hydrotheory.sim.recognisers import UNLABELLED, episode_labels, recogniser_constants
 from hydrotheory.sim.step import (TRAJECTORY_COLUMNS, Seats, advance, begin_decision, count_captures, nearest_opponents, record_last,
                                   row_width, seats_of, sensing_swimmers, step_constants)
@@ -236,7 +236,7 @@ def play_lockstep(params: Params, pursuer: Policy, evader: Policy, episodes, *, 
     final, bits = np.zeros((n, 6)), np.full(n, UNLABELLED, dtype=np.int64)
     if n:
         rows = game.max_decisions + 1 if labels else 0
-        hot, cold, scratch = new_lanes(min(lanes, n), game.seats.xi.shape[2], rows)
+        hot, cold, scratch = new_lanes(min(lanes_for(rows, lanes), n), game.seats.xi.shape[2], rows)
         run_lockstep(starts, gens, game.table, game.consts, game.seats, game.needs, game.mu, game.max_decisions,
                      recogniser_constants(params), hot, cold, scratch, T, captured, final, bits)
     return LockstepResult(T, captured, final, bits)

@@ -45,11 +45,21 @@ from hydrotheory.physics.flows import BOUNDARIES, FREE
 from hydrotheory.sim.recognisers import UNLABELLED, episode_labels
 from hydrotheory.sim.step import _advance_pair, _speed_bounds, begin_decision, min_distance, record_last
 
-__all__ = ["LANES", "Lanes", "Slots", "lockstep_enabled", "lockstep_supported", "run_lockstep"]
+__all__ = ["LANES", "ROW_BUDGET", "lanes_for", "Lanes", "Slots", "lockstep_enabled", "lockstep_supported", "run_lockstep"]
 
 #: Games in play at once: enough to fill the vector units many times over, few enough that the
 #: lanes' rows stay in cache and a worker's row buffers (labels) stay small.
 LANES = 128
+#: Bytes the lanes' trajectory rows (labels) may take: lanes are fewer when games are long, down to
+#: one lane, the per-game path's single buffer.
+ROW_BUDGET = 64 * 2**20
+
+
+def lanes_for(rows: int, lanes: int = LANES) -> int:
+    """Lanes for games of ``rows`` recorded rows of 12 floats within :data:`ROW_BUDGET`."""
+    return max(1, min(lanes, ROW_BUDGET // max(1, rows * 12 * 8)))
+
+
 #: Rows of ``Lanes.S``: the register state of :func:`~hydrotheory.physics.dynamics.rk4_pair_substep`.
 X0, Y0, T0, C0, S0, X1, Y1, T1, C1, S1 = range(10)
 
