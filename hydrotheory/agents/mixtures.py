@@ -18,7 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
-from hydrotheory.agents.policies import Policy, parse_policy
+from hydrotheory.agents.policies import Policy, parse_policy, real_array
 from hydrotheory.core.errors import PolicyFileError
 from hydrotheory.core.io import atomic_write_text
 from hydrotheory.core.seeding import stream
@@ -39,7 +39,7 @@ class Mixture:
     name: str = "mixture"
 
     def __post_init__(self):
-        w = np.asarray(self.weights, dtype=np.float64)
+        w = real_array(self.weights, "mixture weights")
         if len(self.policies) == 0 or w.shape != (len(self.policies),):
             raise PolicyFileError(f"a mixture needs one weight per policy, got {len(self.policies)} policies "
                                   f"and weights of shape {w.shape}")
@@ -79,11 +79,12 @@ def load_mixture(path, role: str | None = None, allow_role_swap: bool = False) -
         raise PolicyFileError(f"{path}: 'policies' must be a list of KINDs and 'weights' a list of numbers")
     resolved = [str(path.parent / s) if s.endswith(".npz") and not Path(s).is_absolute() else s for s in specs]
     policies = tuple(parse_policy(s, role, allow_role_swap) for s in resolved)
+    if not all(isinstance(w, (int, float)) and not isinstance(w, bool) for w in weights):
+        raise PolicyFileError(f"{path}: weights must be numbers")
     try:
-        w = np.array(weights, dtype=np.float64)
-    except (TypeError, ValueError):
-        raise PolicyFileError(f"{path}: weights must be numbers") from None
-    return Mixture(policies, w, name=path.name)
+        return Mixture(policies, np.array(weights, dtype=np.float64), name=path.name)
+    except PolicyFileError as exc:
+        raise PolicyFileError(f"{path}: {exc}") from None
 
 
 def save_mixture(path, specs, weights) -> None:

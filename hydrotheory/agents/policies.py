@@ -51,7 +51,7 @@ POLICY_FORMAT = "hydrotheory-policy-v1"
 _ACTION_CODES = {"0": 0, "+": 1, "-": 2}
 
 __all__ = ["Policy", "RANDOM", "STRAIGHT", "SEQUENCE", "SOFTMAX", "PURE_PURSUIT", "N_ACTIONS",
-           "random_policy", "straight_policy", "sequence_policy", "softmax_policy",
+           "random_policy", "straight_policy", "sequence_policy", "softmax_policy", "real_array",
            "pure_pursuit_policy", "controller_policy", "CONTROLLER", "NO_ACTION", "parse_policy", "save_policy", "load_policy",
            "check_seat", "MAX_WEIGHT", "MAX_PERSISTENCY", "FEATURE_WIDTHS",
            "choose_action", "softmax_probs", "needs_features"]
@@ -104,8 +104,17 @@ def sequence_policy(actions) -> Policy:
     return Policy(SEQUENCE, actions=arr, name="actions")
 
 
+def real_array(values, what: str) -> np.ndarray:
+    """``values`` as float64, refusing complex, text, boolean and object entries (which numpy would
+    truncate to their real part, or fail on later) in one line naming ``what``."""
+    arr = np.asarray(values)
+    if arr.dtype.kind not in "iuf":
+        raise PolicyFileError(f"{what} must be real numbers, got an array of {arr.dtype}")
+    return np.ascontiguousarray(arr, dtype=np.float64)
+
+
 def softmax_policy(xi) -> Policy:
-    xi = np.ascontiguousarray(xi, dtype=np.float64)
+    xi = real_array(xi, "softmax weights xi")
     if xi.ndim != 2 or xi.shape[0] != N_ACTIONS or xi.shape[1] not in FEATURE_WIDTHS or not np.all(np.isfinite(xi)):
         shapes = " or ".join(f"(3, {n})" for n in FEATURE_WIDTHS)
         raise PolicyFileError(f"softmax weights xi must be finite with shape {shapes}, got {xi.shape}")
@@ -180,12 +189,12 @@ def _read_policy_arrays(path: Path) -> tuple[np.ndarray, str, str]:
                 raise PolicyFileError(f"{path}: not a hydrotheory policy file (missing or foreign 'format')")
             if "xi" not in keys:
                 raise PolicyFileError(f"{path}: policy file has no 'xi' weights")
-            xi = np.array(data["xi"], dtype=np.float64)
+            xi = real_array(data["xi"], "its weights xi")
             role = str(data["role"]) if "role" in keys and data["role"].ndim == 0 else ""
             # files from before feature sets were all trained on Table I
             features = str(data["feature_set"]) if "feature_set" in keys and data["feature_set"].ndim == 0 else "table1"
-    except PolicyFileError:
-        raise
+    except PolicyFileError as exc:
+        raise (exc if str(exc).startswith(str(path)) else PolicyFileError(f"{path}: {exc}")) from None
     except FileNotFoundError:
         raise PolicyFileError(f"{path}: no such policy file") from None
     except IsADirectoryError:

@@ -19,6 +19,7 @@ from hydrotheory.core.io import atomic_write_text
 from hydrotheory.core.stats import mean_sem
 from hydrotheory.sim.game import play_episode, play_episodes, trajectory_columns
 from hydrotheory.sim.recognisers import LABELS
+from hydrotheory.sim.starts import check_finite_end, check_start
 
 #: Bounds of an explicit start: positions within 1e6 R0 of the origin, headings within 1e6 rad,
 #: so that the game stays far from overflow (and a start is a place, not a numerical accident).
@@ -27,7 +28,8 @@ MAX_HEADING = 1e6
 
 
 def _parse_init(text: str, params):
-    """The 3 N numbers of --init (x, y, theta per swimmer, pursuers first), finite and within bounds."""
+    """The 3 N numbers of --init (x, y, theta per swimmer, pursuers first), finite and within bounds,
+    a place in the fluid with every two swimmers Rc apart (:func:`hydrotheory.sim.starts.check_start`)."""
     g = params.game
     n = g.n_pursuers + g.n_evaders
     what = ("six numbers XP,YP,THETA_P,XE,YE,THETA_E" if n == 2 else
@@ -44,14 +46,7 @@ def _parse_init(text: str, params):
         raise HydrotheoryError(f"--init: positions must lie in [-{far:g}, {far:g}] (1e6 R0), got {text!r}")
     if np.abs(st[:, 2]).max() > MAX_HEADING:
         raise HydrotheoryError(f"--init: headings must lie in [-{MAX_HEADING:g}, {MAX_HEADING:g}] rad, got {text!r}")
-    if g.wall == "plane" and st[:, 1].min() <= 0.0:
-        raise HydrotheoryError(f"--init: with game.wall = plane every swimmer starts above the wall (y > 0), got {text!r}")
-    if params.arena.enabled and np.hypot(st[:, 0], st[:, 1]).max() > params.arena.radius - 0.5 * params.Rc:
-        raise HydrotheoryError(f"--init: with arena.radius = {params.arena.radius:g} every swimmer starts at least "
-                               f"Rc/2 inside the arena (|x| <= {params.arena.radius - 0.5 * params.Rc:g}), got {text!r}")
-    gaps = np.hypot(*(st[:g.n_pursuers, None, :2] - st[None, g.n_pursuers:, :2]).transpose(2, 0, 1))
-    if gaps.min() <= params.Rc:
-        raise HydrotheoryError(f"--init: a pursuer and an evader start within the capture radius Rc = {params.Rc:g}")
+    check_start(params, st)
     return values
 
 
@@ -80,6 +75,7 @@ def run(args: argparse.Namespace) -> int:
 
 def _one_game(params, pursuer, evader, init, args) -> int:
     res = play_episode(params, pursuer, evader, seed=args.seed, init=init, trajectory=bool(args.trajectory))
+    check_finite_end(res.final_state, params.game.n_pursuers, params.game.n_evaders, res.T, res.trajectory)
     print(f"T = {res.T} decisions, T/Tmax = {res.T_over_Tmax:.6f}, "
           f"{'captured' if res.captured else 'not captured (evader wins)'}")
     if args.trajectory:

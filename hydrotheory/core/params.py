@@ -309,6 +309,16 @@ class Params:
         for name in _SECTIONS:
             getattr(self, name).validate(name)
         self._validate_arena()
+        self._validate_team_start()
+
+    def _validate_team_start(self) -> None:
+        """The random start's pursuers (a circle of radius R0/2, :func:`hydrotheory.sim.game.team_start`)
+        stand R0 sin(pi / n_pursuers) apart: at least Rc, the hard core between teammates."""
+        n = self.game.n_pursuers
+        if n > 1 and self.game.R0 * math.sin(math.pi / n) < self.Rc:
+            raise ParameterError(f"game.Rc_over_R0 = {self.game.Rc_over_R0!r} with game.n_pursuers = {n}: the random "
+                                 f"start's pursuers stand R0 sin(pi/{n}) = {self.game.R0 * math.sin(math.pi / n):g} "
+                                 f"apart, closer than Rc = {self.Rc:g}; allowed Rc_over_R0 <= {math.sin(math.pi / n):g}")
 
     def _validate_arena(self) -> None:
         """An arena holds the capture disc and the random start, and is the game's only boundary."""

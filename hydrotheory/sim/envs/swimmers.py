@@ -42,6 +42,7 @@ from hydrotheory.physics.dynamics import D, EVADER, TEAM, V, VARPI, WORK_COLUMNS
 from hydrotheory.physics.geometry import bearing_angle
 from hydrotheory.physics.sensing import EXTENDED_FEATURES, N_FEATURES, extended_bounds, feature_width, total_cues
 from hydrotheory.sim.game import game_of, team_start
+from hydrotheory.sim.starts import check_start
 from hydrotheory.sim.step import advance, count_captures, min_distance, nearest_opponents, sense_all
 
 __all__ = ["Swimmers", "SwimmerPair", "OBSERVATION_NAMES", "AGENTS", "REWARD", "agent_names", "observation_names"]
@@ -107,7 +108,10 @@ class Swimmers:
         return not any(self.alive[self.n_pursuers:])
 
     def reset(self, rng: np.random.Generator, init=None) -> None:
-        """Random start drawn from ``rng``, or the explicit flat state ``init``."""
+        """Random start drawn from ``rng``, or the explicit flat state ``init`` (in the fluid, every two
+        swimmers Rc apart: :func:`hydrotheory.sim.starts.check_start`)."""
+        if init is not None:
+            check_start(self.params, init, "options['init']")
         self.rng = rng
         start = team_start(self.params, self.n_pursuers, self.n_evaders, rng)
         self.st = (start if init is None else np.array(init, dtype=np.float64)).reshape(-1, 3).copy()
