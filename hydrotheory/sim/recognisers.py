@@ -198,8 +198,10 @@ def _defense_rows(rows, n, rc):
     for i in range(n):
         ce, cp = np.cos(rows[i, _PHE]), np.cos(rows[i, _PHP])
         closing[i] = rc.v_p * ce + rc.v_e * cp
-        opening = (rc.D_p * (2 * ce * ce - 1) + rc.D_e * (2 * cp * cp - 1)) / rows[i, _R]   # cos 2 Phi
-        mask[i] = closing[i] > rc.min_closing * rc.v_p and opening >= rc.cancel * closing[i]
+        mask[i] = False
+        if closing[i] > rc.min_closing * rc.v_p:     # the opening flows only where the pair closes
+            opening = (rc.D_p * (2 * ce * ce - 1) + rc.D_e * (2 * cp * cp - 1)) / rows[i, _R]   # cos 2 Phi
+            mask[i] = opening >= rc.cancel * closing[i]
     spans = run_spans(mask, rc.defense_n, rc.gap)
     out = np.empty((spans.shape[0], 3), dtype=np.int64)
     k = 0
@@ -218,27 +220,66 @@ def straightness_rows(rows, n, window):
     """Per start row k < n - window: the chord-to-arc ratio of the evader's path from k to
     k + window, and that of its own swimming path |mean exp(i theta_e)| over rows k .. k + window - 1
     (1 on a straight line, sin(a/2)/(a/2) on an arc turning by a)."""
+    return _chord_straightness(rows, n, window), _swim_straightness(rows, n, window)
+
+
+@jit
+def _chord_straightness(rows, n, window):
+    """The chord-to-arc ratios of :func:`straightness_rows`."""
     m = max(n - window, 0)
     path = np.zeros(n)
-    swim = np.zeros(n, dtype=np.complex128)
     for i in range(1, n):
         path[i] = path[i - 1] + math.hypot(rows[i, _XE] - rows[i - 1, _XE], rows[i, _YE] - rows[i - 1, _YE])
-        swim[i] = swim[i - 1] + np.exp(1j * rows[i - 1, _THE])
     chord = np.empty(m)
-    heading = np.empty(m)
     for k in range(m):
         chord[k] = (math.hypot(rows[k + window, _XE] - rows[k, _XE], rows[k + window, _YE] - rows[k, _YE])
                     / max(path[k + window] - path[k], 1e-300))
+    return chord
+
+
+@jit
+def _swim_path(rows, n):
+    """Prefix sums of exp(i theta_e) over the rows (the swimming path in units of v tau)."""
+    swim = np.zeros(n, dtype=np.complex128)
+    for i in range(1, n):
+        swim[i] = swim[i - 1] + np.exp(1j * rows[i - 1, _THE])
+    return swim
+
+
+@jit
+def _swim_straightness(rows, n, window):
+    """The swimming-path ratios |mean exp(i theta_e)| of :func:`straightness_rows`."""
+    swim = _swim_path(rows, n)
+    heading = np.empty(max(n - window, 0))
+    for k in range(heading.shape[0]):
         heading[k] = abs(swim[k + window] - swim[k]) / window
-    return chord, heading
+    return heading
+
+
+@jit
+def _swims_straight(rows, n, window, threshold):
+    """``_swim_straightness(rows, n, window) >= threshold``, the modulus taken only where the
+    squared sum (which costs no square root) does not already fall short by far more than its
+    rounding: the same booleans."""
+    swim = _swim_path(rows, n)
+    out = np.zeros(max(n - window, 0), dtype=np.bool_)
+    floor = (threshold * window) ** 2 * (1.0 - 1e-9)
+    for k in range(out.shape[0]):
+        z = swim[k + window] - swim[k]
+        if z.real * z.real + z.imag * z.imag >= floor:
+            out[k] = abs(z) / window >= threshold
+    return out
 
 
 @jit
 def _escape_rows(rows, n, rc):
-    """Linear escape: both chord-to-arc ratios above their thresholds over >= escape_n rows."""
+    """Linear escape: both chord-to-arc ratios above their thresholds over >= escape_n rows.  The
+    swimming path is tested first: a game whose evader never swims straight for a window needs
+    no chord (the same spans, without the path's square roots)."""
     w = rc.escape_window
-    chord, heading = straightness_rows(rows, n, w)
-    straight = (chord >= rc.straightness) & (heading >= rc.swim_straightness)
+    straight = _swims_straight(rows, n, w, rc.swim_straightness)
+    if straight.any():
+        straight &= _chord_straightness(rows, n, w) >= rc.straightness
     spans = run_spans(straight, max(1, rc.escape_n - w), rc.gap)   # k starts span k + w rows
     out = np.empty((spans.shape[0], 3), dtype=np.int64)
     for k in range(spans.shape[0]):
@@ -256,7 +297,10 @@ def _unwrapped(rows, n):
     correction = 0.0
     for i in range(1, n):
         d = rows[i, _THE] - rows[i - 1, _THE]
-        dmod = (d + np.pi) % (2 * np.pi) - np.pi      # floor modulo, as numpy's and Python's
+        y = d + np.pi
+        if not (0.0 <= y < 2 * np.pi):                # floor modulo, as numpy's and Python's (exact,
+            y = y % (2 * np.pi)                       # and y itself inside [0, 2 pi): same bits)
+        dmod = y - np.pi
         if dmod == -np.pi and d > 0:
             dmod = np.pi
         if abs(d) >= np.pi:
