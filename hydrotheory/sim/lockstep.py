@@ -7,7 +7,7 @@ column per game), and every decision runs in three phases:
 
 * per lane, the step kernel's own :func:`~hydrotheory.sim.step.begin_decision` (features, actions
   drawn from the game's own Generator in swimmer order, the trajectory row) and its substep count
-  (:func:`~hydrotheory.physics.dynamics.substeps_for`).  A lane refined near contact (more than
+  (:func:`~hydrotheory.sim.step.opponent_substeps`).  A lane refined near contact (more than
   the configured minimum of substeps) is integrated right there by the step kernel's
   :func:`~hydrotheory.sim.step._advance_pair`;
 * the other lanes share m = ``game.substeps`` and h = tau / m: each substep is one loop over them
@@ -40,10 +40,10 @@ import numpy as np
 
 from hydrotheory.agents.policies import CONTROLLER, N_ACTIONS
 from hydrotheory.core.jit import hot_jit, jit, leaf_jit
-from hydrotheory.physics.dynamics import EVADER, FLOW, SHAPE, TEAM, V, VARPI, D, rk4_pair_series, rk4_pair_substep, rotate, substeps_for, turn_rate
+from hydrotheory.physics.dynamics import EVADER, FLOW, SHAPE, TEAM, V, VARPI, D, rk4_pair_series, rk4_pair_substep, rotate, turn_rate
 from hydrotheory.physics.flows import BOUNDARIES, FREE
 from hydrotheory.sim.recognisers import UNLABELLED, episode_labels
-from hydrotheory.sim.step import _advance_pair, _speed_bounds, begin_decision, min_distance, record_last
+from hydrotheory.sim.step import _advance_pair, begin_decision, opponent_substeps, record_last
 
 __all__ = ["LANES", "ROW_BUDGET", "lanes_for", "Lanes", "Slots", "lockstep_enabled", "lockstep_supported", "run_lockstep"]
 
@@ -128,7 +128,7 @@ def _from_scratch(S, i, st):
 
 
 @hot_jit
-def _decide(lanes, slots, w, i, rng, table, consts, seats, needs, mu, vsum, dsum, n_min):
+def _decide(lanes, slots, w, i, rng, table, consts, seats, needs, mu, n_min):
     """Decision start of lane i (its game's Generator ``rng``) as in
     :func:`hydrotheory.sim.game.run_episode` and :func:`~hydrotheory.sim.step.advance`; a lane
     refined near contact is integrated here."""
@@ -138,8 +138,7 @@ def _decide(lanes, slots, w, i, rng, table, consts, seats, needs, mu, vsum, dsum
     alive[0], alive[1] = 1, 1
     begin_decision(st, alive, table, consts, seats, needs, mu, slots.k[s], slots.F[s], w.target, slots.pstate[s],
                    w.probs, w.actions, rng, slots.traj[s])
-    m = substeps_for(min_distance(st, alive, table, False), vsum, dsum, consts.tau, consts.Rc, consts.substeps,
-                     consts.adaptive != 0.0)
+    m = opponent_substeps(st, 0, 1, table, consts) if consts.adaptive != 0.0 else n_min
     w.Om[0] = turn_rate(w.actions[0], table[0, VARPI])
     w.Om[1] = turn_rate(w.actions[1], table[1, VARPI])
     lanes.cap[i] = 0
@@ -288,15 +287,13 @@ def run_lockstep(starts, gens, table, consts, seats, needs, mu, max_decisions, r
     pending = n
     n_min = int(consts.substeps)
     w.alive[0], w.alive[1] = 1, 1
-    vsum, dsum = _speed_bounds(w.alive, table)
     sw = (table[0, V], table[0, D], int(table[0, FLOW]), table[1, V], table[1, D], int(table[1, FLOW]))
     h = consts.tau / n_min
     noise = math.sqrt(2.0 * consts.D_r * h) if consts.D_r > 0.0 else 0.0
     rc2 = consts.Rc * consts.Rc
     while n > 0:
         for i in range(n):
-            _decide(lanes, slots, w, i, gens[slots.game[lanes.slot[i]]], table, consts, seats, needs, mu, vsum,
-                    dsum, n_min)
+            _decide(lanes, slots, w, i, gens[slots.game[lanes.slot[i]]], table, consts, seats, needs, mu, n_min)
         _common_substeps(lanes, slots, n, gens, sw, n_min, h, noise, rc2)
         i = 0
         while i < n:

@@ -52,7 +52,7 @@ from hydrotheory.physics.sensing import N_FEATURES, sense
 
 __all__ = ["TRAJECTORY_COLUMNS", "StepConstants", "step_constants", "Seats", "seats_of", "sensing_swimmers", "REFINE", "impose_all", "advance",
            "begin_decision", "count_captures", "record_last", "choose_all", "sense_all",
-           "nearest_opponents", "min_distance", "row_width", "record_row"]
+           "nearest_opponents", "min_distance", "opponent_substeps", "row_width", "record_row"]
 
 #: Columns of a trajectory row of the pair (:func:`record_row`; teams: :func:`hydrotheory.sim.game.trajectory_columns`).
 TRAJECTORY_COLUMNS = ("t", "x_p", "y_p", "theta_p", "x_e", "y_e", "theta_e", "R", "Phi_e", "Phi_p",
@@ -142,22 +142,6 @@ def nearest_opponents(st, alive, table, out):
             if d2 < best:
                 best, arg = d2, j
         out[i] = arg
-
-
-@leaf_jit
-def _speed_bounds(alive, table):
-    """(vsum, dsum): the two largest speeds summed, and the summed |D| of live swimmers."""
-    top1, top2, dsum = 0.0, 0.0, 0.0
-    for i in range(table.shape[0]):
-        if alive[i] == 0:
-            continue
-        v = table[i, V]
-        if v > top1:
-            top1, top2 = v, top1
-        elif v > top2:
-            top2 = v
-        dsum += abs(table[i, D])
-    return top1 + top2, dsum
 
 
 @leaf_jit
@@ -356,18 +340,27 @@ def _substeps(st, alive, table, consts, c, s):
         for j in range(i + 1, n):
             if alive[j] == 0:
                 continue
-            dx, dy = st[j, 0] - st[i, 0], st[j, 1] - st[i, 1]
-            r = math.hypot(dx, dy)
-            vs = table[i, V] + table[j, V]
-            ds = abs(table[i, D]) + abs(table[j, D])
             if table[i, TEAM] != table[j, TEAM]:
-                need = substeps_for(r, vs, ds, consts.tau, consts.Rc, n_min, True)
+                need = opponent_substeps(st, i, j, table, consts)
             else:
+                dx, dy = st[j, 0] - st[i, 0], st[j, 1] - st[i, 1]
+                r = math.hypot(dx, dy)
                 closing = -((table[j, V] * c[j] - table[i, V] * c[i]) * dx
                             + (table[j, V] * s[j] - table[i, V] * s[i]) * dy) / r
-                need = _teammate_substeps(r, max(closing, 0.0), vs, ds, consts.tau, consts.Rc)
+                need = _teammate_substeps(r, max(closing, 0.0), table[i, V] + table[j, V],
+                                          abs(table[i, D]) + abs(table[j, D]), consts.tau, consts.Rc)
             m = max(m, need)
     return m
+
+
+@leaf_jit
+def opponent_substeps(st, i, j, table, consts):
+    """Substeps that opponents i and j need (adaptive): the pair rule of
+    :func:`hydrotheory.physics.dynamics.substeps_for` at their separation, with their own speeds
+    and dipoles."""
+    r = math.hypot(st[j, 0] - st[i, 0], st[j, 1] - st[i, 1])
+    return substeps_for(r, table[i, V] + table[j, V], abs(table[i, D]) + abs(table[j, D]), consts.tau, consts.Rc,
+                        consts.substeps, True)
 
 
 @leaf_jit
