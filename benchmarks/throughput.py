@@ -6,6 +6,8 @@ ratios, for
 * ``play``: random against random games (the paper's parameters), in-process after warm-up;
 * ``learn``: a pursuer learning against the uniform evader (``train_learner``: natural
   actor-critic updates at every decision, strategy labels of every game);
+* ``lockstep``: 512 random-against-random games in one ``play_episodes`` call, in-process (the
+  lockstep kernel where the tree has it, the per-game loop otherwise);
 * ``teams N``: N/2 random pursuers against N/2 random evaders, N = 2, 4, 8, 16 (trees that
   have teams), and each N's cost per decision relative to the pair of the same tree;
 * ``cold start``: seconds of a whole ``hydrotheory simulate --episodes 1`` process with an
@@ -36,12 +38,12 @@ mode, episodes, repeats, tree = sys.argv[1], int(sys.argv[2]), int(sys.argv[3]),
 # the editable install of another tree for a module the measured one lacks.
 layered = os.path.exists(os.path.join(tree, "hydrotheory", "sim", "game.py"))
 if layered:
-    from hydrotheory.sim.game import play_episode
+    from hydrotheory.sim.game import play_episode, play_episodes
     from hydrotheory.core.params import Params
     from hydrotheory.agents.policies import random_policy
     from hydrotheory.learning.training import train_learner
 else:                                                 # the flat layout before the layered package
-    from hydrotheory.game import play_episode
+    from hydrotheory.game import play_episode, play_episodes
     from hydrotheory.params import Params
     from hydrotheory.policies import random_policy
     from hydrotheory.training import train_learner
@@ -59,6 +61,9 @@ if mode.startswith("teams"):
     def decisions(k):
         rng = episode_rng(0, k)
         return play_game(game, team_start(p, half, half, rng), rng).T
+elif mode == "lockstep":
+    def decisions(k):   # 512 games per call
+        return int(play_episodes(p, random_policy(), random_policy(), 512, seed=k)[0].sum())
 elif mode == "learn":
     def decisions(k):   # a pursuer learning against the uniform evader, 10 games per call
         return int(train_learner(p, "pursuer", random_policy(), 10, seed=k).T.sum())
@@ -76,7 +81,7 @@ print(best)
 """
 
 #: Games per repeat of each mode (learn: calls of 10 games; teams: fewer games as N grows).
-EPISODES = {"play": 40, "learn": 10, "teams2": 40, "teams4": 20, "teams8": 8, "teams16": 4}
+EPISODES = {"play": 40, "learn": 10, "lockstep": 1, "teams2": 40, "teams4": 20, "teams8": 8, "teams16": 4}
 
 
 def _pinned(cmd: list) -> list:
@@ -133,7 +138,7 @@ def main() -> None:
     args = ap.parse_args()
     here = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
     commit = subprocess.run(["git", "-C", here, "rev-parse", "--short", "HEAD"], capture_output=True, text=True).stdout.strip()
-    modes = ["play", "learn"] + ([] if args.no_teams else ["teams2", "teams4", "teams8", "teams16"])
+    modes = ["play", "learn", "lockstep"] + ([] if args.no_teams else ["teams2", "teams4", "teams8", "teams16"])
     with tempfile.TemporaryDirectory() as tmp:
         trees = {f"this ({commit})": here}
         for rev in filter(None, args.baselines.split(",")):
