@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import hashlib
 import itertools
+import sys
 import json
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, replace
@@ -40,7 +41,7 @@ from hydrotheory.analysis.defaults import BASELINES, ROLES
 from hydrotheory.analysis.cue_control import cue_policy
 from hydrotheory.analysis.metagame import MetaGameSolution, solve_zero_sum
 from hydrotheory.core.errors import HydrotheoryError
-from hydrotheory.core.io import atomic_savez, atomic_write_text
+from hydrotheory.core.io import atomic_write_text, read_sealed_npz, sealed_savez
 from hydrotheory.core.jit import source_hash
 from hydrotheory.core.seeding import keyed_seed
 from hydrotheory.core.stats import game_summary
@@ -221,21 +222,33 @@ def _identity(params, seed: int, code: str, p: Member, e: Member) -> str:
                        "seed": int(seed), "code": code}, sort_keys=True)
 
 
-def _read_pair(path: Path, identity: str) -> PairGames | None:
-    """A stored pair if it exists and its identity matches (else None: it is played again)."""
-    try:
-        with np.load(path, allow_pickle=False) as z:
-            if str(z["identity"]) != identity:
+def _to_stderr(message: str) -> None:
+    print(message, file=sys.stderr, flush=True)
+
+
+def _read_pair(path: Path, identity: str, on_note=_to_stderr) -> PairGames | None:
+    """A stored pair if it exists, is intact and its identity matches (else None: it is played
+    again); a damaged file is announced through ``on_note`` (one line), a foreign one is not."""
+    arrays, problem = read_sealed_npz(path, unsealed_ok=True)    # pairs written before the seal: zip CRC
+    games = None
+    if arrays is not None:
+        try:
+            if str(arrays["identity"]) != identity:
                 return None
-            games = PairGames(np.array(z["T"]), np.array(z["captured"]), np.array(z["labels"]))
-    except (OSError, ValueError, KeyError, EOFError):
-        return None
-    n = len(games.T)
-    return games if len(games.captured) == n == len(games.labels) else None
+            games = PairGames(np.array(arrays["T"]), np.array(arrays["captured"]), np.array(arrays["labels"]))
+        except KeyError as exc:
+            problem = f"no {exc} array"
+        else:
+            n = len(games.T)
+            if not (games.T.ndim == 1 and len(games.captured) == n == len(games.labels)):
+                games, problem = None, "arrays of unequal lengths"
+    if problem is not None and problem != "missing" and on_note is not None:
+        on_note(f"{path}: stored pair is {problem}; playing it again")
+    return games
 
 
 def _write_pair(path: Path, identity: str, games: PairGames) -> None:
-    atomic_savez(path, identity=np.array(identity), T=games.T, captured=games.captured, labels=games.labels)
+    sealed_savez(path, identity=np.array(identity), T=games.T, captured=games.captured, labels=games.labels)
 
 
 #: What a pair's games and labels depend on: the layers below analysis and these modules.
@@ -252,14 +265,14 @@ def code_digest() -> str:
     return hashlib.sha256("|".join(parts).encode()).hexdigest()[:16]
 
 
-def _jobs(population: Population, params, seed: int, store: Path | None) -> list[_Job]:
+def _jobs(population: Population, params, seed: int, store: Path | None, on_note=_to_stderr) -> list[_Job]:
     code = code_digest()
     jobs = []
     for p in population.pursuers:
         for e in population.evaders:
             ident = _identity(params, seed, code, p, e)
             path = None if store is None else store / f"{hashlib.sha256(ident.encode()).hexdigest()[:24]}.npz"
-            jobs.append(_Job(p, e, ident, path, None if path is None else _read_pair(path, ident)))
+            jobs.append(_Job(p, e, ident, path, None if path is None else _read_pair(path, ident, on_note)))
     return jobs
 
 
@@ -281,16 +294,17 @@ def _check_population(population: Population) -> None:
 
 
 def play_tournament(population: Population, params, episodes: int, seed: int, *, workers: int = 1,
-                    store=None, progress: bool = False) -> dict:
+                    store=None, progress: bool = False, on_note=_to_stderr) -> dict:
     """Games of every (pursuer, evader) pair: ``{(pursuer name, evader name): PairGames}``.
 
-    With ``store`` (a folder), finished pairs are written there and reused on a rerun.
+    With ``store`` (a folder), finished pairs are written there and reused on a rerun; a damaged
+    stored pair (its checksum or zip archive) is played again, with one line to ``on_note``.
     Results do not depend on ``workers``.
     """
     _check_size(episodes, seed)
     _check_population(population)
     store = None if store is None else Path(store)
-    jobs = _jobs(population, params, seed, store)
+    jobs = _jobs(population, params, seed, store, on_note)
     results, todo = {}, []
     for job in jobs:
         have = job.have
@@ -374,7 +388,7 @@ def metagame_table(solution: MetaGameSolution, matrix: pd.DataFrame) -> str:
 
 
 def run_tournament(population: Population, params, episodes: int, seed: int, out, workers: int = 1,
-                   progress: bool = False) -> pd.DataFrame:
+                   progress: bool = False, on_note=_to_stderr) -> pd.DataFrame:
     """Play the tournament, write ``out/crossplay.csv``, ``out/metagame.json``, ``out/census.csv``
     (:func:`hydrotheory.analysis.census.census_table`) and ``out/pairs/``.
 
@@ -384,7 +398,7 @@ def run_tournament(population: Population, params, episodes: int, seed: int, out
     _check_population(population)
     out = Path(out)
     results = play_tournament(population, params, episodes, seed, workers=workers, store=out / "pairs",
-                              progress=progress)
+                              progress=progress, on_note=on_note)
     frame = crossplay_frame(population, results, params)
     solution, matrix = metagame_of(frame)
     atomic_write_text(out / "crossplay.csv", frame.to_csv(index=False, float_format="%.17g"))

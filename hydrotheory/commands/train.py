@@ -169,6 +169,7 @@ def run(args: argparse.Namespace) -> int:
         else:
             psro_plan = PsroPlan(**options, seed=child_seed(plan["seed"], run_))
             write_psro_run(params, d, psro_plan, run=run_, root_seed=plan["seed"], resume=args.resume,
+                           on_note=lambda msg: print(msg, file=sys.stderr, flush=True),
                            on_iteration=lambda i, st: print(f"psro run {run_}: iteration {i}/{psro_plan.iterations}, "
                                                             f"meta-game value {st.history[-1]['value']:.3f}",
                                                             flush=True))

@@ -22,6 +22,7 @@ import os
 import re
 import shutil
 import tempfile
+import zipfile
 from pathlib import Path
 
 import numpy as np
@@ -29,7 +30,7 @@ import numpy as np
 from hydrotheory.core.errors import HydrotheoryError, StorageError
 
 __all__ = ["atomic_write_bytes", "atomic_write_text", "atomic_savez", "file_record", "bytes_record", "record_problem",
-           "read_bytes", "read_text", "check_output_file", "check_output_dir", "remove_stale_temps",
+           "array_checksum", "sealed_savez", "read_sealed_npz", "read_bytes", "read_text", "check_output_file", "check_output_dir", "remove_stale_temps",
            "swap_dirs", "process_alive", "TMP_SUFFIX"]
 
 TMP_SUFFIX = ".tmp"
@@ -122,6 +123,44 @@ def record_problem(path, record) -> str | None:
     if got["sha256"] != record["sha256"]:
         return "SHA-256 differs from the recorded one"
     return None
+
+
+def array_checksum(arrays: dict) -> str:
+    """SHA-256 over the names, dtypes, shapes and bytes of ``arrays`` (the seal of a cached .npz)."""
+    h = hashlib.sha256()
+    for key in sorted(arrays):
+        a = np.ascontiguousarray(arrays[key])
+        h.update(f"{key}|{a.dtype.str}|{a.shape}|".encode())
+        h.update(a.tobytes())
+    return h.hexdigest()
+
+
+def sealed_savez(path, **arrays) -> dict:
+    """:func:`atomic_savez` with a ``checksum`` entry over the other arrays, which
+    :func:`read_sealed_npz` checks: a cache file that tells when it is damaged."""
+    return atomic_savez(path, checksum=np.array(array_checksum(arrays)), **arrays)
+
+
+def read_sealed_npz(path, unsealed_ok: bool = False) -> tuple[dict | None, str | None]:
+    """The arrays of a file written by :func:`sealed_savez` (its ``checksum`` removed) and None, or
+    None and what is wrong with it: missing, not a zip archive (truncated, bit-flipped: the zip
+    CRC), unreadable, or a checksum that does not match.  ``unsealed_ok``: a readable file from
+    before the seal (no ``checksum``; its zip CRCs passed) is accepted."""
+    try:
+        with np.load(path, allow_pickle=False) as z:
+            arrays = {k: z[k] for k in z.files}
+    except FileNotFoundError:
+        return None, "missing"
+    except (zipfile.BadZipFile, zipfile.LargeZipFile) as exc:
+        return None, f"damaged ({exc})"
+    except (OSError, ValueError, EOFError, KeyError, AttributeError) as exc:  # a bare .npy has no .files
+        return None, f"unreadable ({type(exc).__name__}: {exc})"
+    seal = arrays.pop("checksum", None)
+    if seal is None and unsealed_ok:
+        return arrays, None
+    if seal is None or str(seal) != array_checksum(arrays):
+        return None, "checksum missing or differs (a damaged or foreign file)"
+    return arrays, None
 
 
 # -- reading ------------------------------------------------------------------------------------

@@ -37,6 +37,7 @@ checkpoint and ends with the same files)::
 from __future__ import annotations
 
 import json
+import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -170,8 +171,12 @@ def _write_checkpoint(d: Path, state: PsroState, params: Params, plan: PsroPlan)
                         checksum=np.array(runs.array_checksum(arrays)), **arrays)
 
 
+_CHECKPOINT_KEYS = {"params_digest", "psro", "pursuers", "evaders", "matrix", "history"}
+
+
 def read_checkpoint(d, params: Params, plan: PsroPlan) -> PsroState:
-    """The state of a killed run, refused in one line if damaged or of another run.
+    """The state of a killed run; :class:`runs.CheckpointDamaged` if it is unreadable or fails its
+    checksum (the run can be rebuilt), a one-line refusal if it is of another run.
 
     The plan may have grown in ``iterations`` only; every other field must match, and so must the
     parameters."""
@@ -181,12 +186,12 @@ def read_checkpoint(d, params: Params, plan: PsroPlan) -> PsroState:
             arrays = {k: z[k] for k in z.files}
     except FileNotFoundError:
         raise HydrotheoryError(f"{path}: no checkpoint; the run stopped before its first meta-game") from None
-    except (ValueError, OSError, EOFError, KeyError) as exc:
-        raise HydrotheoryError(f"{path}: unreadable checkpoint ({exc}); move the run away to restart it") from None
-    if (str(arrays.pop("format", "")) != PSRO_CHECKPOINT_FORMAT
-            or str(arrays.pop("checksum", "")) != runs.array_checksum(arrays)):
-        raise HydrotheoryError(f"{path}: not an intact PSRO checkpoint (format or checksum); move the run away "
-                               "to restart it")
+    except (ValueError, OSError, EOFError, KeyError, AttributeError, zipfile.BadZipFile) as exc:
+        raise runs.CheckpointDamaged(path, f"unreadable: {exc}") from None
+    if str(arrays.pop("format", "")) != PSRO_CHECKPOINT_FORMAT:
+        raise runs.CheckpointDamaged(path, "not a PSRO checkpoint")
+    if str(arrays.pop("checksum", "")) != runs.array_checksum(arrays) or not _CHECKPOINT_KEYS <= set(arrays):
+        raise runs.CheckpointDamaged(path, "checksum differs")
     if str(arrays["params_digest"]) != params.digest():
         raise HydrotheoryError(f"{path}: checkpoint was trained with other parameters")
     stored = json.loads(str(arrays["psro"]))
@@ -203,17 +208,31 @@ def read_checkpoint(d, params: Params, plan: PsroPlan) -> PsroState:
     return PsroState(pursuers, evaders, np.array(arrays["matrix"], dtype=np.float64), history)
 
 
+def _readable_checkpoint(d: Path, params: Params, plan: PsroPlan, on_note) -> PsroState | None:
+    """The checkpoint to resume from, or None (none yet, or damaged: the run starts again)."""
+    if not checkpoint_path(d).exists():
+        return None
+    try:
+        return read_checkpoint(d, params, plan)
+    except runs.CheckpointDamaged as exc:
+        if on_note is not None:
+            on_note(f"{exc}; rebuilding it from the first iteration")
+        return None
+
+
 def _plan_record(plan: PsroPlan) -> dict:
     return {k: int(v) for k, v in plan.__dict__.items()}
 
 
 def write_psro_run(params: Params, out_dir, plan: PsroPlan, *, run: int = 0, root_seed: int | None = None,
-                   on_iteration=None, resume: bool = False) -> Path:
+                   on_iteration=None, resume: bool = False, on_note=None) -> Path:
     """Run :func:`psro_iterations` and write its run directory (module docstring) into ``out_dir``.
 
     A checkpoint follows every meta-solve; with ``resume`` a killed run continues from it and ends
     with the same files as an uninterrupted one (the manifest excepted: it records the times), and
-    a finished run rewrites its outputs from the checkpoint (a damaged file is rebuilt)."""
+    a finished run rewrites its outputs from the checkpoint (a damaged file is rebuilt).  A damaged
+    checkpoint is rebuilt by running again from the first iteration (the iterations are
+    deterministic: the same files), told in one line to ``on_note``."""
     d = Path(out_dir)
     if not d.parent.is_dir():
         raise HydrotheoryError(f"output folder {str(d.parent)!r} does not exist")
@@ -225,7 +244,7 @@ def write_psro_run(params: Params, out_dir, plan: PsroPlan, *, run: int = 0, roo
     with runs.RunLock(d):
         if resume:
             manifest = read_psro_manifest(d)
-            state = read_checkpoint(d, params, plan) if checkpoint_path(d).exists() else None
+            state = _readable_checkpoint(d, params, plan, on_note)
             manifest["resumed"].append({"time": runs._now(), "git": runs._git_state()})
             manifest["psro"], manifest["finished"] = _plan_record(plan), None
             manifest["plan"]["training_episodes"] = 2 * plan.iterations * plan.episodes

@@ -59,7 +59,8 @@ import numpy as np
 from hydrotheory.core.errors import HydrotheoryError
 from hydrotheory.sim.game import TRAJECTORY_COLUMNS
 from hydrotheory.sim.recognisers import LABELS, UNLABELLED
-from hydrotheory.core.io import atomic_savez, atomic_write_bytes, atomic_write_text, record_problem, remove_stale_temps
+from hydrotheory.core.io import (array_checksum, atomic_savez, atomic_write_bytes, atomic_write_text, record_problem,
+                                 remove_stale_temps)
 from hydrotheory.physics.sensing import N_FEATURES, feature_width
 import numba
 import pyarrow
@@ -275,16 +276,6 @@ class CheckpointDamaged(HydrotheoryError):
     @property
     def problem(self) -> str:
         return self.args[1]
-
-
-def array_checksum(arrays: dict) -> str:
-    """SHA-256 over the names, dtypes, shapes and bytes of ``arrays`` (a checkpoint's seal)."""
-    h = hashlib.sha256()
-    for key in sorted(arrays):
-        a = np.ascontiguousarray(arrays[key])
-        h.update(f"{key}|{a.dtype.str}|{a.shape}|".encode())
-        h.update(a.tobytes())
-    return h.hexdigest()
 
 
 def write_checkpoint(d, ckpt: Checkpoint, params, plan: RunPlan) -> dict:
