@@ -22,7 +22,8 @@ def run(args: argparse.Namespace) -> int:
         print(f"{len(tasks)} tasks")
         return 0
     check_out(Path(args.out))
-    table = run_sweep(spec, args.out, scheduler=args.scheduler, workers=args.workers, progress=True)
+    table = run_sweep(spec, args.out, scheduler=args.scheduler, workers=args.workers, progress=True,
+                      force=args.force)
     _summary(table, spec)
     print(f"{len(table)} tasks -> {args.out}/results.parquet")
     return 0

@@ -39,7 +39,8 @@ import pandas as pd
 
 from hydrotheory.core.batch import children_ignore_interrupts
 from hydrotheory.core.errors import HydrotheoryError, StorageError
-from hydrotheory.core.io import atomic_write_bytes, atomic_write_text, check_output_dir, remove_stale_temps
+from hydrotheory.core.io import atomic_write_bytes, atomic_write_text, check_output_dir, remove_stale_temps, swap_dirs
+from hydrotheory.sweep.guard import check_not_foreign, spec_difference, staging_folder
 from hydrotheory.sweep.spec import SweepSpec, Task, expand, load_spec
 from hydrotheory.sweep.tasks import run_task
 import io
@@ -240,18 +241,27 @@ def _raise_failures(failures, n) -> None:
 
 
 def run_sweep(spec, out_dir, scheduler: str | None = None, workers: int | None = None,
-              progress: bool = True) -> pd.DataFrame:
+              progress: bool = True, force: bool = False) -> pd.DataFrame:
     """Run (or finish) a sweep and return its results table, also written to ``out_dir/results.parquet``.
 
     ``spec`` is a :class:`SweepSpec`, a path to a TOML spec or a packaged
     study name.  ``scheduler`` is the address of a running Dask scheduler
     (``tcp://host:8786``); without it a LocalCluster of ``workers`` processes
-    (default: all usable cores) is started and closed.
+    (default: all usable cores) is started and closed.  An ``out_dir`` holding the
+    sweep of another spec is refused (:mod:`hydrotheory.sweep.guard`), or with ``force``
+    replaced once the new sweep is complete.
     """
     spec = spec if isinstance(spec, SweepSpec) else load_spec(spec)
     _check_workers(workers)
     out_dir = Path(out_dir)
     check_out(out_dir)
+    if force and spec_difference(out_dir, spec) is not None:
+        stage = staging_folder(out_dir)
+        check_not_foreign(stage, spec, f"remove {str(stage)!r}, the staging folder of an earlier --force")
+        table = run_sweep(spec, stage, scheduler, workers, progress)
+        swap_dirs(stage, out_dir)
+        return table
+    check_not_foreign(out_dir, spec)
     tasks = expand(spec)
     records = _stored(out_dir, tasks)
     todo = [t for t in tasks if (t.key, t.seed) not in records]

@@ -16,6 +16,9 @@ def register(sub):
     p.add_argument("--scheduler", metavar="tcp://HOST:8786", help="address of a running Dask scheduler")
     p.add_argument("--workers", type=int, default=None,
                    help="worker processes of the local cluster (default: all cores)")
+    p.add_argument("--force", action="store_true",
+                   help="replace DIR if it holds the sweep of another spec (the old results stay until the new "
+                        "sweep is complete)")
     p.add_argument("--dry-run", action="store_true", help="validate and list the tasks, run nothing")
     return p
 
