@@ -21,13 +21,9 @@ from __future__ import annotations
 
 import argparse
 import importlib
-import os
-import signal
 import sys
 
-from hydrotheory.core.errors import HydrotheoryError, StorageError
-
-_TRACKER_NOTE = "ignore:resource_tracker:UserWarning"
+from hydrotheory.core.entry import OneLineParser, guarded, interrupted, quiet_resource_tracker
 
 COMMANDS = ("simulate", "verify", "baseline", "train", "reproduce", "sweep", "exploit", "tournament", "gap", "movie")
 
@@ -37,11 +33,7 @@ def _options(name: str):
     return importlib.import_module(f"hydrotheory.commands.parsers.{name}")
 
 
-class _Parser(argparse.ArgumentParser):
-    """Usage mistakes, too, are one line (with where to look), not argparse's usage block."""
-
-    def error(self, message):
-        self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+_Parser = OneLineParser     # usage mistakes are one line (hydrotheory.core.entry)
 
 
 def build_parser(argv: list[str] | None = None) -> argparse.ArgumentParser:
@@ -57,29 +49,6 @@ def build_parser(argv: list[str] | None = None) -> argparse.ArgumentParser:
     return parser
 
 
-def _fail(command: str, message: str, status: int) -> int:
-    print(f"hydrotheory {command}: error: {message}", file=sys.stderr, flush=True)
-    return status
-
-
-def _interrupted(command: str, entry: bool) -> int:
-    """One line for Ctrl-C.  The command has stopped its workers; as the program's entry point, leave
-    at once, so that no clean-up hook of a library (a half-started cluster, a pool) can print more."""
-    signal.signal(signal.SIGINT, signal.SIG_IGN)   # a second Ctrl-C must not interrupt the clean-up
-    print(f"hydrotheory {command}: interrupted", file=sys.stderr, flush=True)
-    if entry:
-        sys.stdout.flush()
-        os._exit(130)
-    return 130
-
-
-def _quiet_resource_tracker() -> None:
-    """Workers stopped on Ctrl-C leave semaphores that multiprocessing's resource tracker (a helper
-    process taking its warning filters from ours) reports at exit: noise after a deliberate stop."""
-    if _TRACKER_NOTE not in sys.warnoptions:
-        sys.warnoptions.append(_TRACKER_NOTE)
-
-
 def main(argv: list[str] | None = None) -> int:
     """Run the command line ``argv`` (default: the process's own, as the program's entry point)."""
     entry = argv is None
@@ -87,31 +56,21 @@ def main(argv: list[str] | None = None) -> int:
     try:
         args = build_parser(argv).parse_args(argv)
     except KeyboardInterrupt:
-        return _interrupted(argv[0] if argv and argv[0] in COMMANDS else "?", entry)
-    _quiet_resource_tracker()
+        return interrupted(f"hydrotheory {argv[0] if argv and argv[0] in COMMANDS else '?'}", entry)
+    quiet_resource_tracker()
     return _run(args, entry)
 
 
 def _run(args, entry: bool) -> int:
     """The command's checks, then its work (imported only now: Ctrl-C may come during the import
-    too), every failure it can meet mapped to one line and an exit status."""
-    try:
+    too), every failure it can meet mapped to one line and an exit status
+    (:func:`hydrotheory.core.entry.guarded`)."""
+
+    def work():
         _options(args.command).check(args)
-        work = importlib.import_module(f"hydrotheory.commands.{args.command}")
-        return int(work.run(args) or 0)
-    except StorageError as exc:
-        return _fail(args.command, str(exc), 1)
-    except HydrotheoryError as exc:
-        return _fail(args.command, str(exc), 2)
-    except KeyboardInterrupt:
-        return _interrupted(args.command, entry)
-    except OSError as exc:  # a file-system fault no command foresaw: still one line naming the file
-        where = f"{exc.filename}: " if exc.filename else ""
-        return _fail(args.command, f"{where}{exc.strerror or exc}", 1)
-    except UnicodeDecodeError as exc:
-        return _fail(args.command, f"cannot decode a file as UTF-8 text ({exc.reason} at byte {exc.start})", 2)
-    except MemoryError as exc:  # a size no check bounded: say so rather than dump the allocation
-        return _fail(args.command, f"not enough memory for this request ({exc or 'MemoryError'})", 1)
+        return importlib.import_module(f"hydrotheory.commands.{args.command}").run(args)
+
+    return guarded(f"hydrotheory {args.command}", work, entry)
 
 
 if __name__ == "__main__":

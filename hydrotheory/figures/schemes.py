@@ -19,7 +19,12 @@ from __future__ import annotations
 
 import sys
 
-import matplotlib.pyplot as plt
+from hydrotheory.core.entry import quiet_interrupts_while_importing
+
+if __name__ == "__main__":       # Ctrl-C during the imports below: one line, exit 130
+    quiet_interrupts_while_importing("python -m hydrotheory.figures.schemes")
+
+import matplotlib.pyplot as plt  # noqa: E402
 
 import numpy as np
 

@@ -95,7 +95,8 @@ from hydrotheory.analysis.census import EVADER_CATEGORIES, PURSUER_CATEGORIES, c
 from hydrotheory.analysis.tournament import PairGames, play_labelled
 from hydrotheory.core.batch import children_ignore_interrupts, ignore_interrupts, stop_workers
 from hydrotheory.core.errors import HydrotheoryError, ParameterError
-from hydrotheory.core.io import atomic_savez, atomic_write_text, file_record
+from hydrotheory.core.entry import OneLineParser, guarded, interrupted, quiet_resource_tracker
+from hydrotheory.core.io import atomic_savez, atomic_write_text, check_output_dir, file_record
 from hydrotheory.core.params import Params
 from hydrotheory.core.seeding import child_seed
 from hydrotheory.learning.gap import GapResult, duality_gap, mixed_value
@@ -748,7 +749,7 @@ def _write_outputs(out, params, sizes, schemes, table, final, best, command, fig
 
 # -- command line ----------------------------------------------------------------------------------
 def _parser(prog: str) -> argparse.ArgumentParser:
-    ap = argparse.ArgumentParser(prog=prog, description="Equal-budget comparison of alternating, PSRO and MMD by "
+    ap = OneLineParser(prog=prog, description="Equal-budget comparison of alternating, PSRO and MMD by "
                                                         "the duality gap; resumable (finished units are reused).")
     ap.add_argument("--out", type=Path, required=True, help="output folder (created; finished units reused)")
     ap.add_argument("--size", choices=sorted(SIZES), default="small", help="named sizes (default small)")
@@ -762,19 +763,27 @@ def _parser(prog: str) -> argparse.ArgumentParser:
 
 
 def main(argv=None, *, figure=None, prog: str = "python -m hydrotheory.learning.comparison") -> int:
-    """Command line of the comparison; ``figure``: as for :func:`run_comparison` (none: no figure)."""
+    """Command line of the comparison; ``figure``: as for :func:`run_comparison` (none: no figure).
+    Usage mistakes, refusals, file-system faults and Ctrl-C each end in one line
+    (:mod:`hydrotheory.core.entry`, as for the ``hydrotheory`` command)."""
+    entry = argv is None
     argv = sys.argv[1:] if argv is None else list(argv)
-    args = _parser(prog).parse_args(argv)
     try:
-        changes = {f.name: getattr(args, f.name) for f in fields(Sizes) if getattr(args, f.name) is not None}
-        sizes = replace(SIZES[args.size], **changes)
-        params = Params().with_overrides(args.overrides) if args.overrides else Params()
-        schemes = _check_schemes(s for s in args.schemes.split(",") if s)
-        if isinstance(args.workers, bool) or args.workers < 1:
-            raise HydrotheoryError(f"--workers must be an integer >= 1, got {args.workers}")
-    except HydrotheoryError as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 2
+        args = _parser(prog).parse_args(argv)
+    except KeyboardInterrupt:
+        return interrupted(prog, entry)
+    quiet_resource_tracker()
+    return guarded(prog, lambda: _main(args, argv, figure, prog), entry)
+
+
+def _main(args, argv, figure, prog: str) -> int:
+    changes = {f.name: getattr(args, f.name) for f in fields(Sizes) if getattr(args, f.name) is not None}
+    sizes = replace(SIZES[args.size], **changes)
+    params = Params().with_overrides(args.overrides) if args.overrides else Params()
+    schemes = _check_schemes(s for s in args.schemes.split(",") if s)
+    if isinstance(args.workers, bool) or args.workers < 1:
+        raise HydrotheoryError(f"--workers must be an integer >= 1, got {args.workers}")
+    check_output_dir(args.out, "--out", parents=True)
     if args.status:
         print("\n".join(_status_lines(progress_rows(params, sizes, args.out, schemes))))
         return 0

@@ -1,0 +1,88 @@
+"""One behaviour at every entry point: what the ``hydrotheory`` command does with a usage mistake,
+an error a user or the machine can cause, and Ctrl-C, for any program (the command line and the
+module entry points such as ``python -m hydrotheory.figures.schemes``).
+
+* A usage mistake is one line ``PROG: error: ... (see PROG --help)``, exit 2 (:class:`OneLineParser`).
+* :func:`guarded` runs the work and maps what it raises: :class:`StorageError` and any
+  ``OSError`` no check foresaw (exit 1), :class:`HydrotheoryError` (exit 2), a text file that is not
+  UTF-8 (2), ``MemoryError`` (1), each one line ``PROG: error: ...`` with no traceback.
+* Ctrl-C prints ``PROG: interrupted`` and exits 130; as the program's own entry point it leaves
+  at once (``os._exit``), so that no library's clean-up hook (a half-started cluster, a pool) can
+  print more.
+
+Standard library only: the command line imports it before any work.
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import signal
+import sys
+
+from hydrotheory.core.errors import HydrotheoryError, StorageError
+
+__all__ = ["OneLineParser", "fail", "interrupted", "guarded", "quiet_interrupts_while_importing",
+           "quiet_resource_tracker"]
+
+_TRACKER_NOTE = "ignore:resource_tracker:UserWarning"
+
+
+class OneLineParser(argparse.ArgumentParser):
+    """Usage mistakes, too, are one line (with where to look), not argparse's usage block."""
+
+    def error(self, message):
+        self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+
+def fail(prog: str, message: str, status: int) -> int:
+    print(f"{prog}: error: {message}", file=sys.stderr, flush=True)
+    return status
+
+
+def interrupted(prog: str, entry: bool) -> int:
+    """One line for Ctrl-C (the work has stopped its workers); as the entry point, leave at once."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)   # a second Ctrl-C must not interrupt the clean-up
+    print(f"{prog}: interrupted", file=sys.stderr, flush=True)
+    if entry:
+        sys.stdout.flush()
+        os._exit(130)
+    return 130
+
+
+def quiet_interrupts_while_importing(prog: str) -> None:
+    """For a module run as a program (``python -m ...``), called before its heavy imports: Ctrl-C
+    during them is one line and exit 130, not a traceback from inside an import.  :func:`guarded`
+    gives Ctrl-C back to Python (``KeyboardInterrupt``) when the work starts."""
+
+    def leave(signum, frame):
+        interrupted(prog, True)
+
+    signal.signal(signal.SIGINT, leave)
+
+
+def quiet_resource_tracker() -> None:
+    """Workers stopped on Ctrl-C leave semaphores that multiprocessing's resource tracker (a helper
+    process taking its warning filters from ours) reports at exit: noise after a deliberate stop."""
+    if _TRACKER_NOTE not in sys.warnoptions:
+        sys.warnoptions.append(_TRACKER_NOTE)
+
+
+def guarded(prog: str, work, entry: bool) -> int:
+    """``work()``'s exit status, every failure it can meet mapped to one line and a status."""
+    if entry and signal.getsignal(signal.SIGINT) not in (signal.SIG_IGN, signal.default_int_handler):
+        signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        return int(work() or 0)
+    except StorageError as exc:
+        return fail(prog, str(exc), 1)
+    except HydrotheoryError as exc:
+        return fail(prog, str(exc), 2)
+    except KeyboardInterrupt:
+        return interrupted(prog, entry)
+    except OSError as exc:  # a file-system fault no check foresaw: still one line naming the file
+        where = f"{exc.filename}: " if exc.filename else ""
+        return fail(prog, f"{where}{exc.strerror or exc}", 1)
+    except UnicodeDecodeError as exc:
+        return fail(prog, f"cannot decode a file as UTF-8 text ({exc.reason} at byte {exc.start})", 2)
+    except MemoryError as exc:  # a size no check bounded: say so rather than dump the allocation
+        return fail(prog, f"not enough memory for this request ({exc or 'MemoryError'})", 1)
