@@ -252,10 +252,10 @@ def test_the_rule_catches_a_traceback_a_second_line_and_a_write():
 
 
 def test_zz_matrix(capsys):
-    """Prints the matrix (seen with ``-s``); every command was drawn."""
+    """Prints the matrix of the draws this process made (seen with ``-s``; under ``-n`` each worker
+    holds only its own commands, so nothing is asserted here)."""
     with capsys.disabled():
         print("\n" + matrix_text())
-    assert all(any(c == k[0] for k in MATRIX) for c in COMMANDS) or not MATRIX
 
 
 if __name__ == "__main__":
