@@ -60,4 +60,7 @@ def check(args) -> None:
         raise HydrotheoryError(f"output folder's parent {parent!r} does not exist")
     if os.path.exists(args.out) and not os.path.isdir(args.out):
         raise HydrotheoryError(f"--out {args.out!r} exists and is not a folder")
+    where = args.out if os.path.isdir(args.out) else parent
+    if not os.access(where, os.W_OK | os.X_OK):          # before any game: nothing half written
+        raise HydrotheoryError(f"--out {args.out!r}: {where!r} is not writable")
     best_response_targets(args.targets)
