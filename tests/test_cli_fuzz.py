@@ -1,4 +1,4 @@
-"""A bounded fuzz of the command line (issue 27): hypothesis draws options of every subcommand of
+"""A bounded fuzz of the command line: hypothesis draws options of every subcommand of
 :data:`hydrotheory.cli.COMMANDS` -- numbers at and beyond their bounds, NaN, inf, huge, negative,
 wrong types, unknown names, paths that are a file, a folder, missing or read-only, and ``--set``
 with team sizes, walls and arenas -- and runs ``hydrotheory.cli.main(argv)`` in this process.

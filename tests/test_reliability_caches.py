@@ -1,5 +1,5 @@
 """Every cache repairs itself: a damaged file a command reuses is recomputed with one line saying
-so, or refused in one line naming the repair when the command does not own it (issue 27)."""
+so, or refused in one line naming the repair when the command does not own it."""
 from __future__ import annotations
 
 import numpy as np

@@ -1,4 +1,4 @@
-"""One behaviour at every entry point (issue 27): ``python -m hydrotheory.figures.schemes`` meets bad
+"""One behaviour at every entry point: ``python -m hydrotheory.figures.schemes`` meets bad
 options, an unusable --out, a second run and Ctrl-C as the ``hydrotheory`` command does
 (:mod:`hydrotheory.core.entry`): one line, no traceback; ``train --scheme psro`` answers Ctrl-C
 with exit 130 and one line."""

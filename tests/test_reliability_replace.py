@@ -1,4 +1,4 @@
-"""No finished work replaced (issue 27): a sweep folder holding another spec's sweep is refused in
+"""No finished work replaced: a sweep folder holding another spec's sweep is refused in
 one line naming what differs and how to proceed; ``--force`` replaces it only once complete."""
 from __future__ import annotations
 
