@@ -50,8 +50,8 @@ __all__ = ["LANES", "ROW_BUDGET", "lanes_for", "Lanes", "Slots", "lockstep_enabl
 #: Games in play at once: enough to fill the vector units many times over, few enough that the
 #: lanes' rows stay in cache and a worker's row buffers (labels) stay small.
 LANES = 128
-#: Bytes the lanes' trajectory rows (labels) may take: lanes are fewer when games are long, down to
-#: one lane, the per-game path's single buffer.
+#: Bytes that the lanes' trajectory rows, recorded for the labels, may take.  Lanes are fewer when
+#: games are long, down to one lane, the per-game path's single buffer.
 ROW_BUDGET = 64 * 2**20
 
 
