@@ -25,7 +25,7 @@ import pandas as pd
 from hydrotheory.sim.game import play_episodes
 from hydrotheory.agents.policies import pure_pursuit_policy, random_policy
 from hydrotheory.core.stats import game_summary
-from tqdm import tqdm
+from tqdm.auto import tqdm
 
 __all__ = ["DEFAULT_NP", "DEFAULT_EPISODES", "SCAN_COLUMNS", "parse_np_list", "check_scan",
            "pure_pursuit_scan", "best_persistency"]

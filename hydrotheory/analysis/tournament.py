@@ -33,7 +33,7 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
-from tqdm import tqdm
+from tqdm.auto import tqdm
 
 from hydrotheory.agents.policies import Policy, parse_policy
 from hydrotheory.analysis.census import census_table

@@ -19,7 +19,7 @@ import sys
 from pathlib import Path
 
 import pandas as pd
-from tqdm import tqdm
+from tqdm.auto import tqdm
 
 from hydrotheory.commands._common import check_output_dir, params_from_args
 from hydrotheory.commands.parsers.train import CHECKPOINT_EVERY, PAPER_PLAN, check_plan

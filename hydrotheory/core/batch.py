@@ -21,7 +21,7 @@ import threading
 from concurrent.futures import ProcessPoolExecutor
 
 import numpy as np
-from tqdm import tqdm
+from tqdm.auto import tqdm
 
 __all__ = ["run_batch", "ignore_interrupts", "children_ignore_interrupts", "stop_workers", "worker_pool"]
 

@@ -40,7 +40,7 @@ from hydrotheory.learning.training import LearnerState, compile_learning, featur
 from hydrotheory.physics.sensing import feature_width
 import multiprocessing as mp
 import queue as queue_module
-from tqdm import tqdm
+from tqdm.auto import tqdm
 
 __all__ = ["train_run", "train_runs", "replay_games"]
 

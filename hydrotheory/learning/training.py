@@ -39,7 +39,7 @@ from collections import namedtuple
 from dataclasses import dataclass
 
 import numpy as np
-from tqdm import tqdm
+from tqdm.auto import tqdm
 
 from hydrotheory.agents.mixtures import as_mixture
 from hydrotheory.agents.policies import N_ACTIONS, SOFTMAX, Policy, softmax_policy

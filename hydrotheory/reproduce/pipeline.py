@@ -34,7 +34,7 @@ from hydrotheory.core.errors import HydrotheoryError, ParameterError
 from hydrotheory.reproduce import render as reproduce_render, steps as reproduce_steps
 from hydrotheory.core.params import Params
 from hydrotheory.learning.comparison import SIZES, Sizes
-from tqdm import tqdm
+from tqdm.auto import tqdm
 from hydrotheory import __version__
 from hydrotheory.core.io import atomic_write_text, check_output_dir, process_alive, swap_dirs
 from hydrotheory.reproduce.steps import available

@@ -36,7 +36,7 @@ from hydrotheory.analysis.gallery_picker import describe_episode, fill_gallery, 
 from hydrotheory.learning.population import stored_response_games
 from hydrotheory.analysis.strategies import MIRRORING, TAILGATING, find_switch, label_segments
 from hydrotheory.figures.fig3_switching import tail_to_mirror_switch
-from tqdm import tqdm
+from tqdm.auto import tqdm
 from hydrotheory.sim.game import play_episode
 from hydrotheory.core.stats import mean_sem
 

@@ -44,7 +44,7 @@ from hydrotheory.sweep.guard import check_not_foreign, spec_difference, staging_
 from hydrotheory.sweep.spec import SweepSpec, Task, expand, load_spec
 from hydrotheory.sweep.tasks import run_task
 import io
-from tqdm import tqdm
+from tqdm.auto import tqdm
 
 __all__ = ["run_sweep", "run_studies", "pending_tasks", "load_spec", "expand", "results_table", "execute_task",
            "local_cluster", "flat_params", "check_out"]

@@ -48,7 +48,7 @@ from scipy.special import erf
 import pandas as pd
 from hydrotheory.core.stats import game_summary
 from hydrotheory.theory.reduced import SIGN, strategy_gamma
-from tqdm import tqdm
+from tqdm.auto import tqdm
 
 __all__ = ["reduced_capture_times", "straight_survival", "diffusion_survival", "turn_decorrelation_rate",
            "mean_T_over_Tmax", "survival_from_samples", "full_capture_times", "first_passage_table",
