@@ -112,7 +112,7 @@ def run_spans(mask, min_len, max_gap):
     n = 0
     for j in range(k):
         if out[j, 1] - out[j, 0] >= min_len:
-            out[n] = out[j]
+            out[n, 0], out[n, 1] = out[j, 0], out[j, 1]   # elementwise: a row copy costs ~4 s of compile
             n += 1
     return out[:n]
 
