@@ -15,15 +15,17 @@ as one line ``hydrotheory COMMAND: error: ...`` on stderr and a non-zero exit
 status (2 for input, 1 for the file system), with no traceback.  Commands check
 their inputs and output locations before any computation, so a refused command
 writes nothing.  Ctrl-C stops the command and its workers, prints one line and
-exits with 130.
+exits with 130.  One writer per output location: while a command writes into its ``--out``, a
+second command given the same ``--out`` is refused in one line (:func:`hydrotheory.core.entry.output_lock`).
 """
 from __future__ import annotations
 
 import argparse
+import contextlib
 import importlib
 import sys
 
-from hydrotheory.core.entry import OneLineParser, guarded, interrupted, quiet_resource_tracker
+from hydrotheory.core.entry import OneLineParser, guarded, interrupted, output_lock, quiet_resource_tracker
 
 COMMANDS = ("simulate", "verify", "baseline", "train", "reproduce", "sweep", "exploit", "tournament", "gap", "movie")
 
@@ -68,7 +70,9 @@ def _run(args, entry: bool) -> int:
 
     def work():
         _options(args.command).check(args)
-        return importlib.import_module(f"hydrotheory.commands.{args.command}").run(args)
+        out = getattr(args, "out", None)
+        with output_lock(out) if out else contextlib.nullcontext():
+            return importlib.import_module(f"hydrotheory.commands.{args.command}").run(args)
 
     return guarded(f"hydrotheory {args.command}", work, entry)
 

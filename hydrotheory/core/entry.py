@@ -9,20 +9,27 @@ module entry points such as ``python -m hydrotheory.figures.schemes``).
 * Ctrl-C prints ``PROG: interrupted`` and exits 130; as the program's own entry point it leaves
   at once (``os._exit``), so that no library's clean-up hook (a half-started cluster, a pool) can
   print more.
+* One writer per output location (:func:`output_lock`): a second program given the same ``--out``
+  while the first writes is refused in one line.
 
 Standard library only: the command line imports it before any work.
 """
 from __future__ import annotations
 
 import argparse
+import contextlib
+import fcntl
+import hashlib
 import os
 import signal
 import sys
+import tempfile
+from pathlib import Path
 
 from hydrotheory.core.errors import HydrotheoryError, StorageError
 
 __all__ = ["OneLineParser", "fail", "interrupted", "guarded", "quiet_interrupts_while_importing",
-           "quiet_resource_tracker"]
+           "quiet_resource_tracker", "output_lock"]
 
 _TRACKER_NOTE = "ignore:resource_tracker:UserWarning"
 
@@ -86,3 +93,40 @@ def guarded(prog: str, work, entry: bool) -> int:
         return fail(prog, f"cannot decode a file as UTF-8 text ({exc.reason} at byte {exc.start})", 2)
     except MemoryError as exc:  # a size no check bounded: say so rather than dump the allocation
         return fail(prog, f"not enough memory for this request ({exc or 'MemoryError'})", 1)
+
+
+# -- one writer per output location ------------------------------------------------------------
+def _lock_file(path) -> Path:
+    """The lock of output location ``path``: a file named by its resolved path in a private folder
+    of the temporary directory, so that nothing is written next to the output before the work
+    starts and a location that does not exist yet can be locked too."""
+    key = hashlib.sha256(os.path.realpath(path).encode()).hexdigest()[:32]
+    folder = Path(tempfile.gettempdir()) / f"hydrotheory-locks-{os.getuid()}"
+    folder.mkdir(mode=0o700, exist_ok=True)
+    return folder / f"{key}.lock"
+
+
+@contextlib.contextmanager
+def output_lock(path, what: str = "--out"):
+    """Hold the one writer's lock of output location ``path`` (a file or folder) for the ``with``
+    block; a second process asking for it is refused in one line naming the holder.
+
+    ``flock`` is released by the system when its holder dies (kill -9 included), so no stale lock
+    survives a crash; the lock files themselves are kept (removing one would let two writers
+    lock two different files of one path)."""
+    try:
+        fd = os.open(_lock_file(path), os.O_RDWR | os.O_CREAT, 0o600)
+    except OSError as exc:
+        raise StorageError(f"cannot create the lock of {what} {str(path)!r} ({exc.strerror or exc})", exc.errno) from None
+    try:
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            holder = os.pread(fd, 32, 0).decode("ascii", "replace").strip() or "?"
+            raise HydrotheoryError(f"{what} {str(path)!r} is being written by another process (pid {holder}); "
+                                   "wait for it to finish, or choose another location") from None
+        os.ftruncate(fd, 0)
+        os.pwrite(fd, f"{os.getpid()}\n".encode(), 0)
+        yield
+    finally:
+        os.close(fd)

@@ -31,7 +31,7 @@ from hydrotheory.core.errors import HydrotheoryError, StorageError
 
 __all__ = ["atomic_write_bytes", "atomic_write_text", "atomic_savez", "file_record", "bytes_record", "record_problem",
            "array_checksum", "sealed_savez", "read_sealed_npz", "read_bytes", "read_text", "check_output_file", "check_output_dir", "remove_stale_temps",
-           "swap_dirs", "process_alive", "TMP_SUFFIX"]
+           "swap_dirs", "staging_dir", "process_alive", "TMP_SUFFIX"]
 
 TMP_SUFFIX = ".tmp"
 _TMP_NAME = re.compile(r"^\..*\.(\d+)\.[A-Za-z0-9_]{8}\.tmp$")
@@ -297,3 +297,11 @@ def swap_dirs(new, old) -> None:
         shutil.rmtree(aside, ignore_errors=True)
     except OSError as exc:
         raise _storage_error(old, exc) from None
+
+
+def staging_dir(out) -> Path:
+    """Where a forced replacement of folder ``out`` is computed until it is complete (then
+    :func:`swap_dirs` puts it in place): the old results stay readable until then."""
+    out = Path(os.path.abspath(out))
+    return out.with_name(f".{out.name}.replacing")
+

@@ -95,8 +95,8 @@ from hydrotheory.analysis.census import EVADER_CATEGORIES, PURSUER_CATEGORIES, c
 from hydrotheory.analysis.tournament import PairGames, play_labelled
 from hydrotheory.core.batch import children_ignore_interrupts, ignore_interrupts, stop_workers
 from hydrotheory.core.errors import HydrotheoryError, ParameterError
-from hydrotheory.core.entry import OneLineParser, guarded, interrupted, quiet_resource_tracker
-from hydrotheory.core.io import atomic_savez, atomic_write_text, check_output_dir, file_record
+from hydrotheory.core.entry import OneLineParser, guarded, interrupted, output_lock, quiet_resource_tracker
+from hydrotheory.core.io import atomic_savez, atomic_write_text, check_output_dir, file_record, staging_dir, swap_dirs
 from hydrotheory.core.params import Params
 from hydrotheory.core.seeding import child_seed
 from hydrotheory.learning.gap import GapResult, duality_gap, mixed_value
@@ -109,7 +109,7 @@ from hydrotheory.learning.runs import policy_path
 from hydrotheory.physics.sensing import feature_width
 
 __all__ = ["SCHEMES", "PHASES", "GOAL", "Sizes", "SIZES", "CSV_COLUMNS", "run_comparison", "progress_rows", "readme_text",
-           "summary_of", "summary_lines", "main"]
+           "summary_of", "summary_lines", "finished_difference", "main"]
 
 SCHEMES = ("alternating", "psro", "mmd")
 PHASES = 6                  # the paper's alternating phases; the budget is split into as many chunks
@@ -688,6 +688,8 @@ def run_comparison(params: Params, sizes: Sizes, out, *, schemes=SCHEMES, worker
         identity, path = _identity(u, params, sizes, code), out / "units" / f"{u.stem}.npz"
         have = _read_unit(path, identity)
         if have is None:
+            if path.exists() and _stale_why(_unit_identity(path), identity) in ("damaged", "unreadable identity"):
+                log(f"[schemes] {path}: unit file damaged (unreadable or checksum differs); computing it again")
             jobs.append((u, params, sizes, identity, path, out / ".work"))
         else:
             units[u.stem] = have
@@ -759,6 +761,8 @@ def _parser(prog: str) -> argparse.ArgumentParser:
     ap.add_argument("--workers", type=int, default=1, help="processes, one unit (scheme, seed) each")
     ap.add_argument("--set", dest="overrides", action="append", default=[], metavar="SECTION.FIELD=VALUE")
     ap.add_argument("--status", action="store_true", help="print where each unit stands in --out and exit")
+    ap.add_argument("--force", action="store_true", help="replace a finished comparison of other sizes, parameters "
+                                                           "or schemes in --out, once the new one is complete")
     return ap
 
 
@@ -787,10 +791,43 @@ def _main(args, argv, figure, prog: str) -> int:
     if args.status:
         print("\n".join(_status_lines(progress_rows(params, sizes, args.out, schemes))))
         return 0
-    summary = run_comparison(params, sizes, args.out, schemes=schemes, workers=args.workers,
-                             command=" ".join([prog, *argv]), figure=figure)
+    with output_lock(args.out):
+        differ = finished_difference(args.out, params, sizes, schemes)
+        if differ and not args.force:
+            raise HydrotheoryError(f"--out {str(args.out)!r} holds a finished comparison of other {differ}; choose "
+                                   f"another --out, or replace it with --force (the old results stay until the new "
+                                   "ones are complete)")
+        out = staging_dir(args.out) if differ else args.out
+        summary = run_comparison(params, sizes, out, schemes=schemes, workers=args.workers,
+                                 command=" ".join([prog, *argv]), figure=figure)
+        if differ:
+            swap_dirs(out, args.out)
     print(f"best scheme {summary['best']}; goal reached: {summary['goal_reached']}; wrote {args.out}")
     return 0
+
+
+def finished_difference(out, params: Params, sizes: Sizes, schemes) -> str | None:
+    """What differs (sizes, parameters, schemes, named) between this comparison and the finished one
+    stored in ``out`` (its ``manifest.json`` and ``summary.json``); None: nothing finished there,
+    or the same.  The code is not compared: a comparison of older code is finished again in place."""
+    try:
+        manifest = json.loads((Path(out) / "manifest.json").read_text())
+        stored_schemes = json.loads((Path(out) / "summary.json").read_text()).get("schemes")
+    except (OSError, ValueError, AttributeError):
+        return None
+    if not isinstance(manifest, dict):
+        return None
+    theirs, ours = manifest.get("sizes") or {}, asdict(sizes)
+    differ = [f"sizes.{k} ({theirs.get(k)!r} there, {ours[k]!r} here)" for k in ours if theirs.get(k) != ours[k]]
+    try:
+        same_params = Params.from_dict(manifest.get("params")).digest() == params.digest()
+    except (HydrotheoryError, TypeError, AttributeError):
+        same_params = False
+    if not same_params:
+        differ.append("parameters")
+    if stored_schemes is not None and list(stored_schemes) != list(schemes):
+        differ.append(f"schemes ({','.join(stored_schemes)} there, {','.join(schemes)} here)")
+    return ", ".join(differ) or None
 
 
 if __name__ == "__main__":

@@ -26,10 +26,14 @@ own files (``spec.toml``, ``tasks/*.json``, ``results.parquet``): ``results.csv`
 ``<name>.png``, ``README.md`` (the tables of :mod:`hydrotheory.reproduce.study_tables`) and
 ``manifest.json`` (git commit, wall time, summed task time).  The arena study also trains the
 pursuer of panel (c) (``arena_game.json`` and ``arena_game.npz``).
+
+A folder holding the study of another spec is refused in one line (:mod:`hydrotheory.sweep.guard`);
+``--force`` computes the new study in a staging folder beside it and swaps it in once complete.
+Usage mistakes, refusals, Ctrl-C (exit 130) and a second process writing into the same ``--out``
+each end in one line (:mod:`hydrotheory.core.entry`, as for the ``hydrotheory`` command).
 """
 from __future__ import annotations
 
-import argparse
 import json
 import os
 import subprocess
@@ -39,13 +43,20 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
-import matplotlib.pyplot as plt
+from hydrotheory.core.entry import (OneLineParser, guarded, interrupted, output_lock, quiet_interrupts_while_importing,
+                                    quiet_resource_tracker)
+
+PROG = "python -m hydrotheory.reproduce.studies"
+if __name__ == "__main__":       # Ctrl-C during the imports below: one line, exit 130
+    quiet_interrupts_while_importing(PROG)
+
+import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np
 import pandas as pd
 
 from hydrotheory.agents.policies import random_policy
 from hydrotheory.core.errors import HydrotheoryError
-from hydrotheory.core.io import atomic_savez, atomic_write_text
+from hydrotheory.core.io import atomic_savez, atomic_write_text, swap_dirs
 from hydrotheory.core.params import Params
 from hydrotheory.core.seeding import child_seed
 from hydrotheory.figures import style
@@ -56,6 +67,7 @@ from hydrotheory.figures.supplementary import STUDIES, supplementary_figure
 from hydrotheory.learning.training import train_learner
 from hydrotheory.reproduce.study_tables import TEAM_AXES, spec_size, study_tables
 from hydrotheory.sweep.dask_sweep import check_out, run_sweep
+from hydrotheory.sweep.guard import check_not_foreign, spec_difference, staging_folder
 from hydrotheory.sweep.spec import load_spec
 
 __all__ = ["study_kind", "ArenaGame", "learned_arena_game", "save_arena_game", "load_arena_game", "arena_game_label",
@@ -239,12 +251,23 @@ def task_seconds(out_dir) -> float:
 
 
 def run_full_study(name: str, out_dir, workers: int = 1, progress: bool = True,
-                   game: ArenaGame = FULL_ARENA_GAME) -> dict:
-    """Run (or finish) study ``name`` into ``out_dir`` with its figure, tables and manifest."""
+                   game: ArenaGame = FULL_ARENA_GAME, force: bool = False) -> dict:
+    """Run (or finish) study ``name`` into ``out_dir`` with its figure, tables and manifest.
+
+    A folder holding the study of another spec is refused, or with ``force`` replaced once the new
+    study is complete (computed in :func:`hydrotheory.sweep.guard.staging_folder` until then)."""
     spec = load_spec(name)
     kind = study_kind(spec.name)
     out_dir = Path(out_dir)
     check_out(out_dir)
+    if force and spec_difference(out_dir, spec) is not None:
+        stage = staging_folder(out_dir)
+        check_not_foreign(stage, spec, f"remove {str(stage)!r}, the staging folder of an earlier --force")
+        manifest = run_full_study(name, stage, workers, progress, game)
+        swap_dirs(stage, out_dir)
+        return manifest
+    check_not_foreign(out_dir, spec, f"choose another --out, or replace it with {PROG} {kind} --out DIR --force "
+                                     "(the old results stay until the new ones are complete)")
     t0, git = time.perf_counter(), _git_commit()
     with CpuMeter() as cpu:
         table = run_sweep(spec, out_dir, workers=workers, progress=progress)
@@ -316,23 +339,36 @@ def _one_line(text: str) -> str:
     return text.replace("\n", "; ")
 
 
-def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m hydrotheory.reproduce.studies",
-                                     description="Run a packaged study at full size with its figure and tables.")
+def _parser() -> OneLineParser:
+    parser = OneLineParser(prog=PROG, description="Run a packaged study at full size with its figure and tables.")
     parser.add_argument("study", help="packaged study: " + ", ".join(KINDS))
     parser.add_argument("--out", required=True, metavar="DIR", help="output folder (reused on rerun)")
     parser.add_argument("--workers", type=int, default=1, help="worker processes (default 1)")
-    parser.add_argument("--no-progress", action="store_true")
-    args = parser.parse_args(argv)
+    parser.add_argument("--force", action="store_true",
+                        help="replace a folder holding the study of another spec, once the new one is complete")
+    parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+    return parser
+
+
+def main(argv=None) -> int:
+    """Command line of a full-size study; usage mistakes, refusals, file-system faults, Ctrl-C and a
+    second writer of the same ``--out`` each end in one line (:mod:`hydrotheory.core.entry`)."""
+    entry = argv is None
     try:
-        if args.study not in KINDS:
-            raise HydrotheoryError(f"unknown study {args.study!r}; allowed: {', '.join(KINDS)}")
-        if args.workers < 1:
-            raise HydrotheoryError(f"--workers must be >= 1, got {args.workers}")
-        manifest = run_full_study(args.study, args.out, args.workers, not args.no_progress)
-    except HydrotheoryError as exc:
-        print(f"{parser.prog}: error: {exc}", file=sys.stderr)
-        return 2
+        args = _parser().parse_args(sys.argv[1:] if argv is None else list(argv))
+    except KeyboardInterrupt:
+        return interrupted(PROG, entry)
+    quiet_resource_tracker()
+    return guarded(PROG, lambda: _main(args), entry)
+
+
+def _main(args) -> int:
+    if args.study not in KINDS:
+        raise HydrotheoryError(f"unknown study {args.study!r}; allowed: {', '.join(KINDS)}")
+    if args.workers < 1:
+        raise HydrotheoryError(f"--workers must be >= 1, got {args.workers}")
+    with output_lock(args.out):
+        manifest = run_full_study(args.study, args.out, args.workers, not args.no_progress, force=args.force)
     print(f"{manifest['study']}: {manifest['tasks']} tasks in {manifest['wall_s']:.0f} s -> {args.out}")
     return 0
 

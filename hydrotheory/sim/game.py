@@ -38,6 +38,7 @@ from hydrotheory.physics.dynamics import WORK_COLUMNS, swimmer_table
 from hydrotheory.physics.sensing import feature_width
 from hydrotheory.sim.lockstep import LANES, lanes_for, lockstep_enabled, lockstep_supported, new_lanes, run_lockstep
 from hydrotheory.sim.recognisers import UNLABELLED, episode_labels, recogniser_constants
+from hydrotheory.sim.starts import check_finite_end
 from hydrotheory.sim.step import (TRAJECTORY_COLUMNS, Seats, advance, begin_decision, count_captures, nearest_opponents, record_last,
                                   row_width, seats_of, sensing_swimmers, step_constants)
 
@@ -212,6 +213,8 @@ def play_episode(params: Params, pursuer: Policy, evader: Policy, *, seed: int =
 def _play_one(spec, seed, k):
     params, pursuer, evader, labels = spec
     res = play_episode(params, pursuer, evader, seed=seed, episode=k, labels=labels)
+    g = params.game
+    check_finite_end(res.final_state, g.n_pursuers, g.n_evaders, res.T, what=f"game {k} (seed {seed})")
     return (res.T, res.captured, res.labels) if labels else (res.T, res.captured)
 
 
@@ -245,6 +248,8 @@ def play_lockstep(params: Params, pursuer: Policy, evader: Policy, episodes, *, 
 def _play_chunk(spec, seed, indices):
     params, pursuer, evader, labels = spec
     res = play_lockstep(params, pursuer, evader, indices, seed=seed, labels=labels)
+    for j in np.flatnonzero(~np.isfinite(res.final).all(axis=1)):
+        check_finite_end(res.final[j], 1, 1, res.T[j], what=f"game {indices[j]} (seed {seed})")
     cols = (res.T, res.captured, res.labels) if labels else (res.T, res.captured)
     return np.stack([np.asarray(c, dtype=np.int64) for c in cols], axis=1)
 
@@ -264,6 +269,8 @@ def play_episodes(params: Params, pursuer: Policy, evader: Policy, n: int, *, se
     lockstep kernel (:func:`play_lockstep`, the same bits), each worker over its own chunk of
     games, unless ``lockstep`` is False or ``HYDROTHEORY_LOCKSTEP=0``
     (:func:`hydrotheory.sim.lockstep.lockstep_enabled`); other games play one at a time.
+    A game that ends in a non-finite state is refused in one line naming it, the swimmer and the
+    decision (:func:`hydrotheory.sim.starts.check_finite_end`): nothing of the batch is returned.
     """
     use = lockstep_enabled() if lockstep is None else lockstep
     spec = (params, pursuer, evader, labels)
