@@ -174,7 +174,7 @@ def test_fig2a_running_mean_and_markings():
     fig = fig2a_coevolution(df, episodes_per_phase=40, baseline=0.4, window=10)
     ax = fig.axes[0]
     curves = [ln for ln in ax.get_lines() if ln.get_label().startswith("run")]
-    assert [ln.get_label() for ln in curves] == ["run1", "run2", "run3"]
+    assert [ln.get_label() for ln in curves] == ["run0", "run1", "run2"]   # named as their folders
     for run, ln in enumerate(curves):
         xs, ys = ln.get_data()
         assert list(xs) == list(range(120))

@@ -3,7 +3,7 @@ the final cross-play.
 
 The left panel shows G = max_e V(P, e) - min_p V(p, E) (Johanson et al. 2011; Lanctot et al.
 2017) of each scheme's pair after each checkpoint, against the training games spent: the mean over training
-seeds as a line, the band from the lowest to the highest seed; the best-response budget of the
+seeds as a line, the 95% bootstrap band over the seeds (:mod:`hydrotheory.figures.bands`); the best-response budget of the
 gap is in the title (G is a lower bound that grows with it).  The dashed line is the goal
 G = 0.2 Tmax.
 
@@ -29,6 +29,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np
 
 from hydrotheory.figures import style
+from hydrotheory.figures.bands import CONFIDENCE, bootstrap_band
 from hydrotheory.learning.comparison import GOAL, main as comparison_main
 
 __all__ = ["schemes_figure", "save_schemes_figure", "main"]
@@ -45,16 +46,18 @@ def _check(frame, need: set, what: str) -> None:
 
 def _gap_panel(ax, table) -> None:
     for scheme, g in table.groupby("scheme", sort=False):
-        s = g.groupby("checkpoint").agg(x=("training_episodes", "mean"), mean=("G", "mean"), lo=("G", "min"),
-                                        hi=("G", "max"))
-        line, = ax.plot(s.x, s["mean"], marker="o", ms=3, label=f"{scheme} ({g.seed.nunique()} seeds)")
-        ax.fill_between(s.x, s.lo, s.hi, color=line.get_color(), alpha=0.2, lw=0)
+        seeds = g.pivot_table(index="seed", columns="checkpoint", values="G").dropna(axis=1)
+        x = g.groupby("checkpoint")["training_episodes"].mean().loc[seeds.columns]
+        mean, lo, hi = bootstrap_band(seeds.to_numpy())
+        line, = ax.plot(x, mean, marker="o", ms=3, label=f"{scheme} ({len(seeds)} seeds)")
+        ax.fill_between(x, lo, hi, color=line.get_color(), alpha=0.2, lw=0)
     ax.axhline(GOAL, color="0.4", ls="--", lw=0.8, label=f"goal G = {GOAL}")
     b, last = table.iloc[0], int(table[table.checkpoint == table.checkpoint.max()].br_episodes.iloc[0])
     br = f"{int(b.br_episodes)}" + ("" if last == int(b.br_episodes) else f" ({last} last)")
     ax.set_xlabel("training games per run")
     ax.set_ylabel("duality gap G (units of Tmax)")
-    ax.set_title(f"(a) G; best responses of {br} games, {int(b.eval_episodes)} eval games")
+    ax.set_title(f"(a) G, {CONFIDENCE:.0%} bootstrap band over seeds; best responses of {br} games, "
+                 f"{int(b.eval_episodes)} eval games", wrap=True)
     ax.set_ylim(bottom=min(0.0, float(table.G.min())))
     ax.legend(frameon=False)
 

@@ -54,3 +54,10 @@ def save(fig, stem) -> list[str]:
         atomic_write_bytes(path, buf.getvalue())
         paths.append(str(path))
     return paths
+
+
+def state_size(fig, text: str):
+    """Write ``text`` (the size a figure was computed at, e.g. "size: 2 runs x 2 phases x 40 episodes")
+    in small grey type under the figure's bottom-left corner, so a small-size figure says so itself."""
+    fig.text(0.0, -0.01, text, ha="left", va="top", fontsize=6, color="0.35", wrap=True)
+    return fig

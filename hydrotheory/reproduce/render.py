@@ -37,16 +37,19 @@ from hydrotheory.figures.census import census_bars, crossplay_heatmap, training_
 from hydrotheory.figures.movie import paper_movies
 from hydrotheory.reproduce.studies import (arena_game_label, figure_groups, full_size_command, load_arena_game,
                                            spec_title, study_figure, study_kind, task_seconds)
-from hydrotheory.reproduce.study_tables import spec_size, study_tables
+from hydrotheory.reproduce.study_tables import markdown_escape, spec_size, study_tables
 from hydrotheory.figures.schemes import schemes_figure
+from hydrotheory.figures.bands import CONFIDENCE, RESAMPLES
+from hydrotheory.figures.fig2_coevolution import fig2a_bands
 from hydrotheory.learning.comparison import summary_lines
 
 __all__ = ["RENDERERS"]
 
 
-def _save(ctx, fig, stem, sources, seeds, t0, note=""):
-
-
+def _save(ctx, fig, stem, sources, seeds, t0, note="", size=""):
+    """Save and record ``fig``; ``size``: the size it was computed at, written on the figure."""
+    if size:
+        style.state_size(fig, size)
     paths = style.save(fig, ctx.out_dir / stem)
     plt.close(fig)
     ctx.record(paths, sources, seeds, time.perf_counter() - t0, note)
@@ -92,7 +95,10 @@ def render_fig4(ctx):
         return ctx.skip("fig4_pure_pursuit", "hydrotheory.figures.fig4_pure_pursuit not installed")
     t0 = time.perf_counter()
     fig = reproduce_runs.fig4(ctx)
-    _save(ctx, fig, "fig4_pure_pursuit", ["scan", "training"], {"seed": ctx.plan.seed}, t0)
+    p = ctx.plan
+    small = len(p.scan_np) < 10 or p.scan_episodes < 2000
+    _save(ctx, fig, "fig4_pure_pursuit", ["scan", "training"], {"seed": p.seed}, t0,
+          size=f"size: {len(p.scan_np)} N_p x {p.scan_episodes} games (paper: 10 x 2000)" if small else "")
 
 
 def render_fig2a(ctx):
@@ -102,7 +108,30 @@ def render_fig2a(ctx):
     if not available("hydrotheory.figures.fig2_coevolution"):
         return ctx.skip("fig2a_coevolution", "hydrotheory.figures.fig2_coevolution not installed")
     t0 = time.perf_counter()
-    _save(ctx, reproduce_runs.fig2a(ctx), "fig2a_coevolution", ["training", "scan"], {"seed": ctx.plan.seed}, t0)
+    _save(ctx, reproduce_runs.fig2a(ctx), "fig2a_coevolution", ["training", "scan"], {"seed": ctx.plan.seed}, t0,
+          size=_training_size(ctx))
+    t0 = time.perf_counter()
+    p = ctx.plan
+    baseline = float(best_persistency(reproduce_runs.scan_table(ctx))["mean_T_over_Tmax"]) if "scan" in ctx.work \
+        else None
+    fig = fig2a_bands(reproduce_runs.episodes_table(ctx), episodes_per_phase=p.episodes_per_phase,
+                      baseline=baseline, window=_fig2a_window(p))
+    _save(ctx, fig, "fig2a_bands", ["training", "scan"], {"seed": p.seed, "bootstrap_seed": 0}, t0,
+          f"mean of {p.runs} runs with the {CONFIDENCE:.0%} percentile-bootstrap band across runs "
+          f"({RESAMPLES} resamples)", size=_training_size(ctx))
+
+
+def _fig2a_window(plan) -> int:
+    """The running-mean window of Fig. 2a (that of :func:`hydrotheory.reproduce.runs.fig2a`)."""
+    return max(1, min(100, plan.episodes_per_phase // 5))
+
+
+def _training_size(ctx) -> str:
+    """The training's size on its figures where it is smaller than the paper's (3 x 6 x 5000)."""
+    p = ctx.plan
+    small = (p.runs, p.phases, p.episodes_per_phase) < (3, 6, 5000) or p.episodes_per_phase < 5000
+    return f"size: {p.runs} runs x {p.phases} phases x {p.episodes_per_phase} episodes (paper: 3 x 6 x 5000)" \
+        if small else ""
 
 
 def render_gallery(ctx):
@@ -119,7 +148,7 @@ def render_gallery(ctx):
         ctx.log(f"[fig2_strategies] {note}")
     sources_used = ["training"] + (["tournament"] if "tournament" in ctx.work else [])
     _save(ctx, fig2_gallery(picks, unit=ctx.params.game.R0), "fig2_strategies", sources_used,
-          {"seed": ctx.plan.seed}, t0, note)
+          {"seed": ctx.plan.seed}, t0, note, size=_training_size(ctx))
 
 
 def render_fig3(ctx):
@@ -136,7 +165,8 @@ def render_fig3(ctx):
     with np.load(path / "trajectory.npz", allow_pickle=False) as data:
         traj = data["trajectory"]
     fig = fig3_switching(traj, ctx.params, tail_to_mirror_switch(traj, ctx.params), label=info["label"])
-    _save(ctx, fig, "fig3_switching", ["switching", "training"], {"seed": ctx.plan.seed}, t0, info["label"])
+    _save(ctx, fig, "fig3_switching", ["switching", "training"], {"seed": ctx.plan.seed}, t0, info["label"],
+          size=_training_size(ctx))
 
 
 def render_reduced(ctx):
@@ -177,7 +207,8 @@ def render_supplementary(ctx):
         seeds = {s.name: {"root_seed": s.root_seed, "replicates": s.replicates} for s in specs if s.name in names}
         note = (f"{' and '.join(f'study {n} ({len(t)} tasks)' for n, t in tables.items())}, parameters from "
                 "the spec's [base], not --set" + (f"; panel (c): {arena_game_label(game['info'])}" if game else ""))
-        _save(ctx, fig, stem, ["supplementary"] + (["arena_game"] if game else []), seeds, t0, note)
+        size = "size: " + "; ".join(f"{s.name}: {spec_size(s)}" for s in specs if s.name in names)
+        _save(ctx, fig, stem, ["supplementary"] + (["arena_game"] if game else []), seeds, t0, note, size=size)
 
 
 def _study_table(ctx, name):
@@ -193,10 +224,10 @@ def render_exploit(ctx):
 
     t0 = time.perf_counter()
     table = pd.read_csv(ctx.work["exploit"].path / "exploitability.csv")
-    note = (f"run 1; best responses trained {ctx.plan.exploit_episodes} games, "
+    note = (f"run0; best responses trained {ctx.plan.exploit_episodes} games, "
             f"evaluated on {ctx.plan.exploit_eval}")
-    _save(ctx, exploitability_figure(table, title="run 1"), "exploitability", ["exploit", "training"],
-          {"seed": ctx.plan.seed}, t0, note)
+    _save(ctx, exploitability_figure(table, title="run0"), "exploitability", ["exploit", "training"],
+          {"seed": ctx.plan.seed}, t0, note, size=f"size: {note}")
 
 
 def _tournament_tables(ctx):
@@ -216,12 +247,13 @@ def render_tournament(ctx):
     note = (f"{p.tournament_episodes} games per pair; best responses of {p.tournament_br_episodes} games to "
             + ", ".join(f"{name} ({role})" for role, name in p.tournament_targets))
     seeds = {"seed": p.seed}
+    size = f"size: {p.tournament_episodes} games per pair, best responses of {p.tournament_br_episodes} games"
     if len(census):
         _save(ctx, census_bars(census), "census", ["tournament", "training"], seeds, t0,
-              note + "; each learner's games against its training opponent")
+              note + "; each learner's games against its training opponent", size=size)
     t0 = time.perf_counter()
     _save(ctx, crossplay_heatmap(crossplay_matrix(frame), meta["pursuer_mixture"], meta["evader_mixture"],
-                                 meta["value"]), "crossplay", ["tournament", "training"], seeds, t0, note)
+                                 meta["value"]), "crossplay", ["tournament", "training"], seeds, t0, note, size=size)
 
 
 def _training_census(ctx):
@@ -238,7 +270,8 @@ def render_training_census(ctx):
     if not len(table):
         return ctx.skip("census_training", "the training logs carry no labels")
     _save(ctx, training_census_bars(table), "census_training", ["training"], {"seed": ctx.plan.seed}, t0,
-          f"all {ctx.plan.episodes_per_phase} games of each phase, labelled as they were played")
+          f"all {ctx.plan.episodes_per_phase} games of each phase, labelled as they were played",
+          size=_training_size(ctx))
 
 
 def _training_census_section(ctx) -> list[str]:
@@ -256,7 +289,7 @@ def _training_census_section(ctx) -> list[str]:
              "| run | phase | learner | games | categories |", "|---|---|---|---|---|"]
     for (run, phase), rows in table.groupby(["run", "phase"], sort=True):
         cells = ", ".join(f"{r.category} {r.share:.3f} ({r.won_share:.3f})" for r in rows.itertuples())
-        lines.append(f"| {run + 1} | {phase} | {rows['role'].iloc[0]} | {rows['episodes'].iloc[0]} | {cells} |")
+        lines.append(f"| run{run} | {phase} | {rows['role'].iloc[0]} | {rows['episodes'].iloc[0]} | {cells} |")
     ctx.log(training_census_text(table))
     return lines
 
@@ -274,7 +307,7 @@ def render_schemes(ctx):
     t0 = time.perf_counter()
     table, crossplay, _ = _schemes_tables(ctx)
     _save(ctx, schemes_figure(table, crossplay), "schemes", ["schemes"], {"gap_seed": ctx.plan.schemes.gap_seed},
-          t0, f"sizes: {ctx.plan.schemes.text()}")
+          t0, f"sizes: {ctx.plan.schemes.text()}", size=f"size: {ctx.plan.schemes.text()}")
 
 
 #: The committed larger comparisons (each README states its command and sizes).
@@ -297,7 +330,35 @@ def _schemes_section(ctx) -> list[str]:
     return ["", "## Learning toward the equilibrium: alternating, PSRO and MMD by their duality gap", "",
             f"Equal training budgets, at a stated small size ({ctx.plan.schemes.text()}); figure "
             "[schemes.png](schemes.png).  " + "  ".join(_study_line(ctx, size) for size in SCHEMES_STUDIES), "",
-            *summary_lines(*_schemes_tables(ctx))]
+            *overruled_goals(summary_lines(*_schemes_tables(ctx)), _committed_goals(ctx))]
+
+
+def _committed_goals(ctx) -> list[tuple[str, int, dict]]:
+    """``(folder, training games per run, goal_reached)`` of each committed comparison larger than the plan's."""
+    found = []
+    for folder, _ in SCHEMES_STUDIES.values():
+        path = None if ctx.final_dir is None else ctx.final_dir / folder / "summary.json"
+        if path is not None and path.is_file():
+            summary = json.loads(path.read_text())
+            if summary["sizes"]["budget"] > ctx.plan.schemes.budget:
+                found.append((folder, summary["sizes"]["budget"], summary["goal_reached"]))
+    return found
+
+
+def overruled_goals(lines: list[str], committed) -> list[str]:
+    """``lines`` of the comparison's summary, where a scheme's goal reads **reached** but a larger committed
+    study (``(folder, budget, goal_reached)``) finds it not reached, marked as reached at this size only
+    and naming that study: a smaller run never reports a goal that the larger one denies."""
+    out = []
+    for line in lines:
+        scheme = line[2:].split(":", 1)[0] if line.startswith("- ") else None
+        denied = [(folder, budget) for folder, budget, reached in committed if reached.get(scheme) is False]
+        if "**reached**" in line and denied:
+            line = line.replace("**reached**", "**reached at this small size only**") + "".join(
+                f"; the committed study `{folder}/README.md` ({budget} training games per run): **not reached**"
+                for folder, budget in denied)
+        out.append(line)
+    return out
 
 
 def render_movies(ctx):
@@ -327,6 +388,9 @@ GALLERY = (
     ("fig1_model", "Fig. 1 - the model", "dipole flow with the strain cue, a real game with R0 and Rc, angles"),
     ("fig2a_coevolution", "Fig. 2(a) - co-evolution", "<T>/Tmax over alternating phases, 3 runs; "
                                                        "phase 1 reaches ~0.19, below pure pursuit's ~0.4"),
+    ("fig2a_bands", "Fig. 2(a) with confidence bands (beyond the paper)",
+     f"the mean over the runs of Fig. 2(a)'s running average, with its {CONFIDENCE:.0%} bootstrap confidence band "
+     "across runs"),
     ("fig2_strategies", "Fig. 2(b)-(m) - strategy gallery", "mirroring, tailgating, defenses, escapes, twirling"),
     ("fig3_switching", "Fig. 3 - tailgating to mirroring", "Phi_e + Phi_p jumps from ~pi to ~0 "
                                                           "(paper: at t/Tmax ~ 0.15)"),
@@ -403,7 +467,7 @@ def _phase_table(ctx) -> list[str]:
     summary = phase_summary(reproduce_runs.episodes_table(ctx), last=last)
     runs = sorted(summary["run"].unique())
     lines = ["", f"<T>/Tmax over the last {last} episodes of each phase (Fig. 2a):", "",
-             "| phase | learner | " + " | ".join(f"run {r + 1}" for r in runs) + " |",
+             "| phase | learner | " + " | ".join(f"run{r}" for r in runs) + " |",
              "|---|---|" + "---|" * len(runs)]
     for phase, g in summary.groupby("phase"):
         cells = [_fmt(*g[g["run"] == r][["mean_T_over_Tmax", "sem"]].iloc[0]) if (g["run"] == r).any() else "-"
@@ -482,7 +546,8 @@ def _studies_section(ctx) -> list[str]:
 
 
 def readme_text(ctx) -> str:
-    """The README of the output folder, from the cached data and the manifest entries so far."""
+    """The README of the output folder, from the cached data and the manifest entries so far
+    (Markdown-escaped: ``<T>`` shows as written)."""
     p = ctx.plan
     lines = ["# Paper figures", "",
              "Generated by `" + ctx.command + "` (do not edit: rerun it). Reproduces Borra, Biferale, Cencini, "
@@ -514,7 +579,7 @@ def readme_text(ctx) -> str:
     lines += ["## Tables", "", "Table I (features): [table1.md](table1.md), [table1.tex](table1.tex).", ""]
     if ctx.skipped:
         lines += ["## Skipped", ""] + [f"- {k}: {v}" for k, v in sorted(ctx.skipped.items())] + [""]
-    return "\n".join(lines)
+    return markdown_escape("\n".join(lines))
 
 
 def write_readme(ctx):

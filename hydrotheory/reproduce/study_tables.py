@@ -14,6 +14,7 @@ for each of the paper's three claims a verdict computed from the table.
 from __future__ import annotations
 
 import math
+import re
 from typing import NamedTuple
 
 import pandas as pd
@@ -24,7 +25,7 @@ from hydrotheory.figures.arena import arena_summary
 from hydrotheory.figures.collective import SERIES, collective_summary
 from hydrotheory.figures.supplementary import study_summary
 
-__all__ = ["study_tables", "spec_size", "TEAM_AXES", "Verdict", "ablation_verdicts", "larger_sets", "ABLATION_SETS",
+__all__ = ["study_tables", "markdown_escape", "spec_size", "TEAM_AXES", "Verdict", "ablation_verdicts", "larger_sets", "ABLATION_SETS",
            "SIGNIFICANCE", "flow_verdicts"]
 
 #: Team study kind -> the team size it varies.
@@ -108,8 +109,23 @@ def _tasks(table):
     return known + sorted(set(table["task"]) - set(known))
 
 
+#: A ``<`` that Markdown would read as the start of an HTML tag (``<T>`` would vanish from the page).
+_TAG_START = re.compile(r"(?<!\\)<(?=[A-Za-z/!?])")
+
+
+def markdown_escape(text: str) -> str:
+    """``text`` with every ``<`` that could open an HTML tag backslash-escaped outside code spans,
+    so that ``<T>/Tmax`` shows as written on GitHub and in the docs (idempotent)."""
+    parts = re.split(r"(`+[^`]*`+)", text)
+    return "".join(part if part.startswith("`") else _TAG_START.sub(r"\\<", part) for part in parts)
+
+
 def study_tables(kind: str, table: pd.DataFrame) -> list[str]:
-    """README lines of the tables of one study (kind: the spec name less ``_small``)."""
+    """README lines of the tables of one study (kind: the spec name less ``_small``), Markdown-escaped."""
+    return [markdown_escape(line) for line in _study_lines(kind, table)]
+
+
+def _study_lines(kind: str, table: pd.DataFrame) -> list[str]:
     tasks = _tasks(table)
     if kind in TEAM_AXES:
         axis, lines = TEAM_AXES[kind], []
