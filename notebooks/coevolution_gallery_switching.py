@@ -18,7 +18,7 @@ RUNS = 1 if QUICK else 3
 PHASES = 2 if QUICK else 6
 EPISODES_PER_PHASE = 100 if QUICK else 5000     # the paper: M = 5000
 SWITCH_SEARCH = 20 if QUICK else 400             # fresh games searched for Fig. 3 if no stored one switches
-EXPLOIT_EPISODES = 20 if QUICK else 500          # best-response training games per policy of run 1
+EXPLOIT_EPISODES = 20 if QUICK else 500          # best-response training games per policy of run0
 WORKERS = 2
 RUN_DIR = None      # None: a folder under ../data named by the parameters and sizes
 OVERRIDES = []
@@ -94,7 +94,7 @@ if traj is not None:
     fig3 = fig3_switching(traj, params, tail_to_mirror_switch(traj, params), label=label)
 
 # %% [markdown]
-# Exploitability: each phase's policies of run 1 against a freshly trained best response.
+# Exploitability: each phase's policies of run0 against a freshly trained best response.
 
 # %%
 from hydrotheory.learning.exploit import run_exploitability
@@ -103,5 +103,5 @@ from hydrotheory.learning.runs import run_dir
 
 table = run_exploitability(run_dir(RUN_DIR, 0), episodes=EXPLOIT_EPISODES, eval_episodes=EXPLOIT_EPISODES,
                            seed=SEED, last=min(500, EPISODES_PER_PHASE), workers=WORKERS, progress=True)
-fig = exploitability_figure(table, title="run 1")
+fig = exploitability_figure(table, title="run0")
 table[["phase", "role", "reference_T", "br_T", "gap", "gap_sem"]]

@@ -134,7 +134,7 @@ def test_gallery_panels(game):
         if letter in "bk":
             gids = {c.get_gid() for c in ax.collections}
             assert {"track:pursuer", "track:evader"} <= gids
-            assert texts["caption"] == "run2 ph2 ep42"
+            assert texts["caption"] == "run1 ph2 ep42"   # run index 1 is the folder run1
             assert any(getattr(art, "get_gid", lambda: None)() == "unit-bar" for art in ax.artists)
             lc = [c for c in ax.collections if c.get_gid() == "track:evader"][0]
             assert np.all(np.diff(lc.get_array()) > 0)  # colour follows time

@@ -203,3 +203,39 @@ def test_run_killed_before_its_manifest_starts_afresh_but_foreign_folders_are_re
     with pytest.raises(HydrotheoryError, match="no manifest"):
         train_run(SHORT, other, seed=5, phases=1, resume=True, **PLAN)
     assert [p.name for p in other.iterdir()] == ["data.csv"]
+
+
+def test_every_label_names_a_run_as_its_folder(two_runs):
+    """Captions of stored games (gallery, switching figure) name run r as its folder run_dir(., r)."""
+    from hydrotheory.analysis.gallery_picker import describe_episode
+    from hydrotheory.reproduce.runs import _stored_switch
+
+    data = runs.load_runs(two_runs)
+    for r in data:
+        t = r.trajectories[0]
+        summary = describe_episode(t.data, SHORT, t.run, t.phase, t.episode, t.captured)
+        assert summary.caption().split()[0] == r.path.name == runs.run_dir(two_runs, t.run).name
+    found = _stored_switch(data, SHORT)
+    if found is not None:
+        assert found[2].split()[0] in {r.path.name for r in data}
+
+
+def test_no_writer_numbers_runs_from_one():
+    """No f-string of the package turns a run index into run{index + 1} (the folders count from 0)."""
+    import ast
+    from pathlib import Path
+
+    import hydrotheory
+
+    bad = []
+    for path in Path(hydrotheory.__file__).parent.rglob("*.py"):
+        for node in ast.walk(ast.parse(path.read_text())):
+            if not isinstance(node, ast.JoinedStr):
+                continue
+            parts = node.values
+            for before, value in zip(parts, parts[1:]):
+                if (isinstance(before, ast.Constant) and str(before.value).lower().endswith(("run", "run "))
+                        and isinstance(value, ast.FormattedValue) and isinstance(value.value, ast.BinOp)
+                        and isinstance(value.value.op, ast.Add)):
+                    bad.append(f"{path.name}:{node.lineno}")
+    assert not bad, bad

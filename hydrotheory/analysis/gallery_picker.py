@@ -63,7 +63,7 @@ class EpisodeSummary:
         return (self.run, self.phase, self.episode, self.source)
 
     def caption(self) -> str:
-        return self.source or f"run{self.run + 1} ph{self.phase} ep{self.episode}"
+        return self.source or f"run{self.run} ph{self.phase} ep{self.episode}"
 
     @property
     def evader_learned(self) -> bool:

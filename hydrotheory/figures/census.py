@@ -92,7 +92,7 @@ def training_census_bars(table):
                     ax.bar(phase, share - won, bottom=bottom + won, color=colour, alpha=_LOST_ALPHA, width=0.8)
                     bottom += share
             ax.set_ylim(0, 1)
-            ax.set_ylabel(f"run {run}\nshare")
+            ax.set_ylabel(f"run{run}\nshare")
         handles, labels = axes[0].get_legend_handles_labels()
         for ax in axes[1:]:
             h, lab = ax.get_legend_handles_labels()

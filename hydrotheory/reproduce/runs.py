@@ -242,7 +242,7 @@ def _stored_switch(runs, params):
                 continue
             score = _switch_score(t.data, params, sw, t.captured)
             if best is None or score > best[0]:
-                best = (score, t.data, f"run{t.run + 1} phase {t.phase} episode {t.episode}, stored")
+                best = (score, t.data, f"run{t.run} phase {t.phase} episode {t.episode}, stored")
     return best
 
 
@@ -262,7 +262,7 @@ def _fresh_switch(run, params, search, seed, progress):
         score = _switch_score(res.trajectory, params, sw, res.captured)
         if best is None or score > best[0]:
             best = (score, res.trajectory,
-                    f"run{run.run + 1} phase-1 pursuer vs phase-1 evader, seed {seed}, game {k}")
+                    f"run{run.run} phase-1 pursuer vs phase-1 evader, seed {seed}, game {k}")
         if _clean(score):
             break
     return best
