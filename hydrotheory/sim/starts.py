@@ -6,6 +6,11 @@ than the capture radius Rc -- a pursuer and an evader within Rc would be a captu
 game, and two teammates within Rc overlap the hard core (at one point the core's push and every
 flow are 0/0, and the game is NaN from the first step).
 
+A random start of teams is drawn again from the same stream until it is such a place
+(:func:`clear_start`): an evader's random direction may land it within Rc of another swimmer.
+The paper's pair, R0 > Rc apart and inside the fluid by the parameters' own checks, keeps its
+first draw and its bits.
+
 An end is a result only if it is finite: a state that became non-finite is refused, not
 reported as "not captured" (a NaN distance is never <= Rc).
 """
@@ -16,7 +21,10 @@ import numpy as np
 from hydrotheory.core.errors import HydrotheoryError
 from hydrotheory.core.params import Params
 
-__all__ = ["swimmer_names", "start_problem", "check_start", "check_finite_end"]
+__all__ = ["swimmer_names", "start_problem", "check_start", "clear_start", "START_TRIES", "check_finite_end"]
+
+#: Draws of a random team start before :func:`clear_start` gives up.
+START_TRIES = 1000
 
 
 def swimmer_names(n_pursuers: int, n_evaders: int) -> list[str]:
@@ -26,14 +34,18 @@ def swimmer_names(n_pursuers: int, n_evaders: int) -> list[str]:
     return [f"p{i}" for i in range(n_pursuers)] + [f"e{j}" for j in range(n_evaders)]
 
 
-def start_problem(params: Params, start) -> str | None:
+def start_problem(params: Params, start, n_pursuers: int | None = None) -> str | None:
     """What is wrong with ``start`` ((N, 3) or flat x, y, theta per swimmer, pursuers first), in
     words, or None.  The first fault found is named: a non-finite number, a swimmer outside the
-    fluid, then the closest pair of swimmers nearer than Rc (opponents at Rc count as captured)."""
+    fluid, then the closest pair of swimmers nearer than Rc (opponents at Rc count as captured).
+    ``n_pursuers``: how many of the (N, 3) start's swimmers are pursuers, for a start of other team
+    sizes than ``params.game``'s (default: the game's teams, N = ``n_pursuers + n_evaders``)."""
     g = params.game
-    n_p, n = g.n_pursuers, g.n_pursuers + g.n_evaders
-    st = np.asarray(start, dtype=np.float64).reshape(n, 3)
-    names = swimmer_names(n_p, g.n_evaders)
+    st = np.asarray(start, dtype=np.float64)
+    n_p = g.n_pursuers if n_pursuers is None else n_pursuers
+    n = len(st) if n_pursuers is not None else g.n_pursuers + g.n_evaders
+    st = st.reshape(n, 3)
+    names = swimmer_names(n_p, n - n_p)
     Rc = params.Rc
     for i in range(n):
         if not np.isfinite(st[i]).all():
@@ -67,6 +79,28 @@ def check_start(params: Params, start, where: str = "--init") -> None:
     problem = start_problem(params, start)
     if problem is not None:
         raise HydrotheoryError(f"{where}: {problem}")
+
+
+def clear_start(params: Params, draw, n_pursuers: int, tries: int = START_TRIES) -> np.ndarray:
+    """The first of ``draw()``, ``draw()``, ... ((N, 3) random starts, pursuers first, each drawn
+    from the caller's stream) that :func:`start_problem` accepts; after ``tries`` draws, a one-line
+    refusal naming the team sizes, Rc and the last fault.  A pair (N = 2) is returned at its first
+    draw unchecked: its swimmers stand R0 > Rc apart, inside the fluid (the parameters' checks)."""
+    st = draw()
+    if len(st) == 2:
+        return st
+    for _ in range(tries - 1):
+        problem = start_problem(params, st, n_pursuers)
+        if problem is None:
+            return st
+        st = draw()
+    problem = start_problem(params, st, n_pursuers)
+    if problem is None:
+        return st
+    n_e = len(st) - n_pursuers
+    raise HydrotheoryError(f"no random start of {n_pursuers} pursuer(s) and {n_e} evader(s) in {tries} draws keeps "
+                           f"every two swimmers Rc = {params.Rc:g} apart (the last: {problem}); choose fewer "
+                           "swimmers or a smaller game.Rc_over_R0")
 
 
 def check_finite_end(final_state, n_pursuers: int = 1, n_evaders: int = 1, T=None, trajectory=None,
