@@ -1,8 +1,14 @@
 """Sphinx configuration of the hydrotheory documentation (``make docs``).
 
 The source folder is the repository root, restricted by ``include_patterns`` to what the site
-shows: ``README.md`` (the landing page), ``docs/``, the jupytext notebooks ``notebooks/*.py``
-(rendered without execution) and the committed ``paper_figures/`` pages.  Nothing is generated
+shows: ``README.md`` (the landing page), ``docs/``, the jupytext notebooks ``notebooks/*.py`` and
+the committed ``paper_figures/`` pages with the study READMEs.
+
+Offline: MathJax is copied into the build by ``sphinx-mathjax-offline`` (no CDN at view time) and no
+widget script is linked.  The notebooks are executed at their quick size (``HYDROTHEORY_QUICK=1``)
+in a kernel of this Python with the compiler on (``docs/_ext/hydrodocs.docs_kernel``), cached by
+jupyter-cache beside the doctrees (``docs/_build/jupyter_cache`` for ``make docs``): a notebook runs
+again only when its code cells change.  Nothing is generated
 into the source tree: each layer page lists its modules with the ``layer-modules`` directive
 of ``docs/_ext/hydrodocs.py``, which expands to one ``automodule`` per module found in the package at build time.
 """
@@ -26,18 +32,23 @@ author = "hydrotheory developers"
 copyright = "hydrotheory developers"
 release = version = getattr(hydrotheory, "__version__", "")
 
-extensions = ["myst_nb", "sphinx.ext.autodoc", "sphinx.ext.napoleon", "sphinx.ext.mathjax", "hydrodocs"]
+extensions = ["myst_nb", "sphinx.ext.autodoc", "sphinx.ext.napoleon", "sphinx.ext.mathjax",
+              "sphinx.ext.doctest", "sphinx-mathjax-offline", "hydrodocs"]
 root_doc = "README"
 include_patterns = ["README.md", "docs/**.md", "docs/**.rst", "notebooks/*.py", "notebooks/README.md",
-                    "paper_figures/README.md", "paper_figures/table1.md", "paper_figures/equation_audit.md"]
+                    "paper_figures/README.md", "paper_figures/table1.md", "paper_figures/equation_audit.md",
+                    "paper_figures/studies/*/README.md"]
 exclude_patterns = ["docs/_build/**", ".venv/**"]
 
-# Markdown (MyST) and notebooks: jupytext percent scripts read as notebooks, never executed.
+# Markdown (MyST) and notebooks: jupytext percent scripts read as notebooks, executed at quick size.
 myst_enable_extensions = ["dollarmath", "amsmath"]
 myst_heading_anchors = 3
 nb_custom_formats = {".py": ["hydrodocs.read_percent", {}, False]}
-nb_execution_mode = "off"
+nb_execution_mode = "cache"          # the cache's folder: hydrodocs, beside the doctrees
+nb_execution_timeout = 600
+nb_execution_raise_on_error = True
 nb_merge_streams = True
+nb_ipywidgets_js = {}                # no widget scripts from a CDN (progress bars are off in the kernel)
 
 # API reference from the docstrings.
 autodoc_default_options = {"members": True, "show-inheritance": True}
