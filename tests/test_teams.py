@@ -3,6 +3,7 @@ without flows, and the removal of a captured evader's flow."""
 import math
 
 import numpy as np
+import pytest
 import sympy as sp
 from scipy.integrate import solve_ivp
 
@@ -160,3 +161,16 @@ def test_teammates_four_radii_apart_match_solve_ivp():
     assert worst <= 1e-6, worst
     coarse, _ = _reference_error(p.with_overrides(["game.adaptive=false"]), start, acts, 2, n_dec)
     assert coarse > 1e-5, coarse               # the test tells refined from unrefined substeps
+
+
+@pytest.mark.parametrize("sets", [["game.n_pursuers=2", "game.n_evaders=4", "game.Rc_over_R0=0.2"],
+                                  ["game.n_pursuers=3", "game.n_evaders=3", "game.Rc_over_R0=0.2"]])
+def test_every_random_team_start_keeps_every_two_swimmers_rc_apart(sets):
+    """The games' own starts (not only the redraw rule): many first draws of these teams put two
+    swimmers within Rc, yet no start the game plays does."""
+    p = Params().with_overrides(sets)
+    n_p, n_e = p.game.n_pursuers, p.game.n_evaders
+    for k in range(150):
+        st = team_start(p, n_p, n_e, episode_rng(11, k))
+        gaps = [np.hypot(*(st[i, :2] - st[j, :2])) for i in range(n_p + n_e) for j in range(i)]
+        assert min(gaps) >= p.Rc, (k, min(gaps))

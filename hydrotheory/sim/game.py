@@ -38,7 +38,7 @@ from hydrotheory.physics.dynamics import WORK_COLUMNS, swimmer_table
 from hydrotheory.physics.sensing import feature_width
 from hydrotheory.sim.lockstep import LANES, lanes_for, lockstep_enabled, lockstep_supported, new_lanes, run_lockstep
 from hydrotheory.sim.recognisers import UNLABELLED, episode_labels, recogniser_constants
-from hydrotheory.sim.starts import check_finite_end
+from hydrotheory.sim.starts import check_finite_end, clear_start
 from hydrotheory.sim.step import (TRAJECTORY_COLUMNS, Seats, advance, begin_decision, count_captures, nearest_opponents, record_last,
                                   row_width, seats_of, sensing_swimmers, step_constants)
 
@@ -124,8 +124,15 @@ def team_start(params: Params, n_pursuers: int, n_evaders: int, rng: np.random.G
     Draws, in order: the evaders' directions, every heading (pursuers first), then the
     circle's angle if there are several pursuers.  With a plane wall (``game.wall = "plane"``)
     the configuration is raised until its lowest swimmer is R0 above the wall.  For one pursuer and one evader this is the
-    paper's start, drawn exactly as ``2 pi rng.random(3) = (alpha, theta_p, theta_e)``.
+    paper's start, drawn exactly as ``2 pi rng.random(3) = (alpha, theta_p, theta_e)``.  A team start
+    with two swimmers closer than Rc (or one outside the fluid) is drawn again from the same stream
+    (:func:`hydrotheory.sim.starts.clear_start`).
     """
+    return clear_start(params, lambda: _team_draw(params, n_pursuers, n_evaders, rng), n_pursuers)
+
+
+def _team_draw(params: Params, n_pursuers: int, n_evaders: int, rng: np.random.Generator) -> np.ndarray:
+    """One draw of :func:`team_start`'s configuration, unchecked."""
     n = n_pursuers + n_evaders
     u = 2.0 * np.pi * rng.random(n_evaders + n)
     R0 = params.game.R0
