@@ -130,11 +130,14 @@ def _held(mask, window, fraction, n_min):
     csum = np.zeros(n + 1, dtype=np.int64)
     for i in range(n):
         csum[i + 1] = csum[i] + mask[i]
+    least = 0             # the smallest count c with c / window >= fraction: the same test per row
+    while least <= window and least / window < fraction:     # without a division (the quotient
+        least += 1                                            # rises with c)
     lo = np.empty(n, dtype=np.int64)
     share = np.empty(n, dtype=np.bool_)
     for i in range(n):
         lo[i] = min(max(i - window // 2, 0), n - window)      # window [lo, lo + window)
-        share[i] = (csum[lo[i] + window] - csum[lo[i]]) / window >= fraction
+        share[i] = csum[lo[i] + window] - csum[lo[i]] >= least
     k = 0
     for span in run_spans(share, n_min, 0):
         a, b = lo[span[0]], lo[span[1] - 1] + window
@@ -241,8 +244,9 @@ def _chord_straightness(rows, n, window):
 def _swim_path(rows, n):
     """Prefix sums of exp(i theta_e) over the rows (the swimming path in units of v tau)."""
     swim = np.zeros(n, dtype=np.complex128)
-    for i in range(1, n):
-        swim[i] = swim[i - 1] + np.exp(1j * rows[i - 1, _THE])
+    for i in range(1, n):       # exp(i theta) as cmath computes it for a real theta, without exp(0)
+        theta = rows[i - 1, _THE]
+        swim[i] = swim[i - 1] + complex(math.cos(theta), math.sin(theta))
     return swim
 
 
