@@ -17,6 +17,10 @@ their inputs and output locations before any computation, so a refused command
 writes nothing.  Ctrl-C stops the command and its workers, prints one line and
 exits with 130.  One writer per output location: while a command writes into its ``--out``, a
 second command given the same ``--out`` is refused in one line (:func:`hydrotheory.core.entry.output_lock`).
+
+Every option's help states its default (:class:`DefaultsFormatter` adds ``(default: X)`` where the
+text does not already say it), and an option name means one thing in every command
+(``tests/test_cli_options.py``).
 """
 from __future__ import annotations
 
@@ -25,6 +29,7 @@ import contextlib
 import importlib
 import sys
 
+from hydrotheory import __version__
 from hydrotheory.core.entry import OneLineParser, guarded, interrupted, output_lock, quiet_resource_tracker
 
 COMMANDS = ("simulate", "verify", "baseline", "train", "reproduce", "sweep", "exploit", "tournament", "gap", "movie")
@@ -35,7 +40,26 @@ def _options(name: str):
     return importlib.import_module(f"hydrotheory.commands.parsers.{name}")
 
 
-_Parser = OneLineParser     # usage mistakes are one line (hydrotheory.core.entry)
+class DefaultsFormatter(argparse.HelpFormatter):
+    """Help lines that end with ``(default: X)`` unless they already name their default; options
+    whose default is nothing (None, False, an empty list) are left as written."""
+
+    def _get_help_string(self, action):
+        text = action.help or ""
+        default = action.default
+        if ("default" in text or default in (None, False, argparse.SUPPRESS) or default == []
+                or action.option_strings == [] and action.nargs is None):
+            return text
+        shown = " ".join(map(str, default)) if isinstance(default, (list, tuple)) else default
+        return f"{text} (default: {shown})".lstrip()
+
+
+class _Parser(OneLineParser):
+    """Usage mistakes are one line (hydrotheory.core.entry); help shows the defaults."""
+
+    def __init__(self, *args, **kwargs):
+        kwargs.setdefault("formatter_class", DefaultsFormatter)
+        super().__init__(*args, **kwargs)
 
 
 def build_parser(argv: list[str] | None = None) -> argparse.ArgumentParser:
@@ -44,6 +68,7 @@ def build_parser(argv: list[str] | None = None) -> argparse.ArgumentParser:
     parser = _Parser(
         prog="hydrotheory",
         description="Pursuit and evasion of microswimmers at low Reynolds number (Borra et al. 2022).")
+    parser.add_argument("--version", action="version", version=f"hydrotheory {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     wanted = [argv[0]] if argv and argv[0] in COMMANDS else COMMANDS
     for name in wanted:

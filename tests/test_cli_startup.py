@@ -50,7 +50,8 @@ def _subparsers(parser: argparse.ArgumentParser) -> dict:
 
 
 def _option_strings(parser: argparse.ArgumentParser) -> set:
-    return {s for a in parser._actions for s in a.option_strings}
+    """The options a user is shown (a refused old spelling is hidden)."""
+    return {s for a in parser._actions if a.help != argparse.SUPPRESS for s in a.option_strings}
 
 
 def test_top_level_help_imports_nothing_heavy():
@@ -101,3 +102,19 @@ def test_a_real_run_still_plays_and_writes_its_table(tmp_path, capsys):
     assert "hydrotheory.commands.simulate" in sys.modules
     lines = out.read_text().splitlines()
     assert lines[0].startswith("episode,seed,T,T_over_Tmax,captured,labels") and len(lines) == 3
+
+
+def test_help_and_version_answer_within_half_a_second_as_whole_processes():
+    """The command as a user runs it (interpreter start, entry point, help), best of three."""
+    import os
+    import time
+
+    exe = os.path.join(os.path.dirname(sys.executable), "hydrotheory")
+    for argv in (["--help"], ["--version"]):
+        best = float("inf")
+        for _ in range(3):
+            t0 = time.perf_counter()
+            done = subprocess.run([exe, *argv], capture_output=True, text=True, timeout=60)
+            best = min(best, time.perf_counter() - t0)
+            assert done.returncode == 0 and done.stdout.startswith(("usage: hydrotheory", "hydrotheory "))
+        assert best <= 0.5, f"hydrotheory {argv[0]} took {best:.2f} s"

@@ -36,6 +36,7 @@ from pathlib import Path
 
 import numpy as np
 
+from hydrotheory.agents.controllers import GAMMA, LAW_CONSTRAINT, strategy_gamma
 from hydrotheory.core.jit import leaf_jit
 from hydrotheory.core.errors import PolicyFileError
 from hydrotheory.core.params import FEATURE_SETS
@@ -137,10 +138,14 @@ def pure_pursuit_policy(n_p: int) -> Policy:
 
 
 def parse_policy(spec: str, seat: str | None = None, allow_swap: bool = False) -> Policy:
-    """Policy from a command-line KIND: random, straight, actions:SEQ, pure-pursuit:N_P, FILE.npz.
+    """Policy from a command-line KIND: random, straight, actions:SEQ, pure-pursuit:N_P, mirroring,
+    tailgating (the full-information controllers of Appendix C, heading law of the constraint),
+    FILE.npz.
 
     ``seat`` and ``allow_swap`` go to :func:`load_policy` for a file.
     """
+    if spec in GAMMA:
+        return controller_policy(LAW_CONSTRAINT, [strategy_gamma(spec)], name=spec)
     if spec == "random":
         return random_policy()
     if spec == "straight":
@@ -163,7 +168,8 @@ def parse_policy(spec: str, seat: str | None = None, allow_swap: bool = False) -
     if spec.endswith(".npz"):
         return load_policy(spec, seat, allow_swap)
     raise PolicyFileError(
-        f"unknown policy {spec!r}; use random, straight, actions:SEQ, pure-pursuit:N_P or a .npz file")
+        f"unknown policy {spec!r}; use random, straight, actions:SEQ, pure-pursuit:N_P, mirroring, tailgating "
+        "or a .npz file")
 
 
 def save_policy(path, xi, **extra) -> dict:

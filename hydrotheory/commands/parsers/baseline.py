@@ -18,7 +18,7 @@ def register(sub):
                    help=f"comma-separated persistencies (default {DEFAULT_NP_TEXT})")
     p.add_argument("--episodes", type=int, default=DEFAULT_EPISODES, metavar="N",
                    help=f"games per N_p (default {DEFAULT_EPISODES})")
-    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--seed", type=int, default=0, help="root seed of the games")
     p.add_argument("--out", required=True, metavar="DIR", help="output folder (created if needed)")
     p.add_argument("--workers", type=int, default=None, help="processes (default: all cores)")
     p.add_argument("--learned", metavar="POLICY.npz",

@@ -12,12 +12,12 @@ def register(sub):
                     "actor-critic, from the uniform policy), evaluate both on fresh games and print "
                     "G = max_e V(P, e) - min_p V(p, E) with V = <T>/Tmax, and the bracket of the game value. "
                     "G is a lower bound that grows with --episodes. Each side is a policy .npz, a baseline "
-                    "KIND (random, straight, actions:SEQ, pure-pursuit:N_P) or a mixture .json.")
-    p.add_argument("pursuer", metavar="PURSUER")
-    p.add_argument("evader", metavar="EVADER")
-    p.add_argument("--episodes", type=int, default=10000, metavar="N", help="training games of each best response")
-    p.add_argument("--eval-episodes", type=int, default=1000, metavar="M", help="fresh games of each evaluation")
-    p.add_argument("--seed", type=int, default=0)
+                    "KIND (random, straight, actions:SEQ, pure-pursuit:N_P, mirroring, tailgating) or a mixture .json.")
+    p.add_argument("pursuer", metavar="PURSUER", help="the pursuer's side (a policy, KIND or mixture)")
+    p.add_argument("evader", metavar="EVADER", help="the evader's side (a policy, KIND or mixture)")
+    p.add_argument("--episodes", type=int, default=10000, metavar="N", help="training games of each best response (default 10000)")
+    p.add_argument("--eval-episodes", type=int, default=1000, metavar="M", help="fresh games of each evaluation (default 1000)")
+    p.add_argument("--seed", type=int, default=0, help="root seed of the training and evaluation games")
     p.add_argument("--json", metavar="FILE", help="also write the result as JSON")
     add_role_swap_option(p)
     add_param_options(p)

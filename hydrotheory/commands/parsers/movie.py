@@ -16,7 +16,7 @@ def register(sub):
         description="Animate a game: both swimmers with trails over a dipole's flow, time and R on screen. "
                     "SOURCE: a trajectory .csv (simulate --trajectory), a trajectory .npz, or a training run "
                     "directory. Writes FILE.mp4 (ffmpeg) or FILE.gif (pillow; also when ffmpeg is missing).")
-    p.add_argument("source", metavar="RUN_OR_TRAJECTORY")
+    p.add_argument("source", metavar="RUN_OR_TRAJECTORY", help="a run directory (runK/) or a trajectory CSV of simulate --trajectory")
     p.add_argument("--episode", type=int, metavar="N",
                    help="episode to show (run directory: required; a CSV holds episode 0 only)")
     p.add_argument("--phase", type=int, metavar="P", help="run directory: the phase (1-based) of the episode")
@@ -31,7 +31,8 @@ def register(sub):
     p.add_argument("--fps", type=int, default=FPS, help=f"frames per second (default {FPS})")
     p.add_argument("--half-width", type=float, metavar="L", help="half the side of the view (default: fit the game)")
     p.add_argument("--trail", type=int, metavar="K", help="trails of the last K decision times (default: all)")
-    p.add_argument("--out", required=True, metavar="FILE.mp4|FILE.gif")
+    p.add_argument("--out", required=True, metavar="FILE.mp4|FILE.gif",
+                   help="the movie (MP4 needs ffmpeg; without it a GIF of the same name is written)")
     add_param_options(p)
     return p
 

@@ -10,14 +10,15 @@ def register(sub):
     p = sub.add_parser(
         "simulate", help="play games between two policies",
         description="Play one game (--init) or many (--episodes). KIND is random, straight, "
-                    "actions:SEQ (comma-separated 0,+,-; last repeated), pure-pursuit:N_P, or a policy .npz file.")
-    p.add_argument("--pursuer", required=True, metavar="KIND")
-    p.add_argument("--evader", required=True, metavar="KIND")
+                    "actions:SEQ (comma-separated 0,+,-; last repeated), pure-pursuit:N_P, mirroring or tailgating (the "
+                    "full-information controllers of Appendix C), or a policy .npz file.")
+    p.add_argument("--pursuer", required=True, metavar="KIND", help="the pursuer's policy (a KIND above)")
+    p.add_argument("--evader", required=True, metavar="KIND", help="the evader's policy (a KIND above)")
     p.add_argument("--init", metavar="XP,YP,THETA_P,XE,YE,THETA_E",
                    help="explicit initial state: x, y, theta per swimmer, pursuers first (teams: 3 numbers each)")
     p.add_argument("--trajectory", metavar="FILE.csv", help="with --init: write the trajectory")
     p.add_argument("--episodes", type=int, metavar="N", help="number of games from random starts")
-    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--seed", type=int, default=0, help="root seed of the starts and the policies' draws")
     p.add_argument("--out", metavar="FILE.csv", help="with --episodes: one row per game")
     p.add_argument("--workers", type=int, default=None, help="processes (default: all cores)")
     add_role_swap_option(p)

@@ -11,7 +11,7 @@ def register(sub):
         description="Expand SPEC (a TOML sweep spec, or the name of a packaged study such as noise_small) "
                     "into tasks and run them on a local Dask cluster, or on a running scheduler with "
                     "--scheduler. Finished tasks are skipped on rerun; the table goes to DIR/results.parquet.")
-    p.add_argument("spec", metavar="SPEC.toml")
+    p.add_argument("spec", metavar="SPEC.toml", help="a spec file, or the name of a packaged study (e.g. noise_small)")
     p.add_argument("--out", required=True, metavar="DIR", help="results folder (created; reused on rerun)")
     p.add_argument("--scheduler", metavar="tcp://HOST:8786", help="address of a running Dask scheduler")
     p.add_argument("--workers", type=int, default=None,

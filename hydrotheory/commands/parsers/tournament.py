@@ -20,7 +20,7 @@ def register(sub):
     p.add_argument("--runs", nargs="+", required=True, metavar="DIR",
                    help="training run directories (runK/ with a manifest) or folders holding run*/")
     p.add_argument("--episodes", type=int, required=True, metavar="N", help="games per pair")
-    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--seed", type=int, default=0, help="root seed of the games and best responses")
     p.add_argument("--out", required=True, metavar="OUT", help="output folder (created; its parent must exist)")
     p.add_argument("--workers", type=int, default=None, help="processes (default: all cores)")
     p.add_argument("--baselines", nargs="*", default=list(BASELINES), metavar="NAME",
