@@ -62,8 +62,20 @@ def test_one_meaning_per_option_name():
                 continue
             for opt in action.option_strings:
                 seen.setdefault(opt, {}).setdefault(_signature(action), []).append(command)
-    mixed = {opt: sigs for opt, sigs in seen.items() if len(sigs) > 1 and opt != "--runs"}
+    mixed = {opt: sigs for opt, sigs in seen.items() if len(sigs) > 1}
     assert not mixed, mixed
+    runs = [s for s in seen["--runs"]]
+    assert runs == [("_StoreAction", "int", None)]          # a count wherever it appears
+
+
+def test_the_tournament_reads_run_folders_by_another_name_and_refuses_the_old_one(capsys):
+    args = cli.build_parser(["tournament"]).parse_args(
+        ["tournament", "--run-dirs", "a", "b", "--episodes", "2", "--out", "o"])
+    assert args.runs == ["a", "b"]
+    with pytest.raises(SystemExit) as e:
+        cli.build_parser(["tournament"]).parse_args(["tournament", "--runs", "a", "--episodes", "2", "--out", "o"])
+    err = capsys.readouterr().err.strip()
+    assert e.value.code == 2 and len(err.splitlines()) == 1 and "--run-dirs" in err
 
 
 def test_version(capsys):

@@ -80,7 +80,8 @@ def test_command_help_imports_nothing_heavy_and_lists_every_option(command):
     (["simulate", "--pursuer", "random"], "--evader"),                        # argparse's own error
     (["train", "--out", "x", "--runs", "0"], "--runs"),
     (["movie", "a.csv", "--out", "a.gif", "--frame", "sideways"], "--frame"),
-    (["tournament", "--runs", "r", "--episodes", "0", "--out", "o"], "--episodes"),
+    (["tournament", "--run-dirs", "r", "--episodes", "0", "--out", "o"], "--episodes"),
+    (["tournament", "--runs", "r", "--episodes", "2", "--out", "o"], "--run-dirs"),         # the old spelling
     (["sweep", "spec.toml", "--out", "o", "--scheduler", "nowhere"], "--scheduler"),
     (["exploit", "random", "--eval-episodes", "1"], "--eval-episodes"),
     (["baseline", "--out", "o", "--seed", "-1"], "--seed"),

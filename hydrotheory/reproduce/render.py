@@ -488,7 +488,7 @@ def _tournament_section(ctx) -> list[str]:
     lines = ["", "## Who beats whom: cross-play tournament and meta-game", "",
              f"{frame['pursuer'].nunique()} pursuers x {frame['evader'].nunique()} evaders, "
              f"{ctx.plan.tournament_episodes} games per pair (a stated small size; the full-size tournament is "
-             "`hydrotheory tournament --runs data/training-*/ --episodes 200 --best-response ...`).", "",
+             "`hydrotheory tournament --run-dirs data/training-*/ --episodes 200 --best-response ...`).", "",
              f"- meta-game value <T>/Tmax = **{meta['value']:.3f}** (pursuer minimises)",
              f"- pursuer Nash mixture: {_mixture_cells(meta['pursuer_mixture'])}",
              f"- evader Nash mixture: {_mixture_cells(meta['evader_mixture'])}", ""]

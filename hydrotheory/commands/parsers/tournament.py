@@ -1,11 +1,19 @@
 """``hydrotheory tournament``: its options, and the checks that need no run or policy."""
 from __future__ import annotations
 
+import argparse
 import os
 
 from hydrotheory.analysis.defaults import BASELINES, ROLES
 from hydrotheory.commands.parsers.common import add_param_options
 from hydrotheory.core.errors import HydrotheoryError
+
+
+class RenamedOption(argparse.Action):
+    """The tournament's run folders were ``--runs``, which is a count elsewhere: refused with the new name."""
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        parser.error("--runs is a count of runs (train); give the run folders with --run-dirs DIR [DIR ...]")
 
 
 def register(sub):
@@ -17,8 +25,9 @@ def register(sub):
                     "strategy label), OUT/metagame.json (value, Nash mixtures, regrets), OUT/census.csv (each "
                     "learner's games against its training opponent by strategy) and OUT/pairs/ (reused by a "
                     "rerun), and prints the meta-game and the census.")
-    p.add_argument("--runs", nargs="+", required=True, metavar="DIR",
+    p.add_argument("--run-dirs", dest="runs", nargs="+", required=True, metavar="DIR",
                    help="training run directories (runK/ with a manifest) or folders holding run*/")
+    p.add_argument("--runs", nargs="+", action=RenamedOption, help=argparse.SUPPRESS)
     p.add_argument("--episodes", type=int, required=True, metavar="N", help="games per pair")
     p.add_argument("--seed", type=int, default=0, help="root seed of the games and best responses")
     p.add_argument("--out", required=True, metavar="OUT", help="output folder (created; its parent must exist)")
