@@ -41,7 +41,7 @@ from hydrotheory.analysis.defaults import BASELINES, ROLES
 from hydrotheory.analysis.cue_control import cue_policy
 from hydrotheory.analysis.metagame import MetaGameSolution, solve_zero_sum
 from hydrotheory.core.errors import HydrotheoryError
-from hydrotheory.core.io import atomic_write_text, read_sealed_npz, sealed_savez
+from hydrotheory.core.io import atomic_write_text, differences, read_sealed_npz, sealed_savez
 from hydrotheory.core.jit import source_hash
 from hydrotheory.core.seeding import keyed_seed
 from hydrotheory.core.stats import game_summary
@@ -52,7 +52,8 @@ from hydrotheory.sim.recognisers import LABELS
 __all__ = ["ROLES", "BASELINES", "LABELS", "CROSSPLAY_COLUMNS", "Member", "Population", "PairGames",
            "baseline_members", "phase_member", "response_member", "targeted_best_responses", "policy_digest",
            "code_digest", "play_labelled", "play_tournament", "crossplay_frame", "crossplay_matrix",
-           "metagame_of", "metagame_json", "metagame_table", "run_tournament"]
+           "metagame_of", "metagame_json", "metagame_table", "PLAN_FILE", "tournament_plan", "plan_difference",
+           "run_tournament"]
 
 _PURSUER_ONLY = ("pure-pursuit:", "cue", "mirroring", "tailgating")
 CROSSPLAY_COLUMNS = ("pursuer", "evader", "episodes", "mean_T_over_Tmax", "sem", "capture_fraction")
@@ -387,16 +388,64 @@ def metagame_table(solution: MetaGameSolution, matrix: pd.DataFrame) -> str:
     return "\n".join(lines)
 
 
+# -- the plan of a finished tournament ---------------------------------------------------------
+PLAN_FILE = "plan.json"
+
+
+def tournament_plan(learners, params, baselines, targets, br_episodes: int, episodes: int, seed: int) -> dict:
+    """What makes a tournament the same one again, known before any game or training: the games per
+    pair, the seed, the parameters' digest, every phase learner by name and policy digest, the
+    baselines and the targeted best responses (with their training games)."""
+    return {"episodes": int(episodes), "seed": int(seed), "params": params.digest(),
+            "learners": {f"{m.role}:{m.name}": policy_digest(m.policy) for m in learners},
+            "baselines": list(baselines), "best_responses": [f"{r}:{n}" for r, n in targets],
+            "br_episodes": int(br_episodes) if targets else None}
+
+
+def plan_difference(out, plan: dict) -> str | None:
+    """What differs between ``plan`` and the finished tournament in ``out`` (its ``metagame.json``
+    and ``plan.json``), in words; None: no finished tournament there, or the same plan.  A folder
+    finished before plans were kept is compared by its games per pair, seed and parameters."""
+    out = Path(out)
+    try:
+        meta = json.loads((out / "metagame.json").read_text())
+    except FileNotFoundError:
+        return None
+    except (OSError, ValueError):
+        return "its metagame.json cannot be read"
+    try:
+        stored = json.loads((out / PLAN_FILE).read_text())
+    except (OSError, ValueError):
+        stored = None
+    if not isinstance(stored, dict):
+        stored = {"episodes": meta.get("episodes"), "seed": meta.get("seed"), "params": meta.get("params_digest")}
+    words = []
+    for key in ("episodes", "seed", "baselines", "best_responses", "br_episodes"):
+        if key in stored:
+            words += differences({key: stored[key]}, {key: plan[key]})
+    if stored.get("params") != plan["params"]:
+        words.append("parameters")
+    theirs, ours = stored.get("learners"), plan["learners"]
+    if isinstance(theirs, dict) and theirs != ours:
+        changed = sorted(k for k in theirs.keys() | ours.keys() if theirs.get(k) != ours.get(k))
+        words.append("learners " + ", ".join(changed[:4]) + (f" and {len(changed) - 4} more" if len(changed) > 4 else ""))
+    return ", ".join(words) or None
+
+
 def run_tournament(population: Population, params, episodes: int, seed: int, out, workers: int = 1,
-                   progress: bool = False, on_note=_to_stderr) -> pd.DataFrame:
+                   progress: bool = False, on_note=_to_stderr, plan: dict | None = None) -> pd.DataFrame:
     """Play the tournament, write ``out/crossplay.csv``, ``out/metagame.json``, ``out/census.csv``
-    (:func:`hydrotheory.analysis.census.census_table`) and ``out/pairs/``.
+    (:func:`hydrotheory.analysis.census.census_table`) and ``out/pairs/``; with ``plan``
+    (:func:`tournament_plan`) also ``out/plan.json``, first, which a later call compares with its own.
 
     Returns the cross-play frame; nothing is written if the input is refused.
     """
     _check_size(episodes, seed)
     _check_population(population)
     out = Path(out)
+    if plan is not None:
+        out.mkdir(exist_ok=True)
+        atomic_write_text(out / PLAN_FILE, json.dumps(plan, indent=1) + "\n")
     results = play_tournament(population, params, episodes, seed, workers=workers, store=out / "pairs",
                               progress=progress, on_note=on_note)
     frame = crossplay_frame(population, results, params)

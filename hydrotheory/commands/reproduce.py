@@ -31,6 +31,6 @@ def run(args: argparse.Namespace) -> int:
     plan = _plan(args)
     command = "hydrotheory " + " ".join(shlex.quote(a) for a in sys.argv[1:]) if sys.argv[1:2] == ["reproduce"] \
         else "hydrotheory reproduce"
-    ctx = reproduce(args.out, params, plan, data_dir=args.data, force=args.force,
+    ctx = reproduce(args.out, params, plan, data_dir=args.data, force=args.force, replace_finished=args.force,
                     workers=args.workers or default_workers(), progress=not args.no_progress, command=command)
     return 0 if ctx.files else 1

@@ -9,21 +9,31 @@ and their members per run.
 Its options, and the checks of their values that ``run`` relies on:
 :mod:`hydrotheory.commands.parsers.train` (the command line runs them before importing this
 module).
+
+No finished runs are replaced unasked: an ``--out`` holding runs of another scheme, plan or
+parameters is refused in one line naming what differs (without ``--resume`` by comparing the
+stored plan with the command's; with it, by the runs' own checks).  ``--force`` trains the new
+runs in a staging folder beside ``--out`` (:func:`hydrotheory.core.io.staging_dir`; a killed
+``--force`` continues there when given again) and swaps them in only when all are complete, so
+the old runs stay until then.
 """
 from __future__ import annotations
 
 import argparse
+import copy
 import errno
 import re
 import sys
 from pathlib import Path
+from types import SimpleNamespace
 
 import pandas as pd
 from tqdm.auto import tqdm
 
 from hydrotheory.commands._common import check_output_dir, params_from_args
 from hydrotheory.commands.parsers.train import CHECKPOINT_EVERY, PAPER_PLAN, check_plan
-from hydrotheory.core.errors import HydrotheoryError, StorageError
+from hydrotheory.core.errors import ForeignWorkError, HydrotheoryError, StorageError
+from hydrotheory.core.io import differences, staging_dir, swap_dirs
 from hydrotheory.core.params import Params
 from hydrotheory.core.seeding import child_seed
 from hydrotheory.learning import runs
@@ -79,14 +89,13 @@ def _plan(args, out):
     return plan, params
 
 
-def _check_out(out: Path, resume: bool) -> None:
+def _check_out(out: Path, resume: bool, args_of_check=None) -> None:
     check_output_dir(out, "--out")
     if resume or not out.exists():
         return
     leftovers = all(p.is_dir() and _RUN_DIR.match(p.name) and not _started(p) for p in out.iterdir())
     if not leftovers:
-        raise HydrotheoryError(f"--out {str(out)!r} exists and is not empty; pass --resume to continue "
-                               "the runs in it, or choose a new folder")
+        raise _occupied(args_of_check, out)
 
 
 def _scheme_options(args):
@@ -120,8 +129,85 @@ def _scheme(args, out: Path) -> str:
     return "alternating"
 
 
+FORCE_HINT = ("choose another --out, or replace the runs with --force (the new runs are trained beside them; the "
+              "old runs stay until the new ones are complete)")
+
+
 def run(args: argparse.Namespace) -> int:
     out = Path(args.out)
+    if getattr(args, "force", False) and out.is_dir() and any(out.iterdir()):
+        return _replace(args, out)
+    try:
+        return _train(args, out)
+    except ForeignWorkError as exc:
+        raise ForeignWorkError(f"{exc}; {FORCE_HINT}") from None
+
+
+def _replace(args, out: Path) -> int:
+    """Train the runs of ``args`` in the staging folder of ``out`` (continuing a killed --force there),
+    then swap them in."""
+    stage = staging_dir(out)
+    check_output_dir(stage, "the staging folder of --force")
+    sub = copy.copy(args)
+    sub.out, sub.force, sub.resume = str(stage), False, stage.is_dir() and any(stage.iterdir())
+    try:
+        rc = _train(sub, stage)
+    except ForeignWorkError as exc:
+        raise ForeignWorkError(f"{exc}; {str(stage)!r} is the staging folder of an earlier --force of another "
+                               "plan: remove it, or give that plan again") from None
+    swap_dirs(stage, out)
+    print(f"replaced the runs in {out}")
+    return rc
+
+
+def _stored_any(out: Path):
+    """(scheme, plan, params, scheme options) of the runs in ``out``; None: no run with a manifest."""
+    scheme = _scheme(SimpleNamespace(scheme=None, resume=True), out)
+    if scheme == "alternating":
+        plan, params = _stored(out)
+        return None if params is None else (scheme, plan, params, None)
+    plan, params, options = (_stored_mmd if scheme == "mmd" else _stored_psro)(out)
+    return scheme, plan, params, options.as_dict() if scheme == "mmd" else options
+
+
+def _difference(args, out: Path) -> list[str] | None:
+    """What differs between the runs stored in ``out`` and those the command asks for (its options,
+    else the paper's plan and parameters); None: no run with a manifest there."""
+    try:
+        stored = _stored_any(out)
+    except HydrotheoryError as exc:
+        return [f"runs that cannot be read ({exc})"]
+    if stored is None:
+        return None
+    scheme, plan, params, options = stored
+    want = getattr(args, "scheme", None) or "alternating"
+    if want != scheme:
+        return [f"scheme ({scheme!r} there, {want!r} here)"]
+    ours = {k: getattr(args, k) if getattr(args, k) is not None else PAPER_PLAN[k] for k in plan if k in PAPER_PLAN}
+    words = differences({k: plan[k] for k in ours}, ours)
+    words += differences(params.to_dict(), params_from_args(args).to_dict())[:4]
+    if scheme == "mmd":
+        words += differences({"mmd": options}, {"mmd": _scheme_options(args).as_dict()})
+    elif scheme == "psro":
+        words += differences({"psro": {k: options.get(k) for k in _scheme_options(args)}},
+                             {"psro": _scheme_options(args)})
+    return words
+
+
+def _occupied(args, out: Path) -> HydrotheoryError:
+    """The refusal of an --out that holds runs, without --resume: what differs, and how to proceed."""
+    words = _difference(args, out)
+    if words is None:
+        return HydrotheoryError(f"--out {str(out)!r} exists and is not empty; pass --resume to continue the runs "
+                                "in it, or choose a new folder")
+    if words:
+        return ForeignWorkError(f"--out {str(out)!r} holds the runs of another plan ({', '.join(words)})")
+    return HydrotheoryError(f"--out {str(out)!r} holds runs of this plan; pass --resume to continue them, "
+                            "or --force to train them again from the start (the old runs stay until the new ones "
+                            "are complete), or choose a new folder")
+
+
+def _train(args, out: Path) -> int:
     args.scheme = scheme = _scheme(args, out)
     if args.resume and scheme == "mmd" and args.checkpoint_every is None:
         args.checkpoint_every = _stored_mmd(out)[0]["checkpoint_every"]
@@ -147,8 +233,7 @@ def run(args: argparse.Namespace) -> int:
             PsroPlan(**options, seed=child_seed(plan["seed"], run_))
     check_output_dir(out, "--out")
     if not args.resume and out.exists() and any(out.iterdir()):
-        raise HydrotheoryError(f"--out {str(out)!r} exists and is not empty; choose a new folder"
-                               + " or pass --resume")
+        raise _occupied(args, out)
     if args.resume and not out.is_dir():
         raise HydrotheoryError(f"--resume: {str(out)!r} does not exist; nothing to resume")
     out.mkdir(exist_ok=True)
@@ -205,7 +290,7 @@ def _stored_psro(out: Path):
 def _run_alternating(args, out: Path) -> int:
     plan, params = _plan(args, out)
     check_plan(plan, args)
-    _check_out(out, args.resume)
+    _check_out(out, args.resume, args)
     try:
         train_runs(params, out, runs_=plan["runs"], seed=plan["seed"], phases=plan["phases"],
                    episodes_per_phase=plan["episodes_per_phase"], resume=args.resume,

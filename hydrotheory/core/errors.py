@@ -29,3 +29,8 @@ class StorageError(HydrotheoryError):
     @property
     def errno(self) -> int | None:
         return self.args[1] if len(self.args) > 1 else None
+
+
+class ForeignWorkError(HydrotheoryError):
+    """An output location holding (finished) work of another plan, spec, scheme or parameters,
+    which a command will not continue or replace unasked; the message names what differs."""

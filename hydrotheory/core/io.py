@@ -31,7 +31,7 @@ from hydrotheory.core.errors import HydrotheoryError, StorageError
 
 __all__ = ["atomic_write_bytes", "atomic_write_text", "atomic_savez", "file_record", "bytes_record", "record_problem",
            "array_checksum", "sealed_savez", "read_sealed_npz", "read_bytes", "read_text", "check_output_file", "check_output_dir", "remove_stale_temps",
-           "swap_dirs", "staging_dir", "process_alive", "TMP_SUFFIX"]
+           "swap_dirs", "staging_dir", "differences", "link_tree", "process_alive", "TMP_SUFFIX"]
 
 TMP_SUFFIX = ".tmp"
 _TMP_NAME = re.compile(r"^\..*\.(\d+)\.[A-Za-z0-9_]{8}\.tmp$")
@@ -305,3 +305,34 @@ def staging_dir(out) -> Path:
     out = Path(os.path.abspath(out))
     return out.with_name(f".{out.name}.replacing")
 
+
+def differences(there: dict, here: dict, prefix: str = "") -> list[str]:
+    """What differs between two plans stored as plain data, key by key: ``"key (A there, B here)"``
+    (nested dicts by ``prefix.key``); the words of a refusal to replace finished work."""
+    out = []
+    for k in sorted(there.keys() | here.keys(), key=str):
+        a, b = there.get(k), here.get(k)
+        if isinstance(a, dict) and isinstance(b, dict):
+            out += differences(a, b, f"{prefix}{k}.")
+        elif a != b:
+            out.append(f"{prefix}{k} ({a!r} there, {b!r} here)")
+    return out
+
+
+def link_tree(src, dst) -> None:
+    """Copy folder ``src`` into ``dst`` by hard links (copies where links fail), keeping files that
+    ``dst`` already has: the reusable work of an old folder seeds its forced replacement."""
+    src, dst = Path(src), Path(dst)
+    try:
+        for p in src.rglob("*"):
+            target = dst / p.relative_to(src)
+            if p.is_dir() and not p.is_symlink():
+                target.mkdir(parents=True, exist_ok=True)
+            elif p.is_file() and not target.exists() and not p.name.endswith(TMP_SUFFIX):
+                target.parent.mkdir(parents=True, exist_ok=True)
+                try:
+                    os.link(p, target)
+                except OSError:
+                    shutil.copy2(p, target)
+    except OSError as exc:
+        raise _storage_error(dst, exc) from None

@@ -68,7 +68,7 @@ import pyarrow as pa
 import pyarrow.parquet as pq
 
 from hydrotheory.agents.policies import N_ACTIONS, SOFTMAX, Policy, save_policy
-from hydrotheory.core.errors import HydrotheoryError, ParameterError
+from hydrotheory.core.errors import ForeignWorkError, HydrotheoryError, ParameterError
 from hydrotheory.core.io import atomic_savez, atomic_write_bytes, file_record, record_problem
 from hydrotheory.core.params import Params
 from hydrotheory.learning import runs
@@ -271,21 +271,21 @@ def _new_manifest(params: Params, cfg: MmdConfig, plan: dict) -> dict:
 
 def _check_resumable(manifest: dict, params: Params, cfg: MmdConfig, plan: dict, d: Path) -> None:
     if manifest.get("format") != MMD_FORMAT:
-        raise HydrotheoryError(f"{d}: not an MMD run (format != {MMD_FORMAT!r})")
+        raise ForeignWorkError(f"{d}: not an MMD run (format != {MMD_FORMAT!r})")
     if manifest.get("params_digest") != params.digest():
-        raise HydrotheoryError(f"{d}: cannot resume with other parameters than the run was started with")
+        raise ForeignWorkError(f"{d}: cannot resume with other parameters than the run was started with")
     if manifest.get("mmd") != cfg.as_dict():
-        raise HydrotheoryError(f"{d}: cannot resume with other MMD hyperparameters ({cfg.as_dict()}) than the run "
+        raise ForeignWorkError(f"{d}: cannot resume with other MMD hyperparameters ({cfg.as_dict()}) than the run "
                                f"was started with ({manifest.get('mmd')})")
     for name in ("run", "seed"):
         if manifest["plan"].get(name) != plan[name]:
-            raise HydrotheoryError(f"{d}: cannot resume with {name} = {plan[name]}; the run was started with "
+            raise ForeignWorkError(f"{d}: cannot resume with {name} = {plan[name]}; the run was started with "
                                    f"{name} = {manifest['plan'].get(name)}")
     if plan["episodes_per_phase"] != manifest["plan"].get("episodes_per_phase"):
-        raise HydrotheoryError(f"{d}: cannot resume with episodes_per_phase = {plan['episodes_per_phase']}; the run "
+        raise ForeignWorkError(f"{d}: cannot resume with episodes_per_phase = {plan['episodes_per_phase']}; the run "
                                f"was started with {manifest['plan'].get('episodes_per_phase')}")
     if plan["phases"] < manifest["plan"].get("phases", 0):
-        raise HydrotheoryError(f"{d}: cannot resume with phases = {plan['phases']}; the run was started "
+        raise ForeignWorkError(f"{d}: cannot resume with phases = {plan['phases']}; the run was started "
                                f"with {manifest['plan']['phases']} (phases can only grow)")
 
 

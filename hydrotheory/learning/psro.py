@@ -46,7 +46,7 @@ import numpy as np
 from hydrotheory.agents.mixtures import Mixture, save_mixture
 from hydrotheory.agents.policies import SOFTMAX, Policy, save_policy, softmax_policy
 from hydrotheory.analysis.metagame import solve_zero_sum
-from hydrotheory.core.errors import HydrotheoryError, ParameterError
+from hydrotheory.core.errors import ForeignWorkError, HydrotheoryError, ParameterError
 from hydrotheory.core.io import atomic_savez, atomic_write_text, file_record
 from hydrotheory.core.params import Params
 from hydrotheory.core.seeding import child_seed
@@ -193,15 +193,15 @@ def read_checkpoint(d, params: Params, plan: PsroPlan) -> PsroState:
     if str(arrays.pop("checksum", "")) != runs.array_checksum(arrays) or not _CHECKPOINT_KEYS <= set(arrays):
         raise runs.CheckpointDamaged(path, "checksum differs")
     if str(arrays["params_digest"]) != params.digest():
-        raise HydrotheoryError(f"{path}: checkpoint was trained with other parameters")
+        raise ForeignWorkError(f"{path}: checkpoint was trained with other parameters")
     stored = json.loads(str(arrays["psro"]))
     for name, value in _plan_record(plan).items():
         if name != "iterations" and stored[name] != value:
-            raise HydrotheoryError(f"{path}: checkpoint belongs to another plan (psro.{name} = {stored[name]}, "
+            raise ForeignWorkError(f"{path}: checkpoint belongs to another plan (psro.{name} = {stored[name]}, "
                                    f"expected {value})")
     history = json.loads(str(arrays["history"]))
     if len(history) - 1 > plan.iterations:
-        raise HydrotheoryError(f"{path}: the run has done {len(history) - 1} iterations, more than the "
+        raise ForeignWorkError(f"{path}: the run has done {len(history) - 1} iterations, more than the "
                                f"{plan.iterations} asked (iterations can only grow)")
     pursuers = [_uniform(params)] + [_member("p", i, x) for i, x in enumerate(arrays["pursuers"][1:], 1)]
     evaders = [_uniform(params)] + [_member("e", i, x) for i, x in enumerate(arrays["evaders"][1:], 1)]

@@ -56,7 +56,7 @@ from pathlib import Path
 
 import numpy as np
 
-from hydrotheory.core.errors import HydrotheoryError
+from hydrotheory.core.errors import ForeignWorkError, HydrotheoryError
 from hydrotheory.sim.game import TRAJECTORY_COLUMNS
 from hydrotheory.sim.recognisers import LABELS, UNLABELLED
 from hydrotheory.core.io import (array_checksum, atomic_savez, atomic_write_bytes, atomic_write_text, record_problem,
@@ -189,7 +189,7 @@ def read_manifest(d) -> dict:
     except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
         raise HydrotheoryError(f"{path}: unreadable manifest ({exc})") from None
     if not isinstance(manifest, dict) or manifest.get("format") != RUN_FORMAT:
-        raise HydrotheoryError(f"{path}: not a hydrotheory run manifest (format != {RUN_FORMAT!r})")
+        raise ForeignWorkError(f"{path}: not a hydrotheory run manifest (format != {RUN_FORMAT!r})")
     plan = manifest.get("plan")
     if not isinstance(plan, dict) or not all(isinstance(plan.get(k), int) for k in _PLAN_KEYS):
         raise HydrotheoryError(f"{path}: malformed manifest, 'plan' must hold the integers {', '.join(_PLAN_KEYS)}")
@@ -207,7 +207,7 @@ def read_scheme_manifest(d, fmt: str, table: str, scheme: str) -> dict:
     except (OSError, UnicodeDecodeError, ValueError) as exc:
         raise HydrotheoryError(f"{path}: unreadable manifest ({exc})") from None
     if not isinstance(manifest, dict) or manifest.get("format") != fmt or not isinstance(manifest.get(table), dict):
-        raise HydrotheoryError(f"{path}: not {scheme} run manifest (format != {fmt!r})")
+        raise ForeignWorkError(f"{path}: not {scheme} run manifest (format != {fmt!r})")
     return manifest
 
 
@@ -223,15 +223,15 @@ def check_resumable(manifest: dict, params, plan: RunPlan, where) -> None:
         diff = _param_diff(manifest.get("params", {}), params.to_dict())
         shown = ", ".join(f"{n} = {_lookup(params.to_dict(), n)!r} (run: {_lookup(manifest['params'], n)!r})"
                           for n in diff[:3])
-        raise HydrotheoryError(f"{where}: cannot resume with other parameters than the run was started with "
+        raise ForeignWorkError(f"{where}: cannot resume with other parameters than the run was started with "
                                f"({shown or 'the stored digest differs'})")
     stored = manifest["plan"]
     for name in ("run", "seed", "episodes_per_phase", "trajectory_every", "trajectory_last"):
         if stored.get(name) != getattr(plan, name):
-            raise HydrotheoryError(f"{where}: cannot resume with {name} = {getattr(plan, name)}; "
+            raise ForeignWorkError(f"{where}: cannot resume with {name} = {getattr(plan, name)}; "
                                    f"the run was started with {name} = {stored.get(name)}")
     if plan.phases < stored["phases"]:
-        raise HydrotheoryError(f"{where}: cannot resume with phases = {plan.phases}; the run was started with "
+        raise ForeignWorkError(f"{where}: cannot resume with phases = {plan.phases}; the run was started with "
                                f"phases = {stored['phases']} (phases can only grow)")
 
 

@@ -15,6 +15,11 @@ parameter hash, seeds, the data it came from and the wall time).
 A step whose building block is not installed is skipped with a printed
 message and listed under ``"skipped"`` in the manifest; nothing is faked.
 
+No finished set is replaced unasked: an ``--out`` whose ``MANIFEST.json`` records another plan or
+other parameters is refused in one line naming what differs (:func:`finished_difference`), before
+any step; ``replace_finished`` (the command's ``--force``) draws the new set as always, beside the old one,
+which it replaces only once complete.
+
 Cost (PAPER plan, 2 cores): the training runs dominate -- 3 x 6 x 5000
 episodes, most of them in the evader phases lasting the full Tmax; the studies run at their
 ``_small`` sizes (their README section states each size and its measured task time).
@@ -36,11 +41,11 @@ from hydrotheory.core.params import Params
 from hydrotheory.learning.comparison import SIZES, Sizes
 from tqdm.auto import tqdm
 from hydrotheory import __version__
-from hydrotheory.core.io import atomic_write_text, check_output_dir, process_alive, swap_dirs
+from hydrotheory.core.io import atomic_write_text, check_output_dir, differences, process_alive, swap_dirs
 from hydrotheory.reproduce.steps import available
 from hydrotheory.sweep.spec import load_spec
 
-__all__ = ["Plan", "PAPER", "QUICK", "Context", "reproduce"]
+__all__ = ["Plan", "PAPER", "QUICK", "Context", "reproduce", "finished_difference"]
 
 _MAX_EPISODES = 10**7       # games of one kind in a plan (the logs must fit in memory)
 
@@ -191,13 +196,35 @@ def _check_folders(out_dir: Path, data_dir: Path) -> None:
                                "is replaced as a whole, so keep the data elsewhere")
 
 
+def finished_difference(out_dir, params, plan: Plan) -> str | None:
+    """What differs between ``plan`` and ``params`` and the finished set in ``out_dir`` (its
+    ``MANIFEST.json``), in words; None: nothing finished there, or the same.  Fields the stored plan
+    lacks (added to :class:`Plan` since) are not counted; neither are the code and the command."""
+    try:
+        doc = json.loads((Path(out_dir) / "MANIFEST.json").read_text())
+    except FileNotFoundError:
+        return None
+    except (OSError, ValueError):
+        return "a MANIFEST.json that cannot be read"
+    if not isinstance(doc, dict) or not isinstance(doc.get("plan"), dict):
+        return "a MANIFEST.json without a plan"
+    ours = json.loads(json.dumps(asdict(plan)))
+    words = differences(doc["plan"], {k: v for k, v in ours.items() if k in doc["plan"]})
+    if doc.get("param_hash") != params.digest():
+        stored = doc.get("params") if isinstance(doc.get("params"), dict) else {}
+        words += differences(stored, params.to_dict())[:4] or ["parameters"]
+    return ", ".join(words) or None
+
+
 def reproduce(out_dir, params=None, plan: Plan = PAPER, data_dir="data", force=False, workers=1,
-              progress=True, command="hydrotheory reproduce", log=None) -> Context:
+              progress=True, command="hydrotheory reproduce", log=None, replace_finished: bool = False) -> Context:
     """Compute what is missing, render everything into ``out_dir``; returns the context.
 
     The figures are drawn into a temporary folder beside ``out_dir``, which then
     replaces it in one step (files of the user's own in the old folder are kept):
     an interrupted call leaves the old set of files or the new one, never a mix.
+    A finished set of another plan or other parameters in ``out_dir`` is refused unless
+    ``replace_finished``.
     """
     params = Params() if params is None else params
     plan = plan.validate()
@@ -206,6 +233,11 @@ def reproduce(out_dir, params=None, plan: Plan = PAPER, data_dir="data", force=F
     out_dir, data_dir = Path(out_dir), Path(data_dir)
     _check_folders(out_dir, data_dir)
     _check_studies(plan)
+    differ = finished_difference(out_dir, params, plan)
+    if differ and not replace_finished:
+        raise HydrotheoryError(f"--out {str(out_dir)!r} holds the finished figures of another plan ({differ}); "
+                               "choose another --out, or replace them with --force (which also recomputes the "
+                               "data; the old files stay until the new set is complete)")
     final = out_dir.resolve()
     render_dir = _render_dir(final)
     ctx = Context(params, plan, data_dir, render_dir, command, force, max(1, int(workers)), progress, log,

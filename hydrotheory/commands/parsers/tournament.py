@@ -38,6 +38,8 @@ def register(sub):
                    help="train a fresh learner against this member, e.g. pursuer:mirroring (repeatable)")
     p.add_argument("--br-episodes", type=int, default=3000, metavar="M",
                    help="training games of each best response (default 3000)")
+    p.add_argument("--force", action="store_true",
+                   help="replace a finished tournament of another plan in OUT, once the new one is complete")
     add_param_options(p)
     return p
 

@@ -40,6 +40,8 @@ def register(sub):
     p.add_argument("--seed", type=int, default=None, help=f"root seed (default {PAPER_PLAN['seed']})")
     p.add_argument("--out", required=True, metavar="DIR", help="folder of the run directories")
     p.add_argument("--resume", action="store_true", help="continue the runs in DIR")
+    p.add_argument("--force", action="store_true",
+                   help="replace the runs in DIR (another plan, scheme or parameters) once the new ones are complete")
     p.add_argument("--workers", type=int, default=None,
                    help="processes (default: one per run, at most 4 per core); alternating only: mmd and psro "
                         "runs go one after another")
