@@ -11,9 +11,6 @@ from pathlib import Path
 import jupytext
 import pytest
 
-#: Whole pipelines, real processes and interruptions: the slow tier (make test-all).
-pytestmark = pytest.mark.slow
-
 ROOT = Path(__file__).resolve().parents[1]
 NOTEBOOKS = sorted((ROOT / "notebooks").glob("*.py"))
 
@@ -31,6 +28,21 @@ def test_every_notebook_is_present_and_starts_with_its_parameters():
         assert nb.cells[0].cell_type == "markdown", f"{path.name} does not open with its title"
 
 
+def test_paired_notebooks_keep_their_kernel_and_each_is_listed_once():
+    """What ``make notebooks`` writes opens in Jupyter with the Python 3 kernel (no kernel prompt),
+    paired with its script; the notebooks' README lists every notebook exactly once."""
+    import json
+
+    readme = (ROOT / "notebooks" / "README.md").read_text()
+    for path in NOTEBOOKS:
+        nb = json.loads(jupytext.writes(jupytext.read(path), fmt="ipynb"))
+        assert nb["metadata"]["kernelspec"] == {"display_name": "Python 3", "language": "python", "name": "python3"}
+        assert nb["metadata"]["jupytext"]["formats"] == "ipynb,py:percent", path.name
+        assert readme.count(f"`{path.name}`") == 1, path.name
+
+
+#: Whole pipelines, real processes: the slow tier (make test-all).
+@pytest.mark.slow
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=[p.stem for p in NOTEBOOKS])
 def test_notebook_runs_in_quick_mode(path, monkeypatch):
     from nbclient import NotebookClient
