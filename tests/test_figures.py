@@ -18,7 +18,7 @@ from hydrotheory.figures.fig2_gallery import fig2_gallery, panel_title, title_ro
 from hydrotheory.figures.fig3_switching import bearing_sum_shifted, fig3_switching, tail_to_mirror_switch
 from hydrotheory.figures.fig5_angles import fig5_angles
 from hydrotheory.analysis.gallery_picker import EpisodeSummary
-from hydrotheory.figures.tracks import fading_cmap
+from hydrotheory.figures.tracks import bar_length, fading_cmap
 from hydrotheory.core.params import Params
 from hydrotheory.analysis.tables import REFERENCE_OBSERVATIONS, feature_rows, table1_latex, table1_markdown
 
@@ -169,6 +169,77 @@ def test_gallery_panels_keep_their_shape_titles_and_unit_bar_inside(game):
         bar = next(a for a in ax.artists if a.get_gid() == "unit-bar").get_window_extent(renderer)
         box = ax.get_window_extent(renderer)
         assert box.x0 <= bar.x0 and bar.x1 <= box.x1 and box.y0 <= bar.y0 and bar.y1 <= box.y1, letter
+    matplotlib.pyplot.close(fig)
+
+
+def test_bar_length_is_a_round_number_of_a_tenth_to_a_quarter_of_the_view():
+    for span in np.geomspace(1e-3, 1e4, 97):
+        L = bar_length(span)
+        mantissa = L / 10.0 ** math.floor(math.log10(L) + 1e-12)
+        assert round(mantissa, 9) in (1.0, 2.0, 5.0), (span, L)
+        assert span / 10 < L <= span / 4 * (1 + 1e-9), (span, L)
+    with pytest.raises(ValueError):
+        bar_length(0.0)
+
+
+def _bar_width(bar) -> float:
+    """Length in data units of an AnchoredSizeBar (its rectangle)."""
+    return bar.size_bar.get_children()[0].get_width()
+
+
+def test_gallery_scale_bar_is_sized_to_its_view(game):
+    k, res = game
+    s = EpisodeSummary(1, 2, 42, True, 0.1, {"mirroring": 1.0})
+    big = res.trajectory.copy()
+    big[:, [1, 2, 4, 5]] = 20.0 * big[:, [1, 2, 4, 5]]          # a track 20 times longer: the bar follows
+    fig = fig2_gallery({"b": (s, res.trajectory), "c": (s, big)})
+    fig.canvas.draw()
+    widths = {}
+    for letter in "bc":
+        ax = panel(fig, letter)
+        bar = next(a for a in ax.artists if a.get_gid() == "unit-bar")
+        (x0, x1), (y0, y1) = ax.get_xlim(), ax.get_ylim()
+        view = min(x1 - x0, y1 - y0)
+        widths[letter] = _bar_width(bar)
+        assert view / 10 < widths[letter] <= view / 2, (letter, widths[letter], view)   # never a few pixels
+    assert widths["c"] >= 5 * widths["b"]
+    matplotlib.pyplot.close(fig)
+
+
+def test_twirling_panel_zooms_on_the_trap(game):
+    k, res = game
+    traj = res.trajectory
+    a, b = len(traj) // 3, len(traj) // 3 + 10
+    s = EpisodeSummary(0, 2, 4, False, 1.0, {"twirling": 0.5}, spans={"twirling": (a, b)})
+    fig = fig2_gallery({"l": (s, traj), "b": (s, traj)})
+    fig.canvas.draw()
+    zoomed, whole = panel(fig, "l"), panel(fig, "b")
+    rows = traj[max(0, a - 5):b + 6]
+    (x0, x1), (y0, y1) = zoomed.get_xlim(), zoomed.get_ylim()
+    for xc, yc in ((1, 2), (4, 5)):
+        assert np.all((x0 <= rows[:, xc]) & (rows[:, xc] <= x1) & (y0 <= rows[:, yc]) & (rows[:, yc] <= y1))
+    span = lambda ax: min(np.ptp(ax.get_xlim()), np.ptp(ax.get_ylim()))
+    assert span(zoomed) < span(whole)
+    caption = next(t for t in zoomed.texts if (t.get_gid() or "").startswith("caption")).get_text()
+    assert f"decisions {max(0, a - 5)}-{b + 5}" in caption.replace("\n", " ")
+    matplotlib.pyplot.close(fig)
+
+
+def test_gallery_captions_stay_inside_their_panels(game):
+    k, res = game
+    long = EpisodeSummary(0, 2, 4, False, 1.0, {"linear_escape": 1.0},
+                          source="evader's best response to pure-pursuit:400 against the phase-3 pursuer, game 12")
+    fig = fig2_gallery({letter: (long, res.trajectory) for letter in "bcdefghijklm"})
+    fig.canvas.draw()
+    renderer = fig.canvas.get_renderer()
+    for ax in fig.axes:
+        if not ax.get_visible():
+            continue
+        box = ax.get_window_extent(renderer)
+        for t in ax.texts:
+            if (t.get_gid() or "").startswith("caption"):
+                ext = t.get_window_extent(renderer)
+                assert box.x0 <= ext.x0 and ext.x1 <= box.x1 and ext.y1 <= box.y1, ax.get_gid()
     matplotlib.pyplot.close(fig)
 
 

@@ -51,6 +51,7 @@ class EpisodeSummary:
     coverage: dict = field(default_factory=dict)   # label -> fraction of the episode's rows
     switches: int = 0
     source: str = ""          # where a game not of a training run comes from (its caption)
+    spans: dict = field(default_factory=dict)     # label -> (first row, end row) of its longest segment
 
     @property
     def labels(self) -> set:
@@ -120,13 +121,17 @@ def describe_episode(traj, params, run, phase, episode, captured, close_factor=C
     arr = np.asarray(traj, dtype=float)
     n = max(len(arr), 1)
     cov: dict = {}
+    spans: dict = {}
     for seg in label_segments(arr, params):
         cov[seg.label] = cov.get(seg.label, 0.0) + (seg.end - seg.start) / n
+        a, b = spans.get(seg.label, (0, 0))
+        if seg.end - seg.start > b - a:
+            spans[seg.label] = (seg.start, seg.end)
     if not captured and len(arr) and arr[:, 7].min() <= close_factor * params.Rc:
         cov[CLOSE] = 1.0 / n
     T_over_Tmax = (len(arr) - 1) / params.max_decisions
     return EpisodeSummary(int(run), int(phase), int(episode), bool(captured), float(T_over_Tmax), cov,
-                          len(find_switch(arr, params)))
+                          len(find_switch(arr, params)), spans=spans)
 
 
 def candidates(rule: PanelRule, summaries) -> list:

@@ -10,19 +10,23 @@ training run fills may show a recorded game of a targeted best response against 
 (b)-(g) are games the pursuer wins, (h)-(m) games the evader wins.  Captions are wrapped at
 words to the panel's width once the layout is fixed (in a very narrow panel, set smaller), so a
 long source stays inside its panel; so are the titles.  Captions and titles are kept out of the
-layout: a long line in the layout makes it narrow its panel until the line fits the column.  Each
-view spans at least 1.6 bar lengths both ways, so the scale bar and its label stay inside the panel.
+layout: a long line in the layout makes it narrow its panel until the line fits the column; a
+caption sits on a pale box, so a track under it does not run through its words.  Each panel's
+scale bar is a 1-2-5 length of at most a quarter of its view, its length written under it (a fixed
+``unit`` instead keeps the view at least 1.6 bars wide).  A twirling panel zooms on the longest
+recognised twirling of its game (and says so in its caption), where the loops of the trap show.
 """
 from __future__ import annotations
 
 import textwrap
 
+import numpy as np
 from matplotlib.text import Text
 
 from hydrotheory.figures import style
 from hydrotheory.analysis.designed_games import DESIGNED
-from hydrotheory.analysis.gallery_picker import PANELS
-from hydrotheory.figures.tracks import draw_game, unit_bar
+from hydrotheory.analysis.gallery_picker import PANELS, TWIRL as TWIRLING
+from hydrotheory.figures.tracks import bar_length, draw_game, unit_bar
 
 __all__ = ["fig2_gallery", "panel_title", "title_room"]
 
@@ -45,16 +49,53 @@ def _panel(ax, rule, pick, unit):
     designed = caption.startswith(DESIGNED)
     if designed:      # a designed-controller game, not a learned one: said on the panel, in colour
         caption = caption.replace(": ", ":\n", 1).replace(" vs ", "\nvs ")
+    zoom = _zoom_rows(rule, summary)
+    if zoom is not None:
+        _zoom(ax, traj, *zoom)
+        caption += f"\n(zoom: decisions {zoom[0]}-{zoom[1]})"
     ax.text(0.03, 0.97, caption, transform=ax.transAxes, ha="left", va="top", fontsize=5,
-            color="tab:brown" if designed else "black", gid="caption designed" if designed else "caption"
+            color="tab:brown" if designed else "black", gid="caption designed" if designed else "caption",
+            bbox={"boxstyle": "square,pad=0.1", "fc": "white", "ec": "none", "alpha": 0.75}, zorder=5
             ).set_in_layout(False)           # wrapped to the panel after the layout, as the title
-    ax.margins(0.08)
-    _at_least(ax, _MIN_SPAN * unit)
-    unit_bar(ax, unit, f"{unit:g}")
+    if zoom is None:
+        ax.margins(0.08)
+        if unit is not None:
+            _at_least(ax, _MIN_SPAN * unit)
+    length = unit if unit is not None else bar_length(_view_span(ax))
+    unit_bar(ax, length, f"{length:g}")
 
 
 #: Smallest view, in units of the scale bar, each way: the bar and its label fit inside the panel.
 _MIN_SPAN = 1.6
+#: Decisions shown either side of the recognised trap in a zoomed panel.
+_ZOOM_PAD = 5
+
+
+def _zoom_rows(rule, summary):
+    """(first, last) decision of the longest recognised segment of the panel's trap (twirling), or None."""
+    if TWIRLING not in rule.requires or TWIRLING not in getattr(summary, "spans", {}):
+        return None
+    a, b = summary.spans[TWIRLING]
+    return max(0, a - _ZOOM_PAD), b + _ZOOM_PAD
+
+
+def _zoom(ax, traj, first, last):
+    """View both swimmers over decisions ``first``..``last`` (the rest of the tracks is clipped)."""
+    rows = traj[first:last + 1]
+    x = np.concatenate([rows[:, 1], rows[:, 4]])
+    y = np.concatenate([rows[:, 2], rows[:, 5]])
+    half = 0.6 * max(x.max() - x.min(), y.max() - y.min(), 1e-3)
+    cx, cy = 0.5 * (x.max() + x.min()), 0.5 * (y.max() + y.min())
+    # The data limits, not fixed view limits: the equal aspect may still widen one side to the panel.
+    ax.dataLim.set_points(np.array([[cx - half, cy - half], [cx + half, cy + half]]))
+    ax.margins(0.0)
+    ax.autoscale_view()
+
+
+def _view_span(ax) -> float:
+    """The longer side of the view (the equal aspect widens the shorter one to about it when drawn)."""
+    (x0, x1), (y0, y1) = ax.get_xlim(), ax.get_ylim()
+    return max(abs(x1 - x0), abs(y1 - y0))
 
 
 def _at_least(ax, span: float) -> None:
@@ -122,10 +163,11 @@ def _fit_captions(fig) -> None:
                 _fit_caption(text, ax, renderer)
 
 
-def fig2_gallery(picks, unit=1.0, panels=PANELS):
+def fig2_gallery(picks, unit=None, panels=PANELS):
     """Fig. 2(b)-(m) from ``picks``: panel letter -> ``(EpisodeSummary, trajectory)`` or ``None``.
 
-    ``unit`` is the length of the scale bar (R0 in the paper's units).
+    ``unit`` is the length of the scale bar (R0 in the paper's units); by default each panel's bar is
+    sized to its view (:func:`hydrotheory.figures.tracks.bar_length`), its length written beside it.
     """
     n = len(panels)
     cols = (n + 1) // 2

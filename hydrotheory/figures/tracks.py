@@ -14,7 +14,7 @@ from hydrotheory.figures import style
 from matplotlib.colors import to_rgb
 from mpl_toolkits.axes_grid1.anchored_artists import AnchoredSizeBar
 
-__all__ = ["fading_cmap", "draw_track", "draw_game", "unit_bar"]
+__all__ = ["fading_cmap", "draw_track", "draw_game", "unit_bar", "bar_length"]
 
 _COLUMNS = {"t": 0, "x_p": 1, "y_p": 2, "x_e": 4, "y_e": 5}
 
@@ -55,6 +55,16 @@ def draw_game(ax, traj, lw=0.9, t_max=None, ends=True):
     ax.set_aspect("equal", adjustable="datalim")
     ax.autoscale_view()
     return lines
+
+
+def bar_length(span: float) -> float:
+    """A scale bar for a view ``span`` data units wide: the largest 1, 2 or 5 times a power of ten
+    that is at most a quarter of the span (so it reads at a glance and fits beside the track)."""
+    if not span > 0 or not np.isfinite(span):
+        raise ValueError(f"span must be a positive finite length, got {span!r}")
+    quarter = span / 4.0
+    power = 10.0 ** np.floor(np.log10(quarter))
+    return float(max(m * power for m in (1.0, 2.0, 5.0) if m * power <= quarter * (1 + 1e-12)))
 
 
 def unit_bar(ax, length=1.0, label="1"):
