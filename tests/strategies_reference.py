@@ -43,32 +43,18 @@ def pursuit_relation(traj, tol: float = math.pi / 4) -> np.ndarray:
 
 
 def _runs(mask: np.ndarray, min_len: int, max_gap: int) -> list[tuple[int, int]]:
-    """Maximal runs of True, gaps of <= max_gap rows bridged, runs shorter than min_len dropped."""
-    spans = _run_spans(np.asarray(mask, dtype=np.bool_), min_len, max_gap)
-    return [(int(a), int(b)) for a, b in spans]
+    """Maximal runs of True, gaps of <= max_gap rows bridged, runs shorter than min_len dropped.
 
-
-def _run_spans(mask, min_len, max_gap):
-    """(k, 2) array of the runs of :func:`_runs` (compiled: a random evader's actions hold ~10^3 runs)."""
-    out = np.empty((mask.shape[0] // 2 + 1, 2), dtype=np.int64)
-    k, start, inside = 0, 0, False
-    for i in range(mask.shape[0] + 1):
-        on = i < mask.shape[0] and mask[i]
-        if on and not inside:
-            start, inside = i, True
-        elif inside and not on:
-            inside = False
-            if k > 0 and start - out[k - 1, 1] <= max_gap:
-                out[k - 1, 1] = i
-            else:
-                out[k, 0], out[k, 1] = start, i
-                k += 1
-    n = 0
-    for j in range(k):
-        if out[j, 1] - out[j, 0] >= min_len:
-            out[n] = out[j]
-            n += 1
-    return out[:n]
+    Written apart from the kernel's single pass: the runs' ends from the steps of the padded mask,
+    then the gaps merged, then the short runs dropped."""
+    steps = np.diff(np.concatenate(([0], np.asarray(mask, dtype=np.int8), [0])))
+    merged: list[list[int]] = []
+    for a, b in zip(np.flatnonzero(steps == 1), np.flatnonzero(steps == -1)):
+        if merged and a - merged[-1][1] <= max_gap:
+            merged[-1][1] = int(b)
+        else:
+            merged.append([int(a), int(b)])
+    return [(a, b) for a, b in merged if b - a >= min_len]
 
 
 def _decisions(params, duration_T0: float) -> int:
@@ -171,8 +157,7 @@ def _twirl_spans(act, heading, turn, fraction):
     out = np.empty((act.shape[0] // 2 + 1, 2), dtype=np.int64)
     k, last = 0, heading.shape[0] - 1
     for code, sign in ((1, 1.0), (2, -1.0)):
-        for span in _run_spans(act == code, 2, 1):
-            a, b = span[0], span[1]
+        for a, b in _runs(act == code, 2, 1):
             same, other = 0, 0
             for i in range(a, b):
                 same += act[i] == code

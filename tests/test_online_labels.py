@@ -21,7 +21,7 @@ from hydrotheory.learning.phases import replay_games, train_run
 from hydrotheory.learning.training import LearnerState, feature_scale, train_episodes
 from hydrotheory.sim.game import play_episode, play_episodes
 from hydrotheory.sim.kinematic import play_kinematic
-from hydrotheory.sim.recognisers import LABELS, UNLABELLED, label_bits, label_names
+from hydrotheory.sim.recognisers import LABELS, UNLABELLED, label_bits, label_names, run_spans
 
 UNEQUAL = Params().with_overrides(["pursuer.D=0.05", "evader.D=0.01", "evader.v=0.6", "game.Tmax_over_T0=20"])
 SHORT = Params().with_overrides(["pursuer.D=0.05", "evader.D=0.01", "evader.v=0.6", "game.Tmax_over_T0=6"])
@@ -190,3 +190,11 @@ def test_logged_candidates_follow_the_panel_rules():
     assert logged_candidates(log, {"e"}, limit=1000) == {(0, 1): [2]}
     assert logged_candidates(log, {"h"}, limit=5) == {}
     assert logged_candidates(log, {"h", "e"}, limit=2000, per_panel=3) == {(0, 1): [2], (0, 2): [7, 1200]}
+
+
+@settings(max_examples=300, deadline=None)
+@given(hs.lists(hs.booleans(), max_size=200), hs.integers(1, 12), hs.integers(0, 6))
+def test_run_spans_equal_the_reference_runs(mask, min_len, max_gap):
+    """The kernel's single pass against the oracle's steps-then-merge-then-drop."""
+    got = run_spans(np.array(mask, dtype=np.bool_), min_len, max_gap)
+    assert [tuple(map(int, r)) for r in got] == ref._runs(np.array(mask, dtype=bool), min_len, max_gap)

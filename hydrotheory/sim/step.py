@@ -33,6 +33,43 @@ Noise: with D_r > 0, after every substep each free swimmer (no imposed heading) 
 normal ``sqrt(2 D_r h) N(0, 1)`` kick on its heading, in swimmer order.  Substeps: the
 configured minimum, refined near contact (``adaptive``) from the smallest separation of live
 swimmers, times ``REFINE`` when a heading is imposed (its turning rate is unbounded).
+
+Glossary of the names every kernel of the game loop takes (one place for all of them):
+
+``st``
+    the state, (N, 3) rows (x, y, theta), pursuers first, then evaders.
+``alive``
+    (N,) 1 for a swimmer still in the game, 0 for a captured evader (its flow removed).
+``table``
+    the swimmers' parameters, (N, columns) rows v, varpi, D, team, flow model, shape B
+    (:func:`hydrotheory.physics.dynamics.swimmer_table`; column indices ``V``, ``VARPI``, ``D``, ...).
+``consts``
+    :data:`StepConstants`: Rc, tau, D_r, the minimum substeps, adaptive refinement, boundary code.
+``seats``
+    :data:`Seats`: each swimmer's policy as arrays (its kind, schedule, softmax weights,
+    controller law); a *seat* is the place in the game that a policy plays.
+``needs``
+    (N,) whether each swimmer senses the flow (its policy reads features).
+``mu``
+    the memory rate of the features with memory, F7 - F12 of Table I (:mod:`hydrotheory.physics.sensing`).
+``F``
+    (N, n) features of each swimmer as its policy reads them (n = 13, or 31 for ``extended``).
+``target``
+    (N,) the opponent each swimmer aims at and measures its bearing to (the nearest at the
+    decision's start; for the pair, each other).
+``pstate``
+    (N, 1) a policy's own state between decisions (pure pursuit's current target direction).
+``probs``
+    (N, 3) the action probabilities of each swimmer's last choice (the learner's compatible features).
+``actions``
+    (N,) the chosen action codes: 0 straight, 1 (+, counterclockwise), 2 (-, clockwise).
+``work``
+    scratch of the RK4 substep, one row per quantity (:data:`hydrotheory.physics.dynamics.WORK_COLUMNS`).
+``traj``
+    the trajectory rows to record (:func:`record_row`), or an empty array not to record.
+``rng``
+    the game's Generator: every draw of the game comes from it, in the order of
+    :mod:`hydrotheory.sim.game`.
 """
 from __future__ import annotations
 
