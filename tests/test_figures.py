@@ -123,6 +123,51 @@ def test_tracks_fade_from_light_to_dark():
     assert early.sum() > late.sum()
 
 
+def _vorticity_bar(ax):
+    bars = [c for c in ax.child_axes if c.get_gid() == "colorbar:vorticity"]
+    assert len(bars) == 1, ax.get_gid()
+    return bars[0]
+
+
+def _flow_panels_have_their_colour_bar(fig, ax):
+    """The flow panel's colour bar shows its own vorticity mesh, inside the figure, clear of other panels."""
+    mesh = next(c for c in ax.collections if c.get_gid() == "vorticity")
+    cax = _vorticity_bar(ax)
+    bar = cax._colorbar
+    assert bar.mappable is mesh and bar.norm is mesh.norm
+    fig.canvas.draw()
+    renderer = fig.canvas.get_renderer()
+    box = cax.get_window_extent(renderer)
+    assert fig.bbox.x0 <= box.x0 and box.x1 <= fig.bbox.x1
+    for other in fig.axes:
+        if other is not ax and other.get_visible():
+            o = other.get_window_extent(renderer)
+            assert box.x1 <= o.x0 or box.x0 >= o.x1 or box.y1 <= o.y0 or box.y0 >= o.y1, other.get_gid()
+
+
+def test_fig1a_flow_has_a_vorticity_colour_bar(game):
+    k, res = game
+    fig = fig1_model(SHORT, res.trajectory)
+    _flow_panels_have_their_colour_bar(fig, panel(fig, "a"))
+    matplotlib.pyplot.close(fig)
+
+
+def test_arena_flow_panel_has_a_vorticity_colour_bar():
+    import pandas as pd
+
+    from hydrotheory.agents.policies import random_policy
+    from hydrotheory.figures.arena import arena_figure
+    from hydrotheory.sim.game import play_episode
+
+    p = Params().with_overrides(["pursuer.D=0.05", "evader.D=-0.02", "arena.radius=2", "game.Tmax_over_T0=1"])
+    traj = play_episode(p, random_policy(), random_policy(), seed=1, trajectory=True).trajectory
+    rows = pd.DataFrame([{"task": "random_pursuer_phase", "replicate": 0, "game.wall": "none", "T_over_Tmax": 0.5,
+                          "arena.radius": 2.0}])
+    fig = arena_figure(rows, p, traj)
+    _flow_panels_have_their_colour_bar(fig, panel(fig, "b"))
+    matplotlib.pyplot.close(fig)
+
+
 # -- Fig. 2(b)-(m) ------------------------------------------------------------------------------
 def test_gallery_panels(game):
     k, res = game

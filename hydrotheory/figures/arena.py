@@ -147,8 +147,9 @@ def _panel_flow(ax, params):
     x0, y0, th = 0.35 * a, -0.2 * a, 0.6
     X, Y, U, V, W, G = arena_flow_grid(D, x0, y0, th, a)
     lim = np.nanmax(np.abs(W))
-    ax.pcolormesh(X, Y, W, cmap="PuOr", norm=SymLogNorm(lim / 300, vmin=-lim, vmax=lim), shading="auto",
-                  gid="vorticity", rasterized=True)
+    mesh = ax.pcolormesh(X, Y, W, cmap="PuOr", norm=SymLogNorm(lim / 300, vmin=-lim, vmax=lim), shading="auto",
+                         gid="vorticity", rasterized=True)
+    style.vorticity_colorbar(ax, mesh)
     ax.streamplot(X[0], Y[:, 0], np.nan_to_num(U), np.nan_to_num(V), density=0.9, color="0.35", linewidth=0.5,
                   arrowsize=0.5)
     ax.annotate("", (x0 + 0.2 * a * math.cos(th), y0 + 0.2 * a * math.sin(th)), (x0, y0),

@@ -74,8 +74,9 @@ def _panel_flow(ax, params):
     D = params.evader.D if params.evader.D != 0 else 0.03
     X, Y, U, V, W = dipole_flow_grid(D, n=121, r_min=0.08)
     lim = np.nanmax(np.abs(W))
-    ax.pcolormesh(X, Y, W, cmap="PuOr", norm=SymLogNorm(lim / 30, vmin=-lim, vmax=lim), shading="auto",
-                  gid="vorticity", rasterized=True)
+    mesh = ax.pcolormesh(X, Y, W, cmap="PuOr", norm=SymLogNorm(lim / 30, vmin=-lim, vmax=lim), shading="auto",
+                         gid="vorticity", rasterized=True)
+    style.vorticity_colorbar(ax, mesh)
     ax.streamplot(X[0], Y[:, 0], np.nan_to_num(U), np.nan_to_num(V), density=0.8, color="0.35",
                   linewidth=0.5, arrowsize=0.5)
     draw_swimmer(ax, 0.0, 0.0, 0.0, style.EVADER, "e", arrow=0.35)

@@ -61,3 +61,15 @@ def state_size(fig, text: str):
     in small grey type under the figure's bottom-left corner, so a small-size figure says so itself."""
     fig.text(0.0, -0.01, text, ha="left", va="top", fontsize=6, color="0.35", wrap=True)
     return fig
+
+
+def vorticity_colorbar(ax, mesh, label: str = r"vorticity $\omega$"):
+    """A colour bar for the vorticity ``mesh`` of the flow panel ``ax``, in a narrow inset along the
+    panel's right edge (a child of ``ax``: the figure's grid of panels is unchanged); its axes' gid
+    is ``"colorbar:vorticity"``."""
+    cax = ax.inset_axes([1.02, 0.12, 0.035, 0.76])
+    bar = ax.figure.colorbar(mesh, cax=cax)
+    bar.set_label(label, fontsize=6, labelpad=1)
+    cax.tick_params(labelsize=5, length=2, pad=1)
+    cax.set_gid("colorbar:vorticity")
+    return bar
