@@ -210,3 +210,28 @@ def test_saved_figures_are_at_the_style_resolution(tmp_path):
     png = [p for p in style.save(fig, tmp_path / "f") if p.endswith(".png")][0]
     with Image.open(png) as im:
         assert im.info["dpi"] == pytest.approx((style.DPI, style.DPI), abs=0.01)
+
+
+def test_evader_frame_trail_of_a_turning_evader_is_a_continuous_arc():
+    """The evader turns in place by 0.6 rad per decision, the pursuer sits still at distance R: in the
+    evader's frame the pursuer goes round a circle of radius R.  The trail follows the circle in small
+    steps (a drawing through the stored rows alone would be chords of 0.6 rad)."""
+    n, R, turn = 12, 0.8, 0.6
+    traj = np.zeros((n, 12))
+    traj[:, 0] = 0.01 * np.arange(n)
+    traj[:, 1], traj[:, 3] = R, math.pi
+    traj[:, 6] = (turn * np.arange(n) + math.pi) % (2 * math.pi) - math.pi       # stored wrapped
+    traj[:, 7] = R
+    scene = movie._Scene(traj, Params(), movie.MovieSpec(frame="evader", field="none"))
+    try:
+        scene.show(n - 1)
+        trail = next(a for a in scene.ax.lines if a.get_gid() == "trail:pursuer")
+        x, y = map(np.asarray, trail.get_data())
+    finally:
+        scene.close()
+    assert len(x) == (n - 1) * movie.TRAIL_SUBSTEPS + 1
+    np.testing.assert_allclose(np.hypot(x, y), R, rtol=1e-12)
+    steps = np.abs(np.diff(np.unwrap(np.arctan2(y, x))))
+    np.testing.assert_allclose(steps, turn / movie.TRAIL_SUBSTEPS, rtol=1e-9)
+    np.testing.assert_allclose(movie.between_decisions(traj)[:: movie.TRAIL_SUBSTEPS, :6][:, [0, 1, 2, 4, 5]],
+                               traj[:, [0, 1, 2, 4, 5]])

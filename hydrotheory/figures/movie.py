@@ -22,7 +22,10 @@ heading as
 a rigid motion, so distances (R) and the bearing angles :math:`\Phi_e, \Phi_p` of Fig. 1(d),
 which are relative angles, are the same in every frame.  Each row is mapped with the pose of
 the frame's swimmer at that row, so a trail in a body frame is the path of the other swimmer
-as that swimmer saw it (the pursuer's path around the evader in movie 1).
+as that swimmer saw it (the pursuer's path around the evader in movie 1).  Between two stored rows
+the frame's swimmer turns, so the trail is drawn through :data:`TRAIL_SUBSTEPS` points per decision
+time (:func:`between_decisions`: positions linear, headings at a constant turning rate), one
+continuous curve rather than a fan of chords.
 
 The background is the flow of one swimmer (the frame's own by default, the evader's in the lab
 frame): the stream lines of its dipole velocity, Eq. (A5), over its vorticity, Eq. (A7), as in
@@ -62,10 +65,13 @@ from hydrotheory.figures.movie_options import FIELDS, FPS, FRAMES, MAX_FRAMES
 from hydrotheory.sim.game import TRAJECTORY_COLUMNS
 
 __all__ = ["FRAMES", "FIELDS", "SUFFIXES", "PAPER_MOVIES", "MovieSpec", "body_frame", "frame_coordinates",
-           "frame_indices", "check_trajectory", "movie_format", "write_movie", "write_still", "paper_movies"]
+           "between_decisions", "TRAIL_SUBSTEPS", "frame_indices", "check_trajectory", "movie_format", "write_movie", "write_still", "paper_movies"]
 
 #: Movie file types: MP4 needs ffmpeg on the path, GIF is written with pillow.
 SUFFIXES = (".mp4", ".gif")
+#: Points of a trail per decision time: a body frame turns with its swimmer between two stored rows,
+#: so a trail drawn through the rows alone would be a fan of chords.
+TRAIL_SUBSTEPS = 8
 #: Pixel size of a movie: inches at dots per inch (a GIF of 200 frames stays a few MB).
 SIZE_IN = 4.0
 MOVIE_DPI = 100
@@ -104,6 +110,23 @@ def frame_coordinates(traj, frame: str) -> dict:
         return poses
     x0, y0, th0 = poses[frame].T
     return {who: np.column_stack(body_frame(p[:, 0], p[:, 1], p[:, 2], x0, y0, th0)) for who, p in poses.items()}
+
+
+def between_decisions(traj, substeps: int = TRAIL_SUBSTEPS) -> np.ndarray:
+    """``traj`` with ``substeps - 1`` rows inserted between each two: positions and every other column
+    linear in time, headings linear in their unwrapped angle (a constant turning rate over a decision
+    time).  Row ``k * substeps`` is row ``k``; :func:`frame_coordinates` of it gives a continuous
+    trail in a body frame."""
+    traj = np.asarray(traj, dtype=float)
+    if len(traj) < 2 or substeps == 1:
+        return traj.copy()
+    s = np.arange(substeps) / substeps
+    out = traj.copy()
+    thetas = [_COL[c] for c in ("theta_p", "theta_e")]
+    out[:, thetas] = np.unwrap(traj[:, thetas], axis=0)
+    a, b = out[:-1], out[1:]
+    dense = (a[:, None, :] + s[None, :, None] * (b - a)[:, None, :]).reshape(-1, traj.shape[1])
+    return np.vstack([dense, out[-1:]])
 
 
 def frame_indices(n_rows: int, max_frames: int = MAX_FRAMES) -> np.ndarray:
@@ -238,6 +261,7 @@ class _Scene:
     def __init__(self, traj, params, spec: MovieSpec, dpi: int = MOVIE_DPI):
         self.traj, self.params, self.spec = traj, params, spec
         self.coords = frame_coordinates(traj, spec.frame)
+        self.trails = frame_coordinates(between_decisions(traj), spec.frame)   # rows k * TRAIL_SUBSTEPS
         self.source = spec.source()
         self.carried = self.source is not None and self.source != spec.frame
         with style.apply_style():
@@ -282,7 +306,8 @@ class _Scene:
         for who, (trail, body, head) in self.parts.items():
             P = self.coords[who]
             own = who == self.spec.frame        # a body frame's own swimmer stays put: no trail
-            trail.set_data(([], []) if own else (P[k0:k + 1, 0], P[k0:k + 1, 1]))
+            Q = self.trails[who][k0 * TRAIL_SUBSTEPS:k * TRAIL_SUBSTEPS + 1]
+            trail.set_data(([], []) if own else (Q[:, 0], Q[:, 1]))
             x, y, th = P[k]
             body.set_data([x], [y])
             head.set_data([x, x + self.arrow * math.cos(th)], [y, y + self.arrow * math.sin(th)])
