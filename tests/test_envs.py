@@ -64,6 +64,24 @@ def test_gymnasium_episode_is_the_game_loop(role):
         assert np.array_equal(env.pair.s, ref.final_state)
 
 
+@pytest.mark.parametrize("kind", ["mirroring", "tailgating", "pure-pursuit:20", "actions:0,+,-"])
+def test_gymnasium_evader_plays_any_policy_kind_as_the_game_loop(kind):
+    """An opponent given by its command-line KIND (the controllers included) plays the game of
+    play_episode with the same policy."""
+    from hydrotheory.agents.policies import parse_policy
+
+    env = MicroswimmerEnv(role="evader", opponent=kind, params=NOISY)
+    acts = _actions(3, NOISY.max_decisions)
+    env.reset(seed=2)
+    for a in acts:
+        *_, term, trunc, info = env.step(int(a))
+        if term or trunc:
+            break
+    ref = play_episode(NOISY, parse_policy(kind), sequence_policy(acts), seed=2, episode=0)
+    assert (info["decisions"], info["captured"]) == (ref.T, ref.captured)
+    assert np.array_equal(env.pair.s, ref.final_state)
+
+
 def test_pettingzoo_episode_is_the_game_loop():
     env = parallel_env(NOISY)
     acts = {"pursuer": _actions(1, NOISY.max_decisions), "evader": _actions(2, NOISY.max_decisions)}

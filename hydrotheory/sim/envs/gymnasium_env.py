@@ -73,7 +73,8 @@ class MicroswimmerEnv(gym.Env):
         self.role = role
         self.other = "evader" if role == "pursuer" else "pursuer"
         self.opponent = as_policy(opponent)
-        self.pair = SwimmerPair(params)
+        seats = [random_policy(), self.opponent] if role == "pursuer" else [self.opponent, random_policy()]
+        self.pair = SwimmerPair(params, policies=seats)       # a controller opponent keeps its heading law
         self.render_mode = None
         low, high = self.pair.observation_bounds(role)
         self.observation_space = spaces.Box(low, high, dtype=np.float64)

@@ -37,6 +37,7 @@ import math
 import numpy as np
 
 from hydrotheory.agents.policies import N_ACTIONS, Policy, choose_action, random_policy
+from hydrotheory.core.errors import HydrotheoryError
 from hydrotheory.core.params import Params
 from hydrotheory.physics.dynamics import D, EVADER, TEAM, V, VARPI, WORK_COLUMNS
 from hydrotheory.physics.geometry import bearing_angle
@@ -73,13 +74,19 @@ def agent_names(n_pursuers: int, n_evaders: int) -> tuple:
 class Swimmers:
     """State, features and random stream of one game; ``step`` advances one decision tau."""
 
-    def __init__(self, params: Params | None = None, n_pursuers: int = 1, n_evaders: int = 1):
+    def __init__(self, params: Params | None = None, n_pursuers: int = 1, n_evaders: int = 1, policies=None):
+        """``policies``: one per swimmer, pursuers first, for what the step kernel takes from a seat
+        (a controller's heading law); a learner's seat is any policy that sets none (the default:
+        uniform random for every swimmer)."""
         self.params = params or Params()
         self.n_pursuers, self.n_evaders = n_pursuers, n_evaders
         n = n_pursuers + n_evaders
         self.agents = agent_names(n_pursuers, n_evaders)
         self.index = {a: i for i, a in enumerate(self.agents)}
-        self.game = game_of(self.params, [random_policy()] * n, n_pursuers)
+        policies = list(policies) if policies is not None else [random_policy()] * n
+        if len(policies) != n:
+            raise HydrotheoryError(f"policies must give one policy per swimmer ({n}), got {len(policies)}")
+        self.game = game_of(self.params, policies, n_pursuers)
         self.needs = np.ones(n, dtype=np.bool_)
         self.mu = self.params.features.mu
         self.max_decisions = self.params.max_decisions
