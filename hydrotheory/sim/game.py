@@ -26,7 +26,6 @@ from collections import namedtuple
 from dataclasses import dataclass
 
 import numpy as np
-from numba.typed import List
 
 from hydrotheory.agents.policies import N_ACTIONS, Policy, needs_features
 from hydrotheory.core.batch import run_batch
@@ -36,7 +35,7 @@ from hydrotheory.core.params import Params
 from hydrotheory.core.seeding import stream
 from hydrotheory.physics.dynamics import WORK_COLUMNS, swimmer_table
 from hydrotheory.physics.sensing import feature_width
-from hydrotheory.sim.lockstep import LANES, lanes_for, lockstep_enabled, lockstep_supported, new_lanes, run_lockstep
+from hydrotheory.sim.lockstep import LANES, generator_list, lanes_for, lockstep_enabled, lockstep_supported, new_lanes, run_lockstep
 from hydrotheory.sim.recognisers import UNLABELLED, episode_labels, recogniser_constants
 from hydrotheory.sim.starts import check_finite_end, clear_start
 from hydrotheory.sim.step import (TRAJECTORY_COLUMNS, Seats, advance, begin_decision, count_captures, nearest_opponents, record_last,
@@ -237,7 +236,7 @@ def play_lockstep(params: Params, pursuer: Policy, evader: Policy, episodes, *, 
     episodes = np.asarray(episodes, dtype=np.int64).reshape(-1)
     game = game_of(params, [pursuer, evader])
     n = episodes.size
-    starts, gens = np.empty((n, 6)), List()
+    starts, gens = np.empty((n, 6)), []
     for j, k in enumerate(episodes):
         rng = episode_rng(seed, int(k))
         starts[j] = random_start(params, rng)
@@ -247,7 +246,7 @@ def play_lockstep(params: Params, pursuer: Policy, evader: Policy, episodes, *, 
     if n:
         rows = game.max_decisions + 1 if labels else 0
         hot, cold, scratch = new_lanes(min(lanes_for(rows, lanes), n), game.seats.xi.shape[2], rows)
-        run_lockstep(starts, gens, game.table, game.consts, game.seats, game.needs, game.mu, game.max_decisions,
+        run_lockstep(starts, generator_list(gens), game.table, game.consts, game.seats, game.needs, game.mu, game.max_decisions,
                      recogniser_constants(params), hot, cold, scratch, T, captured, final, bits)
     return LockstepResult(T, captured, final, bits)
 

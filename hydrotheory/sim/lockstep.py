@@ -37,6 +37,7 @@ import os
 from collections import namedtuple
 
 import numpy as np
+from numba.typed import List
 
 from hydrotheory.agents.policies import CONTROLLER, N_ACTIONS
 from hydrotheory.core.jit import hot_jit, jit, leaf_jit
@@ -45,7 +46,8 @@ from hydrotheory.physics.flows import BOUNDARIES, FREE
 from hydrotheory.sim.recognisers import UNLABELLED, episode_labels
 from hydrotheory.sim.step import _advance_pair, begin_decision, opponent_substeps, record_last
 
-__all__ = ["LANES", "ROW_BUDGET", "lanes_for", "Lanes", "Slots", "lockstep_enabled", "lockstep_supported", "run_lockstep"]
+__all__ = ["LANES", "ROW_BUDGET", "lanes_for", "Lanes", "Slots", "lockstep_enabled", "lockstep_supported", "generator_list",
+           "run_lockstep"]
 
 #: Games in play at once: enough to fill the vector units many times over, few enough that the
 #: lanes' rows stay in cache and a worker's row buffers (labels) stay small.
@@ -269,6 +271,31 @@ def _move(lanes, dst, src):
         lanes.S[r, dst] = lanes.S[r, src]
     lanes.cap[dst] = lanes.cap[src]
     lanes.slot[dst], lanes.slot[src] = lanes.slot[src], lanes.slot[dst]
+
+
+@jit
+def _list_of(rng):
+    out = List()
+    out.append(rng)
+    return out
+
+
+@jit
+def _push(out, rng):
+    out.append(rng)
+
+
+def generator_list(gens) -> List:
+    """The typed List of the Generators ``gens`` (one or more) that :func:`run_lockstep` takes.
+
+    Built by two compiled kernels of this module, so that the list's methods come from numba's
+    on-disk cache: ``typed.List``'s own methods, called from Python, are compiled anew in every
+    process, which cost most of a warm process's first game."""
+    it = iter(gens)
+    out = _list_of(next(it))
+    for rng in it:
+        _push(out, rng)
+    return out
 
 
 @jit
