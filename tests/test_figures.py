@@ -360,3 +360,16 @@ def test_save_is_deterministic(tmp_path, game):
     assert (tmp_path / "a.png").read_bytes() == (tmp_path / "b.png").read_bytes()
     assert (tmp_path / "a.pdf").read_bytes() == (tmp_path / "b.pdf").read_bytes()
     matplotlib.pyplot.close(fig)
+
+
+def test_a_small_size_figure_states_its_size_on_the_figure():
+    fig = style.figure("one")
+    fig.add_subplot(1, 1, 1).plot([0, 1], [0, 1])
+    style.state_size(fig, "size: 2 runs x 2 phases x 40 episodes")
+    found = [t for t in fig.texts if t.get_text() == "size: 2 runs x 2 phases x 40 episodes"]
+    assert len(found) == 1
+    fig.canvas.draw()
+    renderer = fig.canvas.get_renderer()
+    text, axes = found[0].get_window_extent(renderer), fig.axes[0].get_window_extent(renderer)
+    assert text.y1 <= axes.y0                       # under the panel, not over the data
+    matplotlib.pyplot.close(fig)

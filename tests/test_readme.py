@@ -112,3 +112,35 @@ def test_shrink_maps_sizes_and_keeps_the_rest():
     argv = shlex.split(".venv/bin/hydrotheory train --runs 3 --phases 6 --episodes-per-phase 5000 --seed 0 --out runs")
     assert shrink(argv) == [".venv/bin/hydrotheory", "train", "--runs", "2", "--phases", "3",
                             "--episodes-per-phase", str(M), "--seed", "0", "--out", "runs"]
+
+
+def _outside_code(text: str) -> str:
+    text = re.sub(r"^```.*?^```", "", text, flags=re.S | re.M)
+    return re.sub(r"`+[^`\n]*`+", "", text)
+
+
+def test_readmes_escape_angle_bracket_quantities():
+    """Outside code, no ``<`` of the project's own Markdown opens what a renderer reads as an HTML tag
+    (``<T>/Tmax`` would show as ``/Tmax``)."""
+    for path in [README, ROOT / "notebooks" / "README.md", *sorted((ROOT / "docs").glob("*.md"))]:
+        bare = re.findall(r"(?<!\\)<[A-Za-z/!?][^>\n]*>?", _outside_code(path.read_text()))
+        assert not bare, f"{path.name}: {bare[:3]}"
+
+
+def test_markdown_escape_escapes_tags_once_and_leaves_code_alone():
+    from hydrotheory.reproduce.study_tables import markdown_escape
+
+    text = "best <T>/Tmax, a < b, `x <T> y`, <br> and \\<T>"
+    once = markdown_escape(text)
+    assert once == "best \\<T>/Tmax, a < b, `x <T> y`, \\<br> and \\<T>"
+    assert markdown_escape(once) == once
+
+
+def test_a_goal_reached_only_at_a_small_size_says_so():
+    from hydrotheory.reproduce.render import overruled_goals
+
+    lines = ["- psro: G = 0.15, goal **reached**", "- mmd: G = 0.5, goal not reached", "other"]
+    out = overruled_goals(lines, [("studies/schemes-paper", 30000, {"psro": False, "mmd": False})])
+    assert "**reached at this small size only**" in out[0] and "schemes-paper/README.md" in out[0]
+    assert out[0].endswith("**not reached**") and out[1:] == lines[1:]
+    assert overruled_goals(lines, [("studies/x", 10, {"psro": True})]) == lines
