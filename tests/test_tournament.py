@@ -74,7 +74,7 @@ def test_entries_equal_independent_games_of_the_pair(params, run_dir, tmp_path):
 
 def test_entry_equals_the_simulate_command(params, run_dir, tmp_path):
     out = tmp_path / "t"
-    assert cli.main(["tournament", "--runs", str(run_dir), "--episodes", str(N), "--seed", str(SEED), "--out",
+    assert cli.main(["tournament", "--run-dirs", str(run_dir), "--episodes", str(N), "--seed", str(SEED), "--out",
                      str(out), "--workers", "1", "--baselines", "actions:+", *sum((["--set", s] for s in SET), [])]) == 0
     sim = tmp_path / "sim.csv"
     assert cli.main(["simulate", "--pursuer", str(run_dir / "policies/phase01_pursuer.npz"), "--evader",
@@ -171,7 +171,7 @@ def _files(d):
 ])
 def test_bad_input_gives_one_line_and_writes_nothing(run_dir, tmp_path, capsys, extra, message):
     out = tmp_path / "out"
-    args = ["tournament", "--runs", str(run_dir), "--seed", "0", "--out", str(out), *extra,
+    args = ["tournament", "--run-dirs", str(run_dir), "--seed", "0", "--out", str(out), *extra,
             *sum((["--set", s] for s in SET), [])]
     assert cli.main(args) == 2
     err = capsys.readouterr().err.strip()
@@ -184,18 +184,18 @@ def test_run_directory_without_policies_is_refused(run_dir, tmp_path, capsys):
     bare.mkdir()
     (bare / "manifest.json").write_text((run_dir / "manifest.json").read_text())
     out = tmp_path / "out"
-    assert cli.main(["tournament", "--runs", str(bare), "--episodes", "2", "--out", str(out)]) == 2
+    assert cli.main(["tournament", "--run-dirs", str(bare), "--episodes", "2", "--out", str(out)]) == 2
     err = capsys.readouterr().err.strip()
     assert "no policies" in err and len(err.splitlines()) == 1 and not out.exists()
-    assert cli.main(["tournament", "--runs", str(tmp_path / "nothing"), "--episodes", "2", "--out", str(out)]) == 2
+    assert cli.main(["tournament", "--run-dirs", str(tmp_path / "nothing"), "--episodes", "2", "--out", str(out)]) == 2
     assert "not a training run directory" in capsys.readouterr().err and not out.exists()
 
 
 def test_runs_trained_with_other_parameters_are_refused(run_dir, tmp_path, capsys):
     out = tmp_path / "out"
-    assert cli.main(["tournament", "--runs", str(run_dir), "--episodes", "2", "--out", str(out),
+    assert cli.main(["tournament", "--run-dirs", str(run_dir), "--episodes", "2", "--out", str(out),
                      "--baselines", "actions:+", "--workers", "1"]) == 0
     out2 = tmp_path / "out2"
-    assert cli.main(["tournament", "--runs", str(run_dir), "--episodes", "2", "--out", str(out2),
+    assert cli.main(["tournament", "--run-dirs", str(run_dir), "--episodes", "2", "--out", str(out2),
                      "--set", "pursuer.D=0.03"]) == 2
     assert "other parameters" in capsys.readouterr().err and not out2.exists()
