@@ -176,3 +176,19 @@ def test_play_episodes_refuses_a_non_finite_end(monkeypatch, lockstep_env, teams
     # the same games with a finite dipole end finite and are reported
     T, cap = play_episodes(Params().with_overrides(["game.Tmax_over_T0=0.3", *teams]), pol, pol, 3, seed=1, first=4)
     assert len(T) == 3 and np.all(T >= 0)
+
+
+def test_an_interrupt_in_process_leaves_the_callers_sigint_handling():
+    """Ctrl-C of a command called in-process (a test, a notebook) is one line and 130, and leaves
+    SIGINT as it was: ignored, it would be inherited by every process the caller starts later."""
+    from hydrotheory.core.entry import guarded
+
+    def work():
+        raise KeyboardInterrupt
+
+    before = signal.getsignal(signal.SIGINT)
+    err = io.StringIO()
+    with contextlib.redirect_stderr(err):
+        assert guarded("prog", work, False) == 130
+    assert err.getvalue() == "prog: interrupted\n"
+    assert signal.getsignal(signal.SIGINT) is before

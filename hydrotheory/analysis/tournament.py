@@ -404,15 +404,14 @@ def tournament_plan(learners, params, baselines, targets, br_episodes: int, epis
 
 def plan_difference(out, plan: dict) -> str | None:
     """What differs between ``plan`` and the finished tournament in ``out`` (its ``metagame.json``
-    and ``plan.json``), in words; None: no finished tournament there, or the same plan.  A folder
-    finished before plans were kept is compared by its games per pair, seed and parameters."""
+    and ``plan.json``), in words; None: no finished tournament there (an unreadable metagame.json
+    included), or the same plan.  A folder finished before plans were kept (or whose plan.json is
+    damaged) is compared by its games per pair, seed and parameters."""
     out = Path(out)
     try:
         meta = json.loads((out / "metagame.json").read_text())
-    except FileNotFoundError:
+    except (OSError, ValueError):      # missing, or damaged: an output that this call writes again
         return None
-    except (OSError, ValueError):
-        return "its metagame.json cannot be read"
     try:
         stored = json.loads((out / PLAN_FILE).read_text())
     except (OSError, ValueError):

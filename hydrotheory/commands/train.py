@@ -141,6 +141,9 @@ def run(args: argparse.Namespace) -> int:
         return _train(args, out)
     except ForeignWorkError as exc:
         raise ForeignWorkError(f"{exc}; {FORCE_HINT}") from None
+    except runs.ManifestDamaged as exc:
+        raise runs.ManifestDamaged(f"{exc}; the run cannot be checked against its plan without it: train the runs "
+                                   "again with --force (the old ones stay until the new ones are complete)") from None
 
 
 def _replace(args, out: Path) -> int:

@@ -47,8 +47,11 @@ def fail(prog: str, message: str, status: int) -> int:
 
 
 def interrupted(prog: str, entry: bool) -> int:
-    """One line for Ctrl-C (the work has stopped its workers); as the entry point, leave at once."""
-    signal.signal(signal.SIGINT, signal.SIG_IGN)   # a second Ctrl-C must not interrupt the clean-up
+    """One line for Ctrl-C (the work has stopped its workers); as the entry point, leave at once.
+    Called in-process (``entry`` False: tests, a notebook), the caller's SIGINT handling is left as
+    it was: ignoring it here would be inherited by every process the caller starts later."""
+    if entry:
+        signal.signal(signal.SIGINT, signal.SIG_IGN)   # a second Ctrl-C must not interrupt the clean-up
     print(f"{prog}: interrupted", file=sys.stderr, flush=True)
     if entry:
         sys.stdout.flush()

@@ -18,6 +18,7 @@ import ctypes
 import errno
 import hashlib
 import io
+import json
 import os
 import re
 import shutil
@@ -31,7 +32,7 @@ from hydrotheory.core.errors import HydrotheoryError, StorageError
 
 __all__ = ["atomic_write_bytes", "atomic_write_text", "atomic_savez", "file_record", "bytes_record", "record_problem",
            "array_checksum", "sealed_savez", "read_sealed_npz", "read_bytes", "read_text", "check_output_file", "check_output_dir", "remove_stale_temps",
-           "swap_dirs", "staging_dir", "differences", "link_tree", "process_alive", "TMP_SUFFIX"]
+           "swap_dirs", "staging_dir", "differences", "link_tree", "json_seal", "sealed_json_text", "read_sealed_json", "process_alive", "TMP_SUFFIX"]
 
 TMP_SUFFIX = ".tmp"
 _TMP_NAME = re.compile(r"^\..*\.(\d+)\.[A-Za-z0-9_]{8}\.tmp$")
@@ -161,6 +162,37 @@ def read_sealed_npz(path, unsealed_ok: bool = False) -> tuple[dict | None, str |
     if seal is None or str(seal) != array_checksum(arrays):
         return None, "checksum missing or differs (a damaged or foreign file)"
     return arrays, None
+
+
+def json_seal(doc: dict) -> str:
+    """SHA-256 over a JSON document's content (its ``sha256`` entry left out; key order and layout do
+    not count): the seal of a cached JSON record."""
+    body = {k: v for k, v in doc.items() if k != "sha256"}
+    return hashlib.sha256(json.dumps(body, sort_keys=True, separators=(",", ":")).encode()).hexdigest()
+
+
+def sealed_json_text(doc: dict, **dump) -> str:
+    """``doc`` as JSON text with its seal (:func:`json_seal`) as entry ``sha256``."""
+    return json.dumps({**doc, "sha256": json_seal(doc)}, **dump) + "\n"
+
+
+def read_sealed_json(path, unsealed_ok: bool = False) -> tuple[dict | None, str | None]:
+    """The document of a file written with :func:`sealed_json_text` (seal removed) and None, or None
+    and what is wrong with it: missing, unreadable, not a JSON object, or a seal that does not match
+    (a flipped digit is valid JSON).  ``unsealed_ok``: an object from before the seal is accepted."""
+    try:
+        doc = json.loads(Path(path).read_text())
+    except FileNotFoundError:
+        return None, "missing"
+    except (OSError, UnicodeDecodeError, ValueError) as exc:
+        return None, f"unreadable ({type(exc).__name__})"
+    if not isinstance(doc, dict):
+        return None, "not a JSON object"
+    if "sha256" not in doc and unsealed_ok:
+        return doc, None
+    if doc.get("sha256") != json_seal(doc):
+        return None, "SHA-256 missing or differs (a damaged or foreign file)"
+    return {k: v for k, v in doc.items() if k != "sha256"}, None
 
 
 # -- reading ------------------------------------------------------------------------------------

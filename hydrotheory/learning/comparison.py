@@ -96,7 +96,8 @@ from hydrotheory.analysis.tournament import PairGames, play_labelled
 from hydrotheory.core.batch import children_ignore_interrupts, ignore_interrupts, stop_workers
 from hydrotheory.core.errors import HydrotheoryError, ParameterError
 from hydrotheory.core.entry import OneLineParser, guarded, interrupted, output_lock, quiet_resource_tracker
-from hydrotheory.core.io import atomic_savez, atomic_write_text, check_output_dir, file_record, staging_dir, swap_dirs
+from hydrotheory.core.io import (atomic_savez, atomic_write_text, check_output_dir, file_record, read_sealed_json,
+                                 sealed_json_text, staging_dir, swap_dirs)
 from hydrotheory.core.params import Params
 from hydrotheory.core.seeding import child_seed
 from hydrotheory.learning.gap import GapResult, duality_gap, mixed_value
@@ -357,13 +358,17 @@ def _points(unit: _Unit, params: Params, sizes: Sizes, scratch: Path, identity: 
 def _gap(params: Params, sizes: Sizes, k: int, pair: tuple, scratch: Path) -> GapResult:
     """The gap at checkpoint k, read from ``gap<k>.json`` of the work folder when measured before."""
     path = scratch / f"gap{k}.json"
+    doc, problem = read_sealed_json(path)
     try:
-        return GapResult(**json.loads(path.read_text()))
-    except (OSError, ValueError, TypeError):
-        pass
+        if doc is not None:
+            return GapResult(**doc)
+    except TypeError:
+        problem = "not a gap record"
+    if problem != "missing":
+        print(f"[schemes] {path}: {problem}; measuring the gap again", file=sys.stderr, flush=True)
     g = duality_gap(params, pair[0], pair[1], episodes=sizes.br_games(k), eval_episodes=sizes.eval_episodes,
                     seed=child_seed(sizes.gap_seed, k))
-    atomic_write_text(path, json.dumps(g.as_dict()))
+    atomic_write_text(path, sealed_json_text(g.as_dict()))
     return g
 
 
@@ -688,8 +693,7 @@ def run_comparison(params: Params, sizes: Sizes, out, *, schemes=SCHEMES, worker
         identity, path = _identity(u, params, sizes, code), out / "units" / f"{u.stem}.npz"
         have = _read_unit(path, identity)
         if have is None:
-            if path.exists() and _stale_why(_unit_identity(path), identity) in ("damaged", "unreadable identity"):
-                log(f"[schemes] {path}: unit file damaged (unreadable or checksum differs); computing it again")
+            _say_if_damaged(path, identity, log)
             jobs.append((u, params, sizes, identity, path, out / ".work"))
         else:
             units[u.stem] = have
@@ -706,14 +710,20 @@ def run_comparison(params: Params, sizes: Sizes, out, *, schemes=SCHEMES, worker
     finals = {(s, k): {r: _side(units[f"{s}-seed{k}"], r, f"{s}{k} {r}") for r in ("pursuer", "evader")}
               for s in schemes for k in range(sizes.seeds)}
     t1 = time.perf_counter()
-    final = _final_arrays(params, sizes, schemes, finals, best, units, out, code)
+    final = _final_arrays(params, sizes, schemes, finals, best, units, out, code, log)
     walls["crossplay+census"] = time.perf_counter() - t1
     return _write_outputs(out, params, sizes, schemes, table, final, best, command, figure,
                           {"units": walls, "total_s": time.perf_counter() - t0, "reused": sorted(
                               set(units) - {j[0].stem for j in jobs})})
 
 
-def _final_arrays(params, sizes, schemes, finals, best, units, out: Path, code: str) -> dict:
+def _say_if_damaged(path: Path, identity: str, log) -> None:
+    """One line for a unit file that is there but damaged (not for one of another identity: stale)."""
+    if path.exists() and _stale_why(_unit_identity(path), identity) in ("damaged", "unreadable identity"):
+        log(f"[schemes] {path}: unit file damaged (unreadable or checksum differs); computing it again")
+
+
+def _final_arrays(params, sizes, schemes, finals, best, units, out: Path, code: str, log) -> dict:
     identity = json.dumps({"format": UNIT_FORMAT, "unit": "crossplay", "schemes": list(schemes), "best": best,
                            "sizes": asdict(sizes), "params": params.digest(), "code": code,
                            "units": sorted(_digest(u) for u in units.values())}, sort_keys=True)
@@ -721,6 +731,7 @@ def _final_arrays(params, sizes, schemes, finals, best, units, out: Path, code: 
     have = _read_unit(path, identity)
     if have is not None:
         return have
+    _say_if_damaged(path, identity, log)
     arrays = {"identity": np.array(identity), **_final_games(params, sizes, schemes, finals, best)}
     _write_unit(path, arrays)
     return arrays

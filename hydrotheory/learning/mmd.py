@@ -60,6 +60,7 @@ from __future__ import annotations
 import io
 import math
 import re
+import zipfile
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
@@ -218,19 +219,25 @@ def _write_checkpoint(d: Path, done: int, state: MmdState, T, cap, params: Param
                         checksum=np.array(runs.array_checksum(arrays)), **arrays)
 
 
-def _read_checkpoint(d: Path, params: Params, cfg: MmdConfig, plan):
-    """(done, state, T, captured) of the checkpoint, or None if there is none; refuses a foreign one."""
+def _read_checkpoint(d: Path, params: Params, cfg: MmdConfig, plan, on_note=None):
+    """(done, state, T, captured) of the checkpoint, or None if there is none or it is damaged
+    (unreadable, or its format or checksum differs: said through ``on_note``, and the run is played
+    again from its first game, which is deterministic); refuses a foreign one."""
     path = _checkpoint_path(d)
     if not path.exists():
         return None
     try:
         with np.load(path, allow_pickle=False) as z:
             arrays = {k: z[k] for k in z.files}
-    except (ValueError, OSError, EOFError, KeyError) as exc:
-        raise HydrotheoryError(f"{path}: unreadable checkpoint ({exc}); move it away to restart the run") from None
-    if str(arrays.pop("format", "")) != MMD_CHECKPOINT_FORMAT or str(arrays.pop("checksum", "")) != runs.array_checksum(arrays):
-        raise HydrotheoryError(f"{path}: not an intact MMD checkpoint (format or checksum); move it away to "
-                               "restart the run")
+        intact = (str(arrays.pop("format", "")) == MMD_CHECKPOINT_FORMAT
+                  and str(arrays.pop("checksum", "")) == runs.array_checksum(arrays))
+        problem = "" if intact else "not an intact MMD checkpoint (format or checksum)"
+    except (ValueError, OSError, EOFError, KeyError, zipfile.BadZipFile) as exc:
+        problem = f"unreadable checkpoint ({type(exc).__name__}: {exc})"
+    if problem:
+        if on_note is not None:
+            on_note(f"{path}: {problem}; training the run again from its first game")
+        return None
     want = {"params_digest": params.digest(), "mmd": repr(cfg.as_dict()), "seed": plan["seed"], "run": plan["run"]}
     for key, value in want.items():
         got = str(arrays[key]) if key in ("params_digest", "mmd") else arrays[key].item()
@@ -350,11 +357,11 @@ def train_mmd_run(params: Params, out_dir, cfg: MmdConfig, *, run: int = 0, seed
         manifest = read_mmd_manifest(d)
         _check_resumable(manifest, params, cfg, plan, d)
     elif d.exists() and any(p.name != "run.lock" and not p.name.endswith(".tmp") for p in d.iterdir()):
-        raise HydrotheoryError(f"{d}: folder exists, is not empty and has no manifest; refusing to write into it")
+        raise runs.ManifestDamaged(f"{d}: folder exists, is not empty and has no manifest; refusing to write into it")
     d.mkdir(exist_ok=True)
     with runs.RunLock(d):
         runs.remove_stale(d)
-        got = _read_checkpoint(d, params, cfg, plan) if manifest is not None else None
+        got = _read_checkpoint(d, params, cfg, plan, on_note) if manifest is not None else None
         if manifest is None:
             manifest = _new_manifest(params, cfg, plan)
         else:

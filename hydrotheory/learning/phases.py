@@ -79,7 +79,7 @@ def _start_or_resume(params: Params, d: Path, plan: RunPlan, resume: bool):
     if d.exists() and not d.is_dir():
         raise HydrotheoryError(f"{d}: exists and is not a folder")
     if d.exists() and not _only_leftovers(d):
-        raise HydrotheoryError(f"{d}: folder exists, is not empty and has no manifest; refusing to write into it")
+        raise runs.ManifestDamaged(f"{d}: folder exists, is not empty and has no manifest; refusing to write into it")
     return None
 
 

@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import json
 import re
+import sys
 import zipfile
 from dataclasses import dataclass
 from pathlib import Path
@@ -29,7 +30,7 @@ from hydrotheory.agents.policies import Policy, load_policy, save_policy
 from hydrotheory.analysis.tournament import (Population, baseline_members, phase_member, policy_digest,
                                              targeted_best_responses)
 from hydrotheory.core.errors import HydrotheoryError, PolicyFileError
-from hydrotheory.core.io import atomic_savez
+from hydrotheory.core.io import read_sealed_npz, sealed_savez
 from hydrotheory.core.params import Params
 from hydrotheory.core.seeding import child_seed
 from hydrotheory.learning.exploit import best_response
@@ -167,13 +168,24 @@ def _recorded(path: Path, key: str):
         return None
 
 
+def _say_damaged(path: Path, problem: str, redo: str) -> None:
+    print(f"[best responses] {path}: {problem}; {redo}", file=sys.stderr, flush=True)
+
+
 def _stored_policy(path: Path, identity: str, role: str) -> Policy | None:
-    """The policy stored at ``path`` if its recorded identity matches (else None: train again)."""
-    if _recorded(path, "identity") != identity:
+    """The policy stored at ``path`` if intact and its recorded identity matches (else None: train
+    again; a damaged file is said in one line)."""
+    arrays, problem = read_sealed_npz(path, unsealed_ok=True)
+    if arrays is None:
+        if problem != "missing":
+            _say_damaged(path, problem, "training it again")
+        return None
+    if "identity" not in arrays or str(arrays["identity"]) != identity:
         return None
     try:
         return load_policy(path, seat=role)
-    except PolicyFileError:
+    except PolicyFileError as exc:
+        _say_damaged(path, str(exc), "training it again")
         return None
 
 
@@ -225,12 +237,15 @@ def _save_response_games(store: ResponseStore, params, population: Population, r
     identity = json.dumps({"format": RESPONSE_FORMAT, "policy": _recorded(policy_file, "identity"),
                            "response": policy_digest(response), "games": store.games, "seed": seed}, sort_keys=True)
     path = Path(store.path) / f"{stem}_games.npz"
-    if _recorded(path, "identity") == identity:
+    arrays, problem = read_sealed_npz(path)
+    if arrays is not None and "identity" in arrays and str(arrays["identity"]) == identity:
         return
+    if problem not in (None, "missing"):
+        _say_damaged(path, problem, "playing its games again")
     pair = (target_policy, response) if role == "pursuer" else (response, target_policy)
     results = [play_episode(params, *pair, seed=seed, episode=k, trajectory=True) for k in range(store.games)]
     trajs = [np.asarray(r.trajectory, dtype=float) for r in results]
-    atomic_savez(path, format=np.array(RESPONSE_FORMAT), identity=np.array(identity), target=np.array(target),
+    sealed_savez(path, format=np.array(RESPONSE_FORMAT), identity=np.array(identity), target=np.array(target),
                  role=np.array(_other(role)), seed=np.array(seed), T=np.array([r.T for r in results], dtype=np.int64),
                  captured=np.array([r.captured for r in results], dtype=bool),
                  lengths=np.array([len(t) for t in trajs], dtype=np.int64),

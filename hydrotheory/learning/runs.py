@@ -74,7 +74,7 @@ from hydrotheory.core.stats import mean_sem
 
 __all__ = ["RUN_FORMAT", "CHECKPOINT_FORMAT", "EPISODE_COLUMNS", "ROLES", "role_of_phase", "RunPlan",
            "Checkpoint", "Trajectory", "RunData", "load_run", "load_runs", "run_dir", "phase_summary",
-           "RunState", "inspect_run", "CheckpointDamaged", "RunLock", "array_checksum"]
+           "RunState", "inspect_run", "CheckpointDamaged", "ManifestDamaged", "RunLock", "array_checksum"]
 
 RUN_FORMAT = "hydrotheory-run-v1"
 CHECKPOINT_FORMAT = "hydrotheory-checkpoint-v1"
@@ -187,7 +187,7 @@ def read_manifest(d) -> dict:
     except FileNotFoundError:
         raise HydrotheoryError(f"{path}: no manifest; not a training run directory") from None
     except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
-        raise HydrotheoryError(f"{path}: unreadable manifest ({exc})") from None
+        raise ManifestDamaged(f"{path}: unreadable manifest ({exc})") from None
     if not isinstance(manifest, dict) or manifest.get("format") != RUN_FORMAT:
         raise ForeignWorkError(f"{path}: not a hydrotheory run manifest (format != {RUN_FORMAT!r})")
     plan = manifest.get("plan")
@@ -205,7 +205,7 @@ def read_scheme_manifest(d, fmt: str, table: str, scheme: str) -> dict:
     try:
         manifest = json.loads(path.read_text())
     except (OSError, UnicodeDecodeError, ValueError) as exc:
-        raise HydrotheoryError(f"{path}: unreadable manifest ({exc})") from None
+        raise ManifestDamaged(f"{path}: unreadable manifest ({exc})") from None
     if not isinstance(manifest, dict) or manifest.get("format") != fmt or not isinstance(manifest.get(table), dict):
         raise ForeignWorkError(f"{path}: not {scheme} run manifest (format != {fmt!r})")
     return manifest
@@ -263,6 +263,11 @@ class Checkpoint:
         zero = {"xi": np.zeros((3, width)), "v": np.zeros(width), "w": np.zeros((3, width))}
         return cls(0, {r: {k: a.copy() for k, a in zero.items()} for r in ROLES}, np.zeros(0, np.int64),
                    np.zeros(0, bool), np.zeros(0, np.int64))
+
+
+class ManifestDamaged(HydrotheoryError):
+    """A run folder whose manifest is unreadable or missing while files of the run are there: the run
+    cannot be checked against its plan, so it is neither continued nor overwritten unasked."""
 
 
 class CheckpointDamaged(HydrotheoryError):

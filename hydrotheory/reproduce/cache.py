@@ -12,6 +12,7 @@ the wall time, when it finished and the size and SHA-256 of every file.
   said in one line and recomputed -- resumable work resumes (training repairs
   its runs), other work is computed afresh.
 * ``work.json`` with another spec (a collision or an edited file): recomputed.
+* ``work.json`` unreadable (truncated, not JSON): said in one line, then as without it.
 * folder without ``work.json`` (interrupted): resumed if the work is
   resumable, else computed afresh.
 
@@ -125,6 +126,8 @@ def cached(data_dir, name: str, spec: dict, compute, *, force=False, resumable=F
     path = data_dir / f"{name}-{work_key(spec)}"
     _clean_leftovers(data_dir, path)
     marker = _read_marker(path) if path.exists() else None
+    if marker is None and (path / MARKER).exists():
+        log(f"[{name}] {path / MARKER}: unreadable (damaged); recomputing")
     damaged = {}
     if marker is not None and not force:
         if marker.get("spec") == spec:

@@ -9,7 +9,8 @@ per task, in the spec's task order.
 Layout of ``out_dir``::
 
     spec.toml              the spec as given
-    tasks/<key>.json       one finished task: key, task, seed, parameters, result
+    tasks/<key>.json       one finished task: key, task, seed, parameters, result, sealed by its
+                           SHA-256 (a damaged record is computed again, with one line saying so)
     results.parquet        the table (rewritten at the end of every run)
 
 Fault tolerance: a result file is written atomically by the client as soon
@@ -27,11 +28,11 @@ and computes a task that several of them share (same key and seed) once.
 from __future__ import annotations
 
 import contextlib
-import json
 import logging
 import multiprocessing.forkserver
 import os
 import signal
+import sys
 import time
 from pathlib import Path
 
@@ -39,7 +40,8 @@ import pandas as pd
 
 from hydrotheory.core.batch import children_ignore_interrupts
 from hydrotheory.core.errors import HydrotheoryError, StorageError
-from hydrotheory.core.io import atomic_write_bytes, atomic_write_text, check_output_dir, remove_stale_temps, swap_dirs
+from hydrotheory.core.io import (atomic_write_bytes, atomic_write_text, check_output_dir, read_sealed_json, remove_stale_temps,
+                                 sealed_json_text, swap_dirs)
 from hydrotheory.sweep.guard import check_not_foreign, spec_difference, staging_folder
 from hydrotheory.sweep.spec import SweepSpec, Task, expand, load_spec
 from hydrotheory.sweep.tasks import run_task
@@ -64,16 +66,23 @@ def _record_path(out_dir: Path, task: Task) -> Path:
     return out_dir / "tasks" / f"{task.key}.json"
 
 
-def _read_record(out_dir: Path, task: Task) -> dict | None:
-    """The stored result of ``task``, or None if absent, unreadable or for another seed."""
-    try:
-        rec = json.loads(_record_path(out_dir, task).read_text())
-    except (OSError, json.JSONDecodeError, UnicodeDecodeError):
-        return None
-    if not isinstance(rec, dict) or not isinstance(rec.get("result"), dict):
-        return None            # valid JSON but not a record: recomputed like a damaged one
-    if rec.get("format") != RESULT_FORMAT or rec.get("key") != task.key or rec.get("seed") != task.seed:
-        return None
+def _note(message: str) -> None:
+    tqdm.write(message, file=sys.stderr)
+
+
+def _read_record(out_dir: Path, task: Task, note=None) -> dict | None:
+    """The stored result of ``task``, or None if absent, damaged (its SHA-256 seal; records from
+    before the seal are read as before), not a record, or for another seed; ``note`` hears one line
+    for each record found damaged or foreign (it is computed again)."""
+    path = _record_path(out_dir, task)
+    rec, problem = read_sealed_json(path, unsealed_ok=True)
+    if rec is not None and not isinstance(rec.get("result"), dict):
+        rec, problem = None, "not a task record"
+    elif rec is not None and (rec.get("format") != RESULT_FORMAT or rec.get("key") != task.key
+                              or rec.get("seed") != task.seed):
+        rec, problem = None, "the record of another task or seed"
+    if rec is None and problem != "missing" and note is not None:
+        note(f"[sweep] {path}: {problem}; computing the task again")
     return rec
 
 
@@ -81,7 +90,7 @@ def _write_record(out_dir: Path, task: Task, outcome: dict) -> dict:
     rec = {"format": RESULT_FORMAT, "key": task.key, "task": task.task, "replicate": task.replicate,
            "seed": task.seed, "args": task.args, "point": task.point, "params": task.params.to_dict(),
            "result": outcome["result"], "elapsed_s": outcome["elapsed_s"]}
-    atomic_write_text(_record_path(out_dir, task), json.dumps(rec, indent=1, sort_keys=True) + "\n")
+    atomic_write_text(_record_path(out_dir, task), sealed_json_text(rec, indent=1, sort_keys=True))
     return rec
 
 
@@ -225,7 +234,7 @@ def check_out(out_dir: Path) -> None:
 
 def _stored(out_dir: Path, tasks: list[Task]) -> dict:
     """{(key, seed): record} of the tasks already finished under ``out_dir`` (reads only)."""
-    return {(t.key, t.seed): rec for t in tasks if (rec := _read_record(out_dir, t)) is not None}
+    return {(t.key, t.seed): rec for t in tasks if (rec := _read_record(out_dir, t, _note)) is not None}
 
 
 def _prepare(spec: SweepSpec, out_dir: Path) -> None:
