@@ -7,6 +7,7 @@ import pytest
 from hydrotheory.analysis import cue_control as cc
 from hydrotheory.analysis import strategies as st
 from hydrotheory.core.errors import HydrotheoryError
+from hydrotheory.core.params import Params
 from hydrotheory.sim.game import play_episode, play_episodes
 from hydrotheory.physics.geometry import bearing_angle
 from hydrotheory.agents.policies import random_policy
@@ -100,3 +101,27 @@ def test_refusals(params):
         cc.cue_policy(params, beta=0.0)
     with pytest.raises(HydrotheoryError, match="offset"):
         cc.cue_policy(params, offset=float("nan"))
+
+
+def test_cue_is_a_policy_kind_of_the_command_line(tmp_path, capsys):
+    """``cue`` wherever a pursuer's policy is read: simulate plays the same games as cue_policy,
+    and an evader seat or a call without the game's parameters is refused in one line."""
+    from hydrotheory import cli
+    from hydrotheory.agents.policies import parse_policy
+    from hydrotheory.core.errors import PolicyFileError
+    params = Params().with_overrides(["evader.D=-0.02"])            # a puller: gamma* = 0
+    assert np.array_equal(parse_policy("cue", "pursuer", params=params).xi, cc.cue_policy(params).xi)
+    assert not np.array_equal(parse_policy("cue", "pursuer", params=params).xi, cc.cue_policy(Params()).xi)
+    for seat, p in (("evader", params), ("pursuer", None)):
+        with pytest.raises(PolicyFileError):
+            parse_policy("cue", seat, params=p)
+    out = tmp_path / "games.csv"
+    assert cli.main(["simulate", "--pursuer", "cue", "--evader", "random", "--episodes", "6", "--seed", "4",
+                     "--set", "evader.D=-0.02", "--out", str(out), "--workers", "1"]) == 0
+    T_cli = np.loadtxt(out, delimiter=",", skiprows=1, usecols=2)
+    T_ref, _ = play_episodes(params, cc.cue_policy(params), random_policy(), 6, seed=4)
+    np.testing.assert_array_equal(T_cli, T_ref)
+    capsys.readouterr()
+    assert cli.main(["simulate", "--pursuer", "random", "--evader", "cue", "--episodes", "2"]) != 0
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "pursuer" in err[0]

@@ -37,6 +37,7 @@ from pathlib import Path
 import numpy as np
 
 from hydrotheory.agents.controllers import GAMMA, LAW_CONSTRAINT, strategy_gamma
+from hydrotheory.agents.cue import cue_weights
 from hydrotheory.core.jit import leaf_jit
 from hydrotheory.core.errors import PolicyFileError
 from hydrotheory.core.params import FEATURE_SETS
@@ -53,7 +54,7 @@ _ACTION_CODES = {"0": 0, "+": 1, "-": 2}
 
 __all__ = ["Policy", "RANDOM", "STRAIGHT", "SEQUENCE", "SOFTMAX", "PURE_PURSUIT", "N_ACTIONS",
            "random_policy", "straight_policy", "sequence_policy", "softmax_policy", "real_array",
-           "pure_pursuit_policy", "controller_policy", "CONTROLLER", "NO_ACTION", "parse_policy", "save_policy", "load_policy",
+           "pure_pursuit_policy", "cue_policy", "controller_policy", "CONTROLLER", "NO_ACTION", "parse_policy", "save_policy", "load_policy",
            "check_seat", "MAX_WEIGHT", "MAX_PERSISTENCY", "FEATURE_WIDTHS",
            "choose_action", "softmax_probs", "needs_features"]
 
@@ -122,6 +123,13 @@ def softmax_policy(xi) -> Policy:
     return Policy(SOFTMAX, xi=xi, name="softmax-linear")
 
 
+def cue_policy(params, band: float = 0.43, beta: float = 50.0, offset: float = 0.0) -> Policy:
+    """The cue-only mirroring/tailgating pursuer (Appendix C, :mod:`hydrotheory.agents.cue`): a
+    softmax-linear policy on sin gamma, cos gamma and the constant, for the evader of ``params``."""
+    name = f"cue:b={band:g},beta={beta:g}" + (f",offset={offset:.3g}" if offset else "")
+    return Policy(SOFTMAX, xi=softmax_policy(cue_weights(params, band, beta, offset)).xi, name=name)
+
+
 def controller_policy(law: int, Gammas, name: str = "controller") -> Policy:
     """A full-information controller: heading law ``law`` with Gamma per decision (last repeated)."""
     arr = np.ascontiguousarray(Gammas, dtype=np.float64).reshape(1, -1)
@@ -137,13 +145,20 @@ def pure_pursuit_policy(n_p: int) -> Policy:
     return Policy(PURE_PURSUIT, N_p=int(n_p), name=f"pure-pursuit:{n_p}")
 
 
-def parse_policy(spec: str, seat: str | None = None, allow_swap: bool = False) -> Policy:
+def parse_policy(spec: str, seat: str | None = None, allow_swap: bool = False, params=None) -> Policy:
     """Policy from a command-line KIND: random, straight, actions:SEQ, pure-pursuit:N_P, mirroring,
     tailgating (the full-information controllers of Appendix C, heading law of the constraint),
-    FILE.npz.
+    cue (the pursuer that holds them from the strain cue alone, :func:`cue_policy`: it needs the
+    game's ``params``), FILE.npz.
 
     ``seat`` and ``allow_swap`` go to :func:`load_policy` for a file.
     """
+    if spec == "cue":
+        if seat == "evader":
+            raise PolicyFileError("cue is a pursuer's law (it holds the evader's strain cue); give it to the pursuer")
+        if params is None:
+            raise PolicyFileError("the cue pursuer needs the game's parameters (the sign of the evader's dipole)")
+        return cue_policy(params)
     if spec in GAMMA:
         return controller_policy(LAW_CONSTRAINT, [strategy_gamma(spec)], name=spec)
     if spec == "random":
@@ -168,8 +183,8 @@ def parse_policy(spec: str, seat: str | None = None, allow_swap: bool = False) -
     if spec.endswith(".npz"):
         return load_policy(spec, seat, allow_swap)
     raise PolicyFileError(
-        f"unknown policy {spec!r}; use random, straight, actions:SEQ, pure-pursuit:N_P, mirroring, tailgating "
-        "or a .npz file")
+        f"unknown policy {spec!r}; use random, straight, actions:SEQ, pure-pursuit:N_P, mirroring, tailgating, "
+        "cue or a .npz file")
 
 
 def save_policy(path, xi, **extra) -> dict:

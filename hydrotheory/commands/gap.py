@@ -15,18 +15,18 @@ from hydrotheory.core.io import atomic_write_text
 from hydrotheory.learning.gap import duality_gap
 
 
-def _side(spec: str, role: str, allow_swap: bool):
+def _side(spec: str, role: str, allow_swap: bool, params):
     if spec.endswith(".json"):
         return load_mixture(spec, role, allow_swap)
-    return parse_policy(spec, role, allow_swap)
+    return parse_policy(spec, role, allow_swap, params)
 
 
 def run(args: argparse.Namespace) -> int:
     params = params_from_args(args)
     if args.json:
         check_output_file(args.json, "--json")
-    pursuer = _side(args.pursuer, "pursuer", args.allow_role_swap)
-    evader = _side(args.evader, "evader", args.allow_role_swap)
+    pursuer = _side(args.pursuer, "pursuer", args.allow_role_swap, params)
+    evader = _side(args.evader, "evader", args.allow_role_swap, params)
     g = duality_gap(params, pursuer, evader, episodes=args.episodes, eval_episodes=args.eval_episodes,
                     seed=args.seed, progress=True)
     kind = lambda s: "mixture" if isinstance(s, Mixture) else "policy"  # noqa: E731

@@ -66,8 +66,8 @@ def _check(args, params):
 def run(args: argparse.Namespace) -> int:
     params = params_from_args(args)
     init = _check(args, params)
-    pursuer = parse_policy(args.pursuer, "pursuer", args.allow_role_swap)
-    evader = parse_policy(args.evader, "evader", args.allow_role_swap)
+    pursuer = parse_policy(args.pursuer, "pursuer", args.allow_role_swap, params)
+    evader = parse_policy(args.evader, "evader", args.allow_role_swap, params)
     if init is not None:
         return _one_game(params, pursuer, evader, init, args)
     return _many_games(params, pursuer, evader, args)

@@ -12,7 +12,7 @@ def register(sub):
                     "actor-critic, from the uniform policy), evaluate both on fresh games and print "
                     "G = max_e V(P, e) - min_p V(p, E) with V = <T>/Tmax, and the bracket of the game value. "
                     "G is a lower bound that grows with --episodes. Each side is a policy .npz, a baseline "
-                    "KIND (random, straight, actions:SEQ, pure-pursuit:N_P, mirroring, tailgating) or a mixture .json.")
+                    "KIND (random, straight, actions:SEQ, pure-pursuit:N_P, mirroring, tailgating, cue) or a mixture .json.")
     p.add_argument("pursuer", metavar="PURSUER", help="the pursuer's side (a policy, KIND or mixture)")
     p.add_argument("evader", metavar="EVADER", help="the evader's side (a policy, KIND or mixture)")
     p.add_argument("--episodes", type=int, default=10000, metavar="N", help="training games of each best response (default 10000)")

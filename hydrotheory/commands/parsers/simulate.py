@@ -11,7 +11,8 @@ def register(sub):
         "simulate", help="play games between two policies",
         description="Play one game (--init) or many (--episodes). KIND is random, straight, "
                     "actions:SEQ (comma-separated 0,+,-; last repeated), pure-pursuit:N_P, mirroring or tailgating (the "
-                    "full-information controllers of Appendix C), or a policy .npz file.")
+                    "full-information controllers of Appendix C), cue (a pursuer holding them from the strain cue "
+                    "alone), or a policy .npz file.")
     p.add_argument("--pursuer", required=True, metavar="KIND", help="the pursuer's policy (a KIND above)")
     p.add_argument("--evader", required=True, metavar="KIND", help="the evader's policy (a KIND above)")
     p.add_argument("--init", metavar="XP,YP,THETA_P,XE,YE,THETA_E",
