@@ -1,5 +1,8 @@
 """The compiled-kernel cache follows the kernels' sources, and only them (hydrotheory.core.jit)."""
+import os
+
 import numba
+import pytest
 
 from hydrotheory.core import jit as _jit
 
@@ -61,3 +64,28 @@ def test_an_edit_outside_the_kernels_keeps_the_cache_and_one_inside_starts_a_new
     assert key(dict(_PACKAGE_FILES, **{"commands/cmd.py": "Z = 3\n"}), "command") == one
     assert key(dict(_PACKAGE_FILES, **{"core/params.py": "RC = 2\n"}), "params") != one
     assert key(dict(_PACKAGE_FILES, **{"physics/consts.py": "X = 2\n"}), "consts") != one
+
+
+def test_is_cached_reads_the_index_numba_names_after_module_and_function(tmp_path, monkeypatch):
+    from hydrotheory.sim.recognisers import episode_labels, run_spans
+    monkeypatch.setattr(numba.config, "CACHE_DIR", str(tmp_path))
+    assert not _jit.is_cached(episode_labels)
+    (tmp_path / "sim_0a1b").mkdir()
+    (tmp_path / "sim_0a1b" / "recognisers.episode_labels-372.py311.nbi").write_bytes(b"")
+    assert _jit.is_cached(episode_labels) and not _jit.is_cached(run_spans)
+
+
+@pytest.mark.slow
+def test_a_first_run_compiles_the_labels_aside_into_the_cache_the_game_reads(tmp_path):
+    """In an empty cache: labels_aside starts a process, which leaves the labels' index where
+    is_cached finds it; then labels_aside starts nothing."""
+    import subprocess
+    import sys
+    code = ("from hydrotheory.commands.warm import labels_aside; p = labels_aside(); "
+            "print(p is not None, p.wait() if p else -1); q = labels_aside(); print(q is None)")
+    out = subprocess.run([sys.executable, "-c", code], env=dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path)),
+                         capture_output=True, text=True, check=True).stdout.split()
+    if len(os.sched_getaffinity(0)) < 2:
+        pytest.skip("one core: nothing is compiled aside")
+    assert out == ["True", "0", "True"]
+    assert list(tmp_path.glob("*/recognisers.episode_labels-*.nbi"))

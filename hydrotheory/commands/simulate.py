@@ -14,6 +14,7 @@ import pandas as pd
 
 from hydrotheory.agents.policies import parse_policy
 from hydrotheory.commands._common import check_output_file, default_workers, params_from_args
+from hydrotheory.commands.warm import labels_aside
 from hydrotheory.core.errors import HydrotheoryError
 from hydrotheory.core.io import atomic_write_text
 from hydrotheory.core.stats import mean_sem
@@ -70,7 +71,14 @@ def run(args: argparse.Namespace) -> int:
     evader = parse_policy(args.evader, "evader", args.allow_role_swap, params)
     if init is not None:
         return _one_game(params, pursuer, evader, init, args)
-    return _many_games(params, pursuer, evader, args)
+    g = params.game
+    aside = labels_aside() if g.n_pursuers == g.n_evaders == 1 else None   # a first run: the pair's
+    try:                                                                   # labels compile beside the game
+        return _many_games(params, pursuer, evader, args)
+    finally:
+        if aside is not None:
+            aside.terminate()
+            aside.wait()
 
 
 def _one_game(params, pursuer, evader, init, args) -> int:

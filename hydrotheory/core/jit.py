@@ -105,6 +105,14 @@ def _package_cache_dir() -> None:
 
 
 _package_cache_dir()
+
+
+def is_cached(dispatcher) -> bool:
+    """Whether numba's on-disk cache holds a compiled version of ``dispatcher`` (any signature):
+    its index file, named by numba after the module and the function, in the cache folder."""
+    func = dispatcher.py_func
+    name = f"{func.__module__.rsplit('.', 1)[-1]}.{func.__qualname__}-*.nbi"
+    return any(Path(numba.config.CACHE_DIR or ".").glob(f"*/{name}")) if numba.config.CACHE_DIR else False
 #: ``error_model="numpy"``: a float division by zero gives inf or nan as in numpy instead of raising.
 #: With Python's error model every call between compiled functions carries the exception
 #: machinery, which costs more than the dipole formula itself (``benchmarks/throughput.py``).
