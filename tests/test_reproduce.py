@@ -136,7 +136,8 @@ def test_readme_reports_the_numbers_of_the_data(first):
 
     tmp, _, ctx, _ = first
     text = (tmp / "out" / "README.md").read_text()
-    assert "meta-game value <T>/Tmax = **" in text and "| br:tailgating | evader | tailgating |" in text
+    # escaped: GitHub would read <T> as an HTML tag
+    assert "meta-game value \\<T>/Tmax = **" in text and "| br:tailgating | evader | tailgating |" in text
     scan = pd.read_csv(ctx.work["scan"].path / "pure_pursuit_scan.csv")
     best = scan.loc[scan["mean_T_over_Tmax"].idxmin()]
     assert f"{best['mean_T_over_Tmax']:.3f}" in text and f"N_p = {int(best['N_p'])}" in text
