@@ -122,13 +122,14 @@ def _outside_code(text: str) -> str:
 def test_readmes_escape_angle_bracket_quantities():
     """Outside code, no ``<`` of the project's own Markdown opens what a renderer reads as an HTML tag
     (``<T>/Tmax`` would show as ``/Tmax``)."""
-    for path in [README, ROOT / "notebooks" / "README.md", *sorted((ROOT / "docs").glob("*.md"))]:
+    generated = sorted((ROOT / "paper_figures").rglob("*.md"))          # the READMEs the pipeline writes
+    for path in [README, ROOT / "notebooks" / "README.md", *sorted((ROOT / "docs").glob("*.md")), *generated]:
         bare = re.findall(r"(?<!\\)<[A-Za-z/!?][^>\n]*>?", _outside_code(path.read_text()))
         assert not bare, f"{path.name}: {bare[:3]}"
 
 
 def test_markdown_escape_escapes_tags_once_and_leaves_code_alone():
-    from hydrotheory.reproduce.study_tables import markdown_escape
+    from hydrotheory.core.markdown import markdown_escape
 
     text = "best <T>/Tmax, a < b, `x <T> y`, <br> and \\<T>"
     once = markdown_escape(text)

@@ -29,7 +29,7 @@ from docutils.statemachine import StringList
 from sphinx.util.docutils import SphinxDirective
 from sphinx.util.nodes import nested_parse_with_titles
 
-from hydrotheory.reproduce.study_tables import markdown_escape
+from hydrotheory.core.markdown import markdown_escape
 
 #: Appended (hidden) to the landing page, so that README.md itself stays plain GitHub Markdown.
 TOCTREE = """
@@ -153,7 +153,7 @@ _KEEP = re.compile(r"(```.*?```|`+[^`\n]*`+|\$\$.*?\$\$|\$[^$\n]+\$)", re.S)
 
 
 def escape_markdown(text: str) -> str:
-    """``text`` with :func:`hydrotheory.reproduce.study_tables.markdown_escape` applied outside
+    """``text`` with :func:`hydrotheory.core.markdown.markdown_escape` applied outside
     code and math (idempotent)."""
     parts = _KEEP.split(text)
     return "".join(p if i % 2 else markdown_escape(p) for i, p in enumerate(parts))

@@ -37,7 +37,8 @@ from hydrotheory.figures.census import census_bars, crossplay_heatmap, training_
 from hydrotheory.figures.movie import paper_movies
 from hydrotheory.reproduce.studies import (arena_game_label, figure_groups, full_size_command, load_arena_game,
                                            spec_title, study_figure, study_kind, task_seconds)
-from hydrotheory.reproduce.study_tables import markdown_escape, spec_size, study_tables
+from hydrotheory.core.markdown import markdown_escape
+from hydrotheory.reproduce.study_tables import spec_size, study_tables
 from hydrotheory.figures.schemes import schemes_figure
 from hydrotheory.figures.bands import CONFIDENCE, RESAMPLES
 from hydrotheory.figures.fig2_coevolution import fig2a_bands

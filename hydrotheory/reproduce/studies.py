@@ -57,6 +57,7 @@ import pandas as pd
 from hydrotheory.agents.policies import random_policy
 from hydrotheory.core.errors import HydrotheoryError
 from hydrotheory.core.io import atomic_savez, atomic_write_text, swap_dirs
+from hydrotheory.core.markdown import markdown_escape
 from hydrotheory.core.params import Params
 from hydrotheory.core.seeding import child_seed
 from hydrotheory.figures import style
@@ -282,7 +283,7 @@ def run_full_study(name: str, out_dir, workers: int = 1, progress: bool = True,
                 "cpu_s": None if cpu.seconds is None else round(cpu.seconds, 1), "git": git,
                 **({"arena_game": drawn["info"]} if drawn else {})}
     atomic_write_text(out_dir / "manifest.json", json.dumps(manifest, indent=2) + "\n")
-    atomic_write_text(out_dir / "README.md", study_readme(spec, table, manifest))
+    atomic_write_text(out_dir / "README.md", markdown_escape(study_readme(spec, table, manifest)))
     return manifest
 
 

@@ -14,18 +14,18 @@ for each of the paper's three claims a verdict computed from the table.
 from __future__ import annotations
 
 import math
-import re
 from typing import NamedTuple
 
 import pandas as pd
 
+from hydrotheory.core.markdown import markdown_escape
 from hydrotheory.core.params import FEATURE_SETS, Params
 from hydrotheory.figures.ablation import LEARNED, RANDOM, SET_COLUMN, ablation_summary, set_order
 from hydrotheory.figures.arena import arena_summary
 from hydrotheory.figures.collective import SERIES, collective_summary
 from hydrotheory.figures.supplementary import study_summary
 
-__all__ = ["study_tables", "markdown_escape", "spec_size", "TEAM_AXES", "Verdict", "ablation_verdicts", "larger_sets", "ABLATION_SETS",
+__all__ = ["study_tables", "spec_size", "TEAM_AXES", "Verdict", "ablation_verdicts", "larger_sets", "ABLATION_SETS",
            "SIGNIFICANCE", "flow_verdicts"]
 
 #: Team study kind -> the team size it varies.
@@ -107,17 +107,6 @@ def _team_rows(tasks):
 def _tasks(table):
     known = [t for t, *_ in SERIES if t in set(table["task"])]
     return known + sorted(set(table["task"]) - set(known))
-
-
-#: A ``<`` that Markdown would read as the start of an HTML tag (``<T>`` would vanish from the page).
-_TAG_START = re.compile(r"(?<!\\)<(?=[A-Za-z/!?])")
-
-
-def markdown_escape(text: str) -> str:
-    """``text`` with every ``<`` that could open an HTML tag backslash-escaped outside code spans,
-    so that ``<T>/Tmax`` shows as written on GitHub and in the docs (idempotent)."""
-    parts = re.split(r"(`+[^`]*`+)", text)
-    return "".join(part if part.startswith("`") else _TAG_START.sub(r"\\<", part) for part in parts)
 
 
 def study_tables(kind: str, table: pd.DataFrame) -> list[str]:
