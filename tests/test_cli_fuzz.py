@@ -50,7 +50,7 @@ BASES = {  # one cheap valid command line each; {s}: shared inputs, {o}: the dra
     "sweep": ("{s}/tiny.toml", "--out", "{o}/sw", "--dry-run"),
     "exploit": ("pure-pursuit:5", "--episodes", "2", "--eval-episodes", "2", "--last", "2", "--workers", "1", *Q,
                 "--json", "{o}/x.json"),
-    "tournament": ("--runs", "{s}/run", "--episodes", "2", "--workers", "1", "--baselines", "straight",
+    "tournament": ("--run-dirs", "{s}/run", "--episodes", "2", "--workers", "1", "--baselines", "straight",
                    "--out", "{o}/tour"),
     "gap": ("straight", "random", "--episodes", "2", "--eval-episodes", "2", *Q, "--json", "{o}/g.json"),
     "movie": ("{s}/traj.csv", "--frames", "2", "--out", "{o}/m.gif"),

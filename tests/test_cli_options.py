@@ -115,3 +115,29 @@ def test_simulate_plays_a_controller_pursuer(kind, tmp_path):
     assert cli.main(["simulate", "--pursuer", kind, "--evader", "random", "--episodes", "2", "--seed", "1",
                      "--set", "game.Tmax_over_T0=2", "--workers", "1", "--out", str(out)]) == 0
     assert len(out.read_text().splitlines()) == 3
+
+
+@pytest.mark.parametrize("argv, made", [
+    (["simulate", "--pursuer", "random", "--evader", "random", "--episodes", "2", "--out", "{d}/games.csv"], "games.csv"),
+    (["simulate", "--pursuer", "random", "--evader", "random", "--init", "0,0,0,0.5,0,1",
+      "--trajectory", "{d}/traj.csv"], "traj.csv"),
+    (["baseline", "--np", "1", "--episodes", "2", "--out", "{d}/scan"], "scan"),
+    (["train", "--runs", "1", "--phases", "1", "--episodes-per-phase", "2", "--workers", "1", "--out", "{d}/runs"],
+     "runs"),
+    (["verify", "--json", "{d}/audit.json"], "audit.json"),
+])
+def test_every_output_location_is_created_with_its_missing_parents(argv, made, tmp_path):
+    """--out (and --trajectory, --json) may name a folder that does not exist yet, parents included;
+    a refused command still creates nothing."""
+    from hydrotheory import cli
+    d = tmp_path / "a" / "b"
+    assert cli.main([a.format(d=d) for a in argv]) == 0
+    assert (d / made).exists()
+
+
+def test_a_refused_command_creates_no_parent_folder(tmp_path, capsys):
+    from hydrotheory import cli
+    d = tmp_path / "a" / "b"
+    assert cli.main(["simulate", "--pursuer", "nonsense", "--evader", "random", "--episodes", "2",
+                     "--out", str(d / "games.csv")]) != 0
+    assert not (tmp_path / "a").exists()

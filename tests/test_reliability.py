@@ -86,7 +86,7 @@ CASES = [
                                      "--out", "{c}/o.csv"), "folder"),
     Case("simulate", "role", ("--pursuer", E2, "--evader", "random", "--episodes", "2", *QUICK,
                               "--out", "{c}/o.csv"), "--allow-role-swap"),
-    Case("simulate", "output", (*SIM, "--out", "{c}/no/such/o.csv"), "does not exist"),
+    Case("simulate", "output", (*SIM, "--out", "{s}/binary.toml/no/o.csv"), "not a writable folder"),
     Case("simulate", "output", (*SIM, "--out", "{c}/dir"), "is a folder", setup="dir"),
     Case("simulate", "output", (*SIM, "--out", "{s}/readonly/o.csv"), "not writable", needs="readonly"),
     Case("simulate", "output", ("--pursuer", "random", "--evader", "random", "--init", "0,0,0,1,0,0", *QUICK,
@@ -112,7 +112,7 @@ CASES = [
     Case("train", "manifest", ("--out", "{c}/run", "--resume"), "'plan'", setup="run_without_plan"),
     Case("train", "manifest", ("--out", "{c}/run", "--resume", "--phases", "1"), "phases", setup="run"),
     Case("train", "manifest", ("--out", "{c}/run", "--resume"), "checkpoint", setup="run_npy_checkpoint"),
-    Case("train", "output", (*TRAIN, "--out", "{c}/no/such/t"), "does not exist"),
+    Case("train", "output", (*TRAIN, "--out", "{s}/binary.toml/no/t"), "not a writable folder"),
     Case("train", "output", (*TRAIN, "--out", "{c}/file"), "not a folder", setup="file"),
     Case("train", "output", (*TRAIN, "--out", "{s}/readonly/t"), "writable", needs="readonly"),
     # -- reproduce -----------------------------------------------------------------------------
@@ -143,7 +143,7 @@ CASES = [
     Case("exploit", "role", ("pure-pursuit:5", *EXPL, "--opponent", P1), "--allow-role-swap"),
     Case("exploit", "manifest", (P1, *EXPL, "--run-dir", "{c}/run/run0"), "'plan'", setup="run_without_plan"),
     Case("exploit", "output", (P1, *EXPL, "--json", "{c}/dir"), "is a folder", setup="dir"),
-    Case("exploit", "output", (P1, *EXPL, "--json", "{c}/no/such/x.json"), "does not exist"),
+    Case("exploit", "output", (P1, *EXPL, "--json", "{s}/binary.toml/no/x.json"), "not a writable folder"),
     Case("exploit", "output", (P1, *EXPL, "--json", "{s}/readonly/x.json"), "writable", needs="readonly"),
     # -- verify --------------------------------------------------------------------------------
     Case("verify", "output", ("--equation", "(4)", "--json", "{c}/dir"), "is a folder", setup="dir"),

@@ -443,7 +443,7 @@ def run_tournament(population: Population, params, episodes: int, seed: int, out
     _check_population(population)
     out = Path(out)
     if plan is not None:
-        out.mkdir(exist_ok=True)
+        out.mkdir(parents=True, exist_ok=True)
         atomic_write_text(out / PLAN_FILE, json.dumps(plan, indent=1) + "\n")
     results = play_tournament(population, params, episodes, seed, workers=workers, store=out / "pairs",
                               progress=progress, on_note=on_note)

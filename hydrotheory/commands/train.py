@@ -239,7 +239,7 @@ def _train(args, out: Path) -> int:
         raise _occupied(args, out)
     if args.resume and not out.is_dir():
         raise HydrotheoryError(f"--resume: {str(out)!r} does not exist; nothing to resume")
-    out.mkdir(exist_ok=True)
+    out.mkdir(parents=True, exist_ok=True)
     for run_ in range(plan["runs"]):       # one after another (--workers applies to alternating runs)
         d = runs.run_dir(out, run_)
         if scheme == "mmd":

@@ -226,9 +226,10 @@ def _writable_folder(folder: Path) -> bool:
     return folder.is_dir() and os.access(folder, os.W_OK | os.X_OK)
 
 
-def check_output_file(path, what: str, *, parents: bool = False) -> None:
-    """Refuse an output file that cannot be written: a folder, a missing (unless ``parents``, which
-    are created) or read-only parent folder."""
+def check_output_file(path, what: str, *, parents: bool = True) -> None:
+    """Refuse an output file that cannot be written: a folder, a read-only parent folder, or (only
+    with ``parents=False``) a missing one.  Missing parents are created by the writers (every
+    command's outputs go through :func:`atomic_write_bytes`), so a refused command creates nothing."""
     p = Path(os.path.abspath(path))
     if p.is_dir():
         raise HydrotheoryError(f"{what} {str(path)!r} is a folder; give a file name")
@@ -241,8 +242,9 @@ def check_output_file(path, what: str, *, parents: bool = False) -> None:
         raise HydrotheoryError(f"{what} {str(path)!r}: folder {str(p.parent)!r} is not writable")
 
 
-def check_output_dir(path, what: str, *, parents: bool = False) -> None:
-    """Refuse an output folder that cannot be created or written (``parents``: missing parents are created)."""
+def check_output_dir(path, what: str, *, parents: bool = True) -> None:
+    """Refuse an output folder that cannot be created or written; missing parents are allowed
+    (created with the folder) unless ``parents=False``."""
     p = Path(os.path.abspath(path))
     if p.exists():
         if not p.is_dir():

@@ -32,7 +32,7 @@ import numpy as np
 from hydrotheory.learning import runs
 from hydrotheory.core.batch import children_ignore_interrupts, ignore_interrupts, stop_workers
 from hydrotheory.core.errors import HydrotheoryError
-from hydrotheory.core.io import atomic_write_bytes, bytes_record, file_record
+from hydrotheory.core.io import atomic_write_bytes, bytes_record, check_output_dir, file_record
 from hydrotheory.core.params import Params
 from hydrotheory.agents.policies import Policy
 from hydrotheory.learning.runs import RunPlan
@@ -326,8 +326,7 @@ def train_runs(params: Params, out_dir, *, runs_: int = 3, seed: int = 0, phases
     out = Path(out_dir)
     if isinstance(runs_, bool) or not isinstance(runs_, int) or runs_ < 1:
         raise HydrotheoryError(f"runs must be an integer >= 1, got {runs_!r}")
-    if not out.parent.is_dir():
-        raise HydrotheoryError(f"output folder {str(out.parent)!r} does not exist")
+    check_output_dir(out, "output folder")          # missing parents are created with it
     jobs = []
     for r in range(runs_):
         kw = dict(run=r, seed=seed, phases=phases, episodes_per_phase=episodes_per_phase, resume=resume, **options)
@@ -337,7 +336,7 @@ def train_runs(params: Params, out_dir, *, runs_: int = 3, seed: int = 0, phases
         jobs.append((params, runs.run_dir(out, r), kw))
     if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
         raise HydrotheoryError(f"workers must be an integer >= 1, got {workers!r}")
-    out.mkdir(exist_ok=True)
+    out.mkdir(parents=True, exist_ok=True)
     workers = max(1, min(workers or 4 * len(os.sched_getaffinity(0)), runs_))
     if workers == 1:
         for params_, d, kw in jobs:

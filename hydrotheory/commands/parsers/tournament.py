@@ -30,7 +30,7 @@ def register(sub):
     p.add_argument("--runs", nargs="+", action=RenamedOption, help=argparse.SUPPRESS)
     p.add_argument("--episodes", type=int, required=True, metavar="N", help="games per pair")
     p.add_argument("--seed", type=int, default=0, help="root seed of the games and best responses")
-    p.add_argument("--out", required=True, metavar="OUT", help="output folder (created; its parent must exist)")
+    p.add_argument("--out", required=True, metavar="OUT", help="output folder (created, with its missing parents)")
     p.add_argument("--workers", type=int, default=None, help="processes (default: all cores)")
     p.add_argument("--baselines", nargs="*", default=list(BASELINES), metavar="NAME",
                    help=f"baselines to add (default: {' '.join(BASELINES)}); none with an empty list")
@@ -66,12 +66,11 @@ def check(args) -> None:
         raise HydrotheoryError(f"--workers must be >= 1, got {args.workers}")
     if args.br_episodes < 1:
         raise HydrotheoryError(f"--br-episodes must be >= 1, got {args.br_episodes}")
-    parent = os.path.dirname(os.path.abspath(args.out))
-    if not os.path.isdir(parent):
-        raise HydrotheoryError(f"output folder's parent {parent!r} does not exist")
     if os.path.exists(args.out) and not os.path.isdir(args.out):
         raise HydrotheoryError(f"--out {args.out!r} exists and is not a folder")
-    where = args.out if os.path.isdir(args.out) else parent
-    if not os.access(where, os.W_OK | os.X_OK):          # before any game: nothing half written
-        raise HydrotheoryError(f"--out {args.out!r}: {where!r} is not writable")
+    where = os.path.abspath(args.out)          # the folder, or the nearest ancestor that exists
+    while not os.path.exists(where):
+        where = os.path.dirname(where)
+    if not os.path.isdir(where) or not os.access(where, os.W_OK | os.X_OK):   # before any game
+        raise HydrotheoryError(f"--out {args.out!r} cannot be created: {where!r} is not a writable folder")
     best_response_targets(args.targets)
