@@ -15,7 +15,7 @@ def register(sub):
     p.add_argument("--out", default="paper_figures", metavar="DIR", help="output folder (default: paper_figures)")
     p.add_argument("--data", default="data", metavar="DIR", help="cache of computed data (default: data)")
     p.add_argument("--quick", action="store_true", help="smaller scan and training (minutes, not the paper's sizes)")
-    p.add_argument("--force", action="store_true", help="recompute all data even if a matching cache exists")
+    p.add_argument("--force", action="store_true", help="recompute all data even if a matching cache exists; also replaces a finished --out of another plan or parameters (the old results stay until the new ones are complete)")
     p.add_argument("--seed", type=int, default=0, help="root seed of every step (default 0)")
     p.add_argument("--episodes-per-phase", type=int, metavar="M", help="override the training phase length")
     p.add_argument("--scan-episodes", type=int, metavar="N", help="override the games per scan point")
