@@ -178,3 +178,161 @@ def test_observations_stay_within_the_box():
         obs, *_ = env.step({a: 1 for a in env.agents})
         for a, o in obs.items():
             assert env.observation_space(a).contains(o)
+
+
+# --- render_mode="rgb_array": the swimmers over their flow -------------------------------------
+
+#: Pursuer and evader of different speeds and dipoles (the evader a puller), so the frame is not symmetric.
+UNEQUAL = Params().with_overrides(["pursuer.v=0.2", "pursuer.D=0.05", "evader.v=0.08", "evader.D=-0.02"])
+START = [0.1, -0.2, 0.3, 0.7, 0.25, 2.0]
+
+
+def _colour_at(frame, window, x, y):
+    from hydrotheory.sim.envs.render import to_pixel
+
+    r, c = to_pixel(window, x, y, frame.shape[1], frame.shape[0])
+    return frame[r, c].astype(int)
+
+
+def _is_red(rgb):
+    return rgb[0] > 150 and rgb[0] > rgb[1] + 80 and rgb[0] > rgb[2] + 80
+
+
+def _is_blue(rgb):
+    return rgb[2] > 150 and rgb[2] > rgb[0] + 80 and rgb[2] > rgb[1] + 40
+
+
+def _frame_of(start, params=UNEQUAL):
+    env = MicroswimmerEnv(params=params, render_mode="rgb_array")
+    env.reset(seed=0, options={"init": start})
+    return env.render(), env._renderer.window
+
+
+@pytest.mark.parametrize("overrides", [[], ["game.wall=plane"], ["arena.radius=1.6"]])
+def test_rgb_array_frame_is_an_image_and_passes_the_checker(overrides):
+    params = UNEQUAL.with_overrides(overrides)
+    env = MicroswimmerEnv(params=params, render_mode="rgb_array")
+    assert env.metadata["render_modes"] == ["rgb_array"] and env.metadata["render_fps"] > 0
+    start = [0.1, 0.3, 0.3, 0.7, 0.55, 2.0]
+    env.reset(seed=1, options={"init": start})
+    for _ in range(3):
+        env.step(1)
+    frame = env.render()
+    assert frame.shape == (480, 480, 3) and frame.dtype == np.uint8
+    assert len(np.unique(frame.reshape(-1, 3), axis=0)) > 50     # the flow shows, not a blank canvas
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        check_env(MicroswimmerEnv(params=params, render_mode="rgb_array"))
+
+
+def test_swimmers_are_drawn_where_their_positions_map_and_swap_with_them():
+    frame, window = _frame_of(START)
+    (xp, yp), (xe, ye) = (START[0], START[1]), (START[3], START[4])
+    assert window[0] < min(xp, xe) and max(xp, xe) < window[1] and window[2] < min(yp, ye) and max(yp, ye) < window[3]
+    assert _is_red(_colour_at(frame, window, xp, yp)) and _is_blue(_colour_at(frame, window, xe, ye))
+    swapped = START[3:] + START[:3]
+    frame2, window2 = _frame_of(swapped)
+    assert window2 == pytest.approx(window)     # the frame is centred on the pair, sized to its separation
+    assert _is_blue(_colour_at(frame2, window, xp, yp)) and _is_red(_colour_at(frame2, window, xe, ye))
+
+
+def test_the_frame_follows_the_pair():
+    """Translating the pair translates the frame with it: the image (flow included) barely changes;
+    a pair twice as far apart gets a frame twice as wide, the swimmers at the same pixels."""
+    frame, window = _frame_of(START)
+    shifted = [START[0] + 3.0, START[1] - 2.0, START[2], START[3] + 3.0, START[4] - 2.0, START[5]]
+    frame2, window2 = _frame_of(shifted)
+    assert window2 == pytest.approx((window[0] + 3.0, window[1] + 3.0, window[2] - 2.0, window[3] - 2.0))
+    assert np.mean(np.abs(frame.astype(int) - frame2.astype(int))) < 1.0
+    far = [START[0], START[1], START[2], 2 * START[3] - START[0], 2 * START[4] - START[1], START[5]]
+    frame3, window3 = _frame_of(far)
+    assert window3[1] - window3[0] == pytest.approx(2 * (window[1] - window[0]))
+    assert _is_red(_colour_at(frame3, window3, far[0], far[1])) and _is_blue(_colour_at(frame3, window3, far[3], far[4]))
+
+
+def test_frames_are_the_same_bytes_for_the_same_seed():
+    def frames(seed):
+        env = MicroswimmerEnv(opponent="pure-pursuit:20", role="evader", params=UNEQUAL, render_mode="rgb_array")
+        env.reset(seed=seed)
+        out = [env.render().tobytes()]
+        for a in _actions(seed, 6):
+            env.step(int(a))
+        return out + [env.render().tobytes()]
+
+    first = frames(3)
+    assert first == frames(3) and first[0] != first[1] and first != frames(4)
+
+
+def test_pettingzoo_renders_every_swimmer():
+    params = UNEQUAL.with_overrides(["game.n_pursuers=2"])
+    env = parallel_env(params, render_mode="rgb_array", n_pursuers=2, n_evaders=1)
+    assert env.metadata["render_modes"] == ["rgb_array"] and env.metadata["render_fps"] > 0
+    env.reset(seed=2)
+    for _ in range(4):
+        env.step({a: 2 for a in env.agents})
+    frame, window = env.render(), env._renderer.window
+    assert frame.shape == (480, 480, 3) and frame.dtype == np.uint8
+    st = env.pair.st
+    assert _is_red(_colour_at(frame, window, *st[0, :2])) and _is_red(_colour_at(frame, window, *st[1, :2]))
+    assert _is_blue(_colour_at(frame, window, *st[2, :2]))
+    again = parallel_env(params, render_mode="rgb_array", n_pursuers=2, n_evaders=1)
+    again.reset(seed=2)
+    for _ in range(4):
+        again.step({a: 2 for a in again.agents})
+    assert again.render().tobytes() == frame.tobytes()
+
+
+def test_pettingzoo_pair_frame_matches_the_gymnasium_frame():
+    env = parallel_env(UNEQUAL, render_mode="rgb_array")
+    env.reset(seed=0, options={"init": START})
+    frame, window = _frame_of(START)
+    assert env.render().tobytes() == frame.tobytes()
+
+
+def test_unknown_render_modes_are_refused_and_none_renders_nothing():
+    from hydrotheory.core.errors import HydrotheoryError
+
+    for make in (lambda m: MicroswimmerEnv(render_mode=m), lambda m: parallel_env(render_mode=m)):
+        with pytest.raises(HydrotheoryError, match=r"render_mode must be None or one of \['rgb_array'\], got 'human'") as e:
+            make("human")
+        assert "\n" not in str(e.value)
+        env = make(None)
+        env.reset(seed=0)
+        assert env.render() is None
+    with pytest.raises(HydrotheoryError, match="before reset"):
+        MicroswimmerEnv(render_mode="rgb_array").render()
+    frame = gym.make("hydrotheory/Pursuit-v0", render_mode="rgb_array")
+    frame.reset(seed=0)
+    assert frame.render().shape == (480, 480, 3)
+
+
+def test_environments_import_and_construct_without_matplotlib():
+    code = ("import sys; from hydrotheory.sim.envs import MicroswimmerEnv, parallel_env; "
+            "MicroswimmerEnv(render_mode='rgb_array').reset(seed=0); parallel_env(render_mode='rgb_array'); "
+            "assert 'matplotlib' not in sys.modules")
+    subprocess.run([sys.executable, "-c", code], check=True)
+
+
+def test_the_background_is_the_speed_of_the_superposed_dipole_flow():
+    """One live source: |u| = |D| |cos(2 phi - 2 theta)| / r (Eq. A5); two: the vector sum (Stokes
+    linearity), the second source's field written from the same formula."""
+    from hydrotheory.sim.envs.render import flow_speed
+    from hydrotheory.sim.envs.swimmers import Swimmers
+
+    sw = Swimmers(UNEQUAL)
+    st = np.array(START, dtype=float).reshape(2, 3)
+    window = (-1.0, 1.5, -1.2, 1.3)
+    xs, ys = np.linspace(window[0], window[1], 16), np.linspace(window[3], window[2], 16)
+    X, Y = np.meshgrid(xs, ys)
+
+    def dipole_u(i, Dk):
+        dx, dy = X - st[i, 0], Y - st[i, 1]
+        r, phi = np.hypot(dx, dy), np.arctan2(dy, dx)
+        amp = Dk / r * np.cos(2 * phi - 2 * st[i, 2])
+        return amp * np.cos(phi), amp * np.sin(phi)
+
+    one = flow_speed(st, np.array([1, 0]), sw.game.table, 0.0, window, n=16)
+    assert np.allclose(one, np.hypot(*dipole_u(0, UNEQUAL.pursuer.D)), rtol=1e-12, atol=0)
+    both = flow_speed(st, np.array([1, 1]), sw.game.table, 0.0, window, n=16)
+    (u0, v0), (u1, v1) = dipole_u(0, UNEQUAL.pursuer.D), dipole_u(1, UNEQUAL.evader.D)
+    assert np.allclose(both, np.hypot(u0 + u1, v0 + v1), rtol=1e-12, atol=0)

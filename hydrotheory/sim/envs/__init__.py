@@ -7,7 +7,8 @@
   ``hydrotheory/Pursuit-v0`` and ``hydrotheory/Evasion-v0``.
 
 Both step the game with the package's compiled kernels
-(:mod:`hydrotheory.sim.envs.swimmers`).  Nothing in the core imports this
+(:mod:`hydrotheory.sim.envs.swimmers`); ``render_mode="rgb_array"`` draws frames of the
+swimmers over their flow (:mod:`hydrotheory.sim.envs.render`, matplotlib imported only then).  Nothing in the core imports this
 package; PettingZoo and Gymnasium are imported only when an environment is
 asked for.
 """

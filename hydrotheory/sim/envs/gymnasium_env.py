@@ -20,6 +20,9 @@ Seeding: ``reset(seed=s)`` starts episode 0 of root seed ``s``; each later
 ``options={"init": [x_p, y_p, theta_p, x_e, y_e, theta_e]}`` replaces the
 random start; other option keys are ignored.
 
+``render_mode="rgb_array"``: ``render()`` returns the (H, W, 3) uint8 frame of the swimmers over
+the speed of their flow (:mod:`hydrotheory.sim.envs.render`).
+
 Registered as ``hydrotheory/Pursuit-v0`` and ``hydrotheory/Evasion-v0``.
 """
 from __future__ import annotations
@@ -28,6 +31,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
+from hydrotheory.sim.envs.render import RENDER_FPS, RENDER_MODES, SwimmerRenderer, check_render_mode
 from hydrotheory.sim.envs.swimmers import REWARD, SwimmerPair
 from hydrotheory.core.errors import HydrotheoryError
 from hydrotheory.sim.game import episode_rng
@@ -63,19 +67,18 @@ def as_policy(opponent) -> Policy:
 
 
 class MicroswimmerEnv(gym.Env):
-    metadata = {"render_modes": []}
+    metadata = {"render_modes": list(RENDER_MODES), "render_fps": RENDER_FPS}
 
     def __init__(self, role: str = "pursuer", opponent=None, params: Params | None = None, render_mode=None):
         if role not in REWARD:
             raise HydrotheoryError(f"role must be 'pursuer' or 'evader', got {role!r}")
-        if render_mode is not None:
-            raise HydrotheoryError("MicroswimmerEnv has no render modes; use hydrotheory.figures for trajectories")
+        self.render_mode = check_render_mode(render_mode)
         self.role = role
         self.other = "evader" if role == "pursuer" else "pursuer"
         self.opponent = as_policy(opponent)
         seats = [random_policy(), self.opponent] if role == "pursuer" else [self.opponent, random_policy()]
         self.pair = SwimmerPair(params, policies=seats)       # a controller opponent keeps its heading law
-        self.render_mode = None
+        self._renderer = SwimmerRenderer.of(self.pair, render_mode)
         low, high = self.pair.observation_bounds(role)
         self.observation_space = spaces.Box(low, high, dtype=np.float64)
         self.action_space = spaces.Discrete(3)
@@ -85,6 +88,8 @@ class MicroswimmerEnv(gym.Env):
         super().reset(seed=seed)
         self._np_random = self._streams.next(seed)
         self.pair.reset(self._np_random, init=(options or {}).get("init"))
+        if self._renderer is not None:
+            self._renderer.reset(self.pair.st)
         return self.pair.observation(self.role), self.pair.info()
 
     def step(self, action):
@@ -98,4 +103,15 @@ class MicroswimmerEnv(gym.Env):
             a_p = self.pair.policy_action("pursuer", self.opponent)
             a_e = int(action)
         captured, truncated = self.pair.step(a_p, a_e)
+        if self._renderer is not None:
+            self._renderer.record(self.pair.st)
         return self.pair.observation(self.role), REWARD[self.role], captured, truncated, self.pair.info()
+
+    def render(self):
+        """With ``render_mode="rgb_array"``: the (H, W, 3) uint8 frame of the swimmers over their flow
+        (:mod:`hydrotheory.sim.envs.render`); None without a render mode."""
+        if self._renderer is None:
+            return None
+        if self.pair.rng is None:
+            raise HydrotheoryError("render() before reset(); call reset() first")
+        return self._renderer.frame_of(self.pair)

@@ -15,6 +15,8 @@ Seeding as in :class:`hydrotheory.sim.envs.gymnasium_env.MicroswimmerEnv`:
 episode (``hydrotheory.sim.game.episode_rng(s, k)``).  With both agents' actions
 given from outside the stream is used only by rotational noise.
 ``options={"init": [...]}`` sets the start state; other keys are ignored.
+``render_mode="rgb_array"``: ``render()`` returns the frame of every swimmer over the speed of the
+superposed flow (:mod:`hydrotheory.sim.envs.render`).
 """
 from __future__ import annotations
 
@@ -25,6 +27,7 @@ from gymnasium import spaces
 from pettingzoo import ParallelEnv
 
 from hydrotheory.sim.envs.gymnasium_env import EpisodeStreams
+from hydrotheory.sim.envs.render import RENDER_FPS, RENDER_MODES, SwimmerRenderer, check_render_mode
 from hydrotheory.sim.envs.swimmers import REWARD, Swimmers
 from hydrotheory.core.errors import HydrotheoryError
 from hydrotheory.core.params import Params
@@ -33,16 +36,16 @@ __all__ = ["PursuitEvasionEnv", "parallel_env"]
 
 
 class PursuitEvasionEnv(ParallelEnv):
-    metadata = {"name": "hydrotheory_pursuit_evasion_v0", "render_modes": [], "is_parallelizable": True}
+    metadata = {"name": "hydrotheory_pursuit_evasion_v0", "render_modes": list(RENDER_MODES), "render_fps": RENDER_FPS,
+                "is_parallelizable": True}
 
     def __init__(self, params: Params | None = None, render_mode=None, n_pursuers: int = 1, n_evaders: int = 1):
-        if render_mode is not None:
-            raise HydrotheoryError("PursuitEvasionEnv has no render modes")
+        self.render_mode = check_render_mode(render_mode)
         for name, n in (("n_pursuers", n_pursuers), ("n_evaders", n_evaders)):
             if isinstance(n, bool) or int(n) != n or not 1 <= n <= 64:
                 raise HydrotheoryError(f"{name} must be an integer in [1, 64], got {n!r}")
-        self.render_mode = None
         self.pair = Swimmers(params, int(n_pursuers), int(n_evaders))
+        self._renderer = SwimmerRenderer.of(self.pair, render_mode)
         self.possible_agents = list(self.pair.agents)
         self.agents: list[str] = []
         self._streams = EpisodeStreams()
@@ -59,6 +62,8 @@ class PursuitEvasionEnv(ParallelEnv):
     def reset(self, seed: int | None = None, options: dict | None = None):
         self.pair.reset(self._streams.next(seed), init=(options or {}).get("init"))
         self.agents = list(self.possible_agents)
+        if self._renderer is not None:
+            self._renderer.reset(self.pair.st)
         return self._observations(), self._infos()
 
     def _observations(self):
@@ -79,6 +84,8 @@ class PursuitEvasionEnv(ParallelEnv):
         live = list(self.agents)
         captured, truncated = self.pair.step_all([actions.get(a, -1) if a in live else -1
                                                   for a in self.possible_agents])
+        if self._renderer is not None:
+            self._renderer.record(self.pair.st)
         obs, infos = self._observations(), self._infos()
         rewards = {a: REWARD[self.pair.role(a)] for a in live}
         caught = {a: self.pair.alive[self.pair.index[a]] == 0 for a in live}
@@ -86,6 +93,15 @@ class PursuitEvasionEnv(ParallelEnv):
         truncs = {a: bool(truncated and not terms[a]) for a in live}
         self.agents = [a for a in live if not (terms[a] or truncs[a])]
         return obs, rewards, terms, truncs, infos
+
+    def render(self):
+        """With ``render_mode="rgb_array"``: the (H, W, 3) uint8 frame of the swimmers over their flow
+        (:mod:`hydrotheory.sim.envs.render`); None without a render mode."""
+        if self._renderer is None:
+            return None
+        if self.pair.rng is None:
+            raise HydrotheoryError("render() before reset(); call reset() first")
+        return self._renderer.frame_of(self.pair)
 
     def close(self):
         pass
