@@ -29,8 +29,9 @@ test: kernels
 test-all: kernels
 	$(BIN)/python -m pytest -n auto
 
+# Each script's .ipynb goes to notebooks/ipynb/ (its pairing, notebooks/jupytext.toml), so Jupyter lists it once.
 notebooks: $(STAMP)
-	$(BIN)/jupytext --quiet --to ipynb notebooks/*.py
+	$(BIN)/jupytext --quiet --to ipynb//ipynb notebooks/*.py
 
 docs: $(STAMP)
 	$(BIN)/python -m sphinx -W --keep-going -q -b html -c docs . docs/_build/html -d docs/_build/doctrees
