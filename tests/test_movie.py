@@ -135,7 +135,7 @@ def test_bad_input_is_one_line_and_writes_nothing(tmp_path, capsys):
         ([str(src), "--frame", "sideways", "--out", str(out)], "--frame must be one of"),
         ([str(src), "--out", str(tmp_path / "m.avi")], ".mp4 or .gif"),
         ([str(src), "--frames", "1", "--out", str(out)], "--frames"),
-        ([str(src), "--out", str(tmp_path / "no" / "m.gif")], "does not exist"),
+        ([str(src), "--out", str(src / "m.gif")], "is not a folder"),
         ([str(teams), "--out", str(out)], "one pursuer and one evader"),
         ([str(tmp_path), "--out", str(out)], "no manifest"),
     ]

@@ -168,31 +168,45 @@ REPRODUCE = ["--quick", "--episodes-per-phase", "3", "--scan-episodes", "3", "--
              "--workers", "1", "--set", "game.Tmax_over_T0=2"]
 
 
+def _plan_and_params():
+    """The plan and parameters of the command line below, as the library builds them."""
+    from hydrotheory.core.params import Params
+    from hydrotheory.reproduce.pipeline import QUICK, plan_with
+
+    return (plan_with(QUICK, episodes_per_phase=3, scan_episodes=3, studies=()),
+            Params().with_overrides(["game.Tmax_over_T0=2"]))
+
+
 def _old_output(out: Path) -> dict:
-    """A previous set of figures, as an older call left it (its MANIFEST lists its files)."""
+    """A previous set of figures of the same plan, as an older call left it (its MANIFEST lists its
+    files; a set of another plan would be refused without --force)."""
+    from dataclasses import asdict
+
+    plan, params = _plan_and_params()
     out.mkdir()
     (out / "fig1_model.png").write_bytes(b"old figure")
     (out / "README.md").write_text("old readme\n")
-    (out / "MANIFEST.json").write_text(json.dumps({"files": {"fig1_model.png": {}, "README.md": {}}}))
+    (out / "MANIFEST.json").write_text(json.dumps({"param_hash": params.digest(), "params": params.to_dict(),
+                                                   "plan": asdict(plan),
+                                                   "files": {"fig1_model.png": {}, "README.md": {}}}))
     return {p.name: (p.stat().st_mtime_ns, p.read_bytes()) for p in out.iterdir()}
 
 
 def _cached_data(data: Path) -> None:
     """Every data step of the plan the command line below asks for, computed here, so that the
     command reuses it and goes straight to drawing (the audit shortened: its files suffice)."""
-    from hydrotheory.core.params import Params
     from hydrotheory.reproduce.cache import cached
-    from hydrotheory.reproduce.pipeline import QUICK, Context, plan_with
+    from hydrotheory.reproduce.pipeline import Context
     from hydrotheory.reproduce.steps import STEPS, audit_spec
 
-    plan = plan_with(QUICK, episodes_per_phase=3, scan_episodes=3, studies=())
+    plan, params = _plan_and_params()
 
     def small_audit(path, resume):
         (path / "equation_audit.md").write_text("| (4) | holds |\n")
         (path / "audit.json").write_text(json.dumps([{"equation": "(4)", "status": "holds"}]))
 
     cached(data, "audit", audit_spec(plan), small_audit, log=lambda m: None)
-    ctx = Context(Params().with_overrides(["game.Tmax_over_T0=2"]), plan, data, data / "unused", "test",
+    ctx = Context(params, plan, data, data / "unused", "test",
                   progress=False, log=lambda m: None)
     for _, step in STEPS:
         step(ctx)

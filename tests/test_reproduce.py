@@ -148,7 +148,7 @@ def test_readme_reports_the_numbers_of_the_data(first):
 def test_second_call_reuses_and_a_change_recomputes_only_what_depends_on_it(first):
     tmp, plan, ctx, _ = first
     again = run(tmp, plan, out="out2")
-    assert all(w.reused for w in again.work.values())
+    assert all(w.reused for w in again.work.values()), {k: w.reused for k, w in again.work.items()}
     assert {k: w.path for k, w in again.work.items()} == {k: w.path for k, w in ctx.work.items()}
     # more scan games: the scan is recomputed, training (and what follows it) reused
     changed = run(tmp, plan_with(plan, scan_episodes=7), out="out3")
