@@ -56,7 +56,7 @@ import pandas as pd
 
 from hydrotheory.agents.policies import random_policy
 from hydrotheory.core.errors import HydrotheoryError
-from hydrotheory.core.io import atomic_savez, atomic_write_text, swap_dirs
+from hydrotheory.core.io import atomic_savez, atomic_write_text
 from hydrotheory.core.markdown import markdown_escape
 from hydrotheory.core.params import Params
 from hydrotheory.core.seeding import child_seed
@@ -68,7 +68,7 @@ from hydrotheory.figures.supplementary import STUDIES, supplementary_figure
 from hydrotheory.learning.training import train_learner
 from hydrotheory.reproduce.study_tables import TEAM_AXES, spec_size, study_tables
 from hydrotheory.sweep.dask_sweep import check_out, run_sweep
-from hydrotheory.sweep.guard import check_not_foreign, spec_difference, staging_folder
+from hydrotheory.sweep.guard import check_not_foreign, replace_when_complete, spec_difference
 from hydrotheory.sweep.spec import load_spec
 
 __all__ = ["study_kind", "ArenaGame", "learned_arena_game", "save_arena_game", "load_arena_game", "arena_game_label",
@@ -262,11 +262,7 @@ def run_full_study(name: str, out_dir, workers: int = 1, progress: bool = True,
     out_dir = Path(out_dir)
     check_out(out_dir)
     if force and spec_difference(out_dir, spec) is not None:
-        stage = staging_folder(out_dir)
-        check_not_foreign(stage, spec, f"remove {str(stage)!r}, the staging folder of an earlier --force")
-        manifest = run_full_study(name, stage, workers, progress, game)
-        swap_dirs(stage, out_dir)
-        return manifest
+        return replace_when_complete(out_dir, spec, lambda stage: run_full_study(name, stage, workers, progress, game))
     check_not_foreign(out_dir, spec, f"choose another --out, or replace it with {PROG} {kind} --out DIR --force "
                                      "(the old results stay until the new ones are complete)")
     t0, git = time.perf_counter(), _git_commit()

@@ -41,8 +41,8 @@ import pandas as pd
 from hydrotheory.core.batch import children_ignore_interrupts
 from hydrotheory.core.errors import HydrotheoryError, StorageError
 from hydrotheory.core.io import (atomic_write_bytes, atomic_write_text, check_output_dir, read_sealed_json, remove_stale_temps,
-                                 sealed_json_text, swap_dirs)
-from hydrotheory.sweep.guard import check_not_foreign, spec_difference, staging_folder
+                                 sealed_json_text)
+from hydrotheory.sweep.guard import check_not_foreign, replace_when_complete, spec_difference
 from hydrotheory.sweep.spec import SweepSpec, Task, expand, load_spec
 from hydrotheory.sweep.tasks import run_task
 import io
@@ -265,11 +265,7 @@ def run_sweep(spec, out_dir, scheduler: str | None = None, workers: int | None =
     out_dir = Path(out_dir)
     check_out(out_dir)
     if force and spec_difference(out_dir, spec) is not None:
-        stage = staging_folder(out_dir)
-        check_not_foreign(stage, spec, f"remove {str(stage)!r}, the staging folder of an earlier --force")
-        table = run_sweep(spec, stage, scheduler, workers, progress)
-        swap_dirs(stage, out_dir)
-        return table
+        return replace_when_complete(out_dir, spec, lambda stage: run_sweep(spec, stage, scheduler, workers, progress))
     check_not_foreign(out_dir, spec)
     tasks = expand(spec)
     records = _stored(out_dir, tasks)

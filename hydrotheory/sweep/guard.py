@@ -13,8 +13,9 @@ import tomllib
 from pathlib import Path
 
 from hydrotheory.core.errors import HydrotheoryError
+from hydrotheory.core.io import swap_dirs
 
-__all__ = ["spec_difference", "check_not_foreign", "staging_folder"]
+__all__ = ["spec_difference", "check_not_foreign", "staging_folder", "replace_when_complete"]
 
 FORCE_HINT = ("choose another --out, or replace it with hydrotheory sweep SPEC --out DIR --force (the old results "
               "stay until the new ones are complete)")
@@ -52,3 +53,14 @@ def staging_folder(out_dir) -> Path:
     """Where a forced replacement of ``out_dir`` runs until it is complete."""
     out_dir = Path(out_dir)
     return out_dir.with_name(f".{out_dir.name}.replacing")
+
+
+def replace_when_complete(out_dir, spec, compute):
+    """``compute(folder)`` into the staging folder of ``out_dir``, which then takes ``out_dir``'s place;
+    returns what ``compute`` returned.  A staging folder left by a forced run of yet another spec is
+    refused (it is somebody's unfinished work)."""
+    stage = staging_folder(out_dir)
+    check_not_foreign(stage, spec, f"remove {str(stage)!r}, the staging folder of an earlier --force")
+    result = compute(stage)
+    swap_dirs(stage, Path(out_dir))
+    return result
