@@ -336,3 +336,12 @@ def test_the_background_is_the_speed_of_the_superposed_dipole_flow():
     both = flow_speed(st, np.array([1, 1]), sw.game.table, 0.0, window, n=16)
     (u0, v0), (u1, v1) = dipole_u(0, UNEQUAL.pursuer.D), dipole_u(1, UNEQUAL.evader.D)
     assert np.allclose(both, np.hypot(u0 + u1, v0 + v1), rtol=1e-12, atol=0)
+
+
+def test_the_frame_ignores_the_callers_matplotlib_style():
+    import matplotlib
+
+    frame, _ = _frame_of(START)
+    with matplotlib.rc_context({"figure.facecolor": "black", "font.family": "serif", "lines.antialiased": False}):
+        again, _ = _frame_of(START)
+    assert again.tobytes() == frame.tobytes()

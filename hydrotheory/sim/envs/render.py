@@ -129,7 +129,14 @@ class SwimmerRenderer:
         return self.frame(swimmers.st, swimmers.alive, swimmers.game.table, swimmers.k * swimmers.params.tau)
 
     def frame(self, st: np.ndarray, alive: np.ndarray, table: np.ndarray, time: float) -> np.ndarray:
-        """The (height, width, 3) uint8 image of the state ``st`` (N, 3)."""
+        """The (height, width, 3) uint8 image of the state ``st`` (N, 3), in matplotlib's default style
+        whatever the caller's rcParams."""
+        from matplotlib import style
+
+        with style.context("default"):
+            return self._draw(st, alive, table, time)
+
+    def _draw(self, st, alive, table, time) -> np.ndarray:
         from matplotlib.backends.backend_agg import FigureCanvasAgg
         from matplotlib.figure import Figure
 
