@@ -4,7 +4,10 @@
 :mod:`hydrotheory.learning.phases`.  ``--scheme mmd``: both learners in the same games with magnetic
 mirror descent (:mod:`hydrotheory.learning.mmd`), ``phases x episodes-per-phase`` games per run.
 ``--scheme psro``: policy-space response oracles (:mod:`hydrotheory.learning.psro`), two mixtures
-and their members per run.
+and their members per run.  ``--opponent POLICY``: no alternation, each run trains one learner
+against POLICY frozen (:func:`hydrotheory.learning.training.train_learner`, from xi = 0 or
+``--init-policy``) and keeps it as a saved best response
+(:func:`hydrotheory.learning.exploit.save_response`).
 
 Its options, and the checks of their values that ``run`` relies on:
 :mod:`hydrotheory.commands.parsers.train` (the command line runs them before importing this
@@ -36,7 +39,12 @@ from hydrotheory.core.errors import ForeignWorkError, HydrotheoryError, StorageE
 from hydrotheory.core.io import differences, staging_dir, swap_dirs
 from hydrotheory.core.params import Params
 from hydrotheory.core.seeding import child_seed
+from hydrotheory.agents.mixtures import load_mixture
+from hydrotheory.agents.policies import load_policy, parse_policy
 from hydrotheory.learning import runs
+from hydrotheory.learning.exploit import (check_response_folder, init_state, response_identity, save_response,
+                                          target_record)
+from hydrotheory.learning.training import train_learner
 from hydrotheory.learning.mmd import MmdConfig, read_mmd_manifest, train_mmd_run
 from hydrotheory.learning.phases import train_runs
 from hydrotheory.learning.psro import PsroPlan, read_psro_manifest, write_psro_run
@@ -45,6 +53,7 @@ _MMD_OPTIONS = (("mmd_eta", "eta"), ("mmd_alpha", "alpha"), ("mmd_magnet_rate", 
 _PSRO_OPTIONS = (("psro_iterations", "iterations"), ("psro_episodes", "episodes"),
                  ("psro_eval_episodes", "eval_episodes"))
 _RUN_DIR = re.compile(r"^run\d+$")
+_OTHER = {"pursuer": "evader", "evader": "pursuer"}
 
 
 def _run_dirs(out: Path) -> list[Path]:
@@ -135,6 +144,8 @@ FORCE_HINT = ("choose another --out, or replace the runs with --force (the new r
 
 def run(args: argparse.Namespace) -> int:
     out = Path(args.out)
+    if getattr(args, "opponent", None) is not None:
+        return _train_against(args, out)
     if getattr(args, "force", False) and out.is_dir() and any(out.iterdir()):
         return _replace(args, out)
     try:
@@ -263,6 +274,65 @@ def _train(args, out: Path) -> int:
                                                             flush=True))
             print(f"psro run {run_}: {d}; mixtures {d}/pursuers.json, evaders.json")
     return 0
+
+
+# -- one learner against a fixed opponent ------------------------------------------------------
+def _recorded_role(spec: str) -> str:
+    """The role a policy or mixture file records ('' for a KIND, or a file recording none)."""
+    if spec.endswith(".npz"):
+        return load_policy(spec).role
+    if spec.endswith(".json"):
+        roles = {p.role for p in load_mixture(spec).policies if p.role}
+        return roles.pop() if len(roles) == 1 else ""
+    return ""
+
+
+def _learner_role(args) -> str:
+    """--learner, else the seat facing the opponent file's role, else the --init-policy file's role, else pursuer."""
+    facing = _recorded_role(args.opponent)
+    guess = (_OTHER[facing] if facing else "") or (load_policy(args.init_policy).role if args.init_policy else "")
+    role = args.learner or guess or "pursuer"
+    if facing == role:
+        raise HydrotheoryError(f"--opponent {args.opponent!r} holds {role} policies; the learner (--learner) must be "
+                               f"the {_OTHER[role]}")
+    return role
+
+
+def _opponent_side(spec: str, role: str, params):
+    seat = _OTHER[role]
+    return load_mixture(spec, seat) if spec.endswith(".json") else parse_policy(spec, seat, params=params)
+
+
+def _train_against(args, out: Path) -> int:
+    """Runs of one learner against the fixed --opponent, each kept as a saved response (run<r>/ROLE.*)."""
+    params = params_from_args(args)
+    plan = {key: getattr(args, key) if getattr(args, key) is not None else PAPER_PLAN[key] for key in PAPER_PLAN}
+    check_plan(plan, args)
+    role = _learner_role(args)
+    opponent = _opponent_side(args.opponent, role, params)
+    start = init_state(args.init_policy, role, params) if args.init_policy else None
+    idents = [_run_identity(args, params, role, plan, r) for r in range(plan["runs"])]
+    check_output_dir(out, "--out")
+    if out.is_dir():
+        foreign = sorted(p.name for p in out.iterdir() if not (p.is_dir() and _RUN_DIR.match(p.name)))
+        if foreign:
+            raise HydrotheoryError(f"--out {str(out)!r} holds files that are no runs ({foreign[0]}); choose a new folder")
+    for r, ident in enumerate(idents):
+        check_response_folder(runs.run_dir(out, r), {role: ident}, "--out")
+    M = plan["episodes_per_phase"]
+    for r, ident in enumerate(idents):
+        res = train_learner(params, role, opponent, M, seed=plan["seed"], key=(r,), state=start, progress=True)
+        path = save_response(runs.run_dir(out, r), role, res, ident, params,
+                             summary={"mean_T_over_Tmax_last": float((res.T[-min(500, M):] / params.max_decisions).mean())})
+        print(f"run {r}: {role} against {args.opponent}, {M} games; mean T/Tmax over the last {min(500, M)} "
+              f"{(res.T[-min(500, M):] / params.max_decisions).mean():.3f}; policy {path}")
+    return 0
+
+
+def _run_identity(args, params, role: str, plan: dict, r: int) -> dict:
+    init = target_record(args.init_policy) if args.init_policy else None
+    return response_identity(args.opponent, _OTHER[role], role, episodes=plan["episodes_per_phase"],
+                             seed=plan["seed"], params=params, run=r, init_policy=init, command="train")
 
 
 def _stored_mmd(out: Path):

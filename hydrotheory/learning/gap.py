@@ -36,7 +36,7 @@ from hydrotheory.core.stats import mean_sem
 from hydrotheory.learning.training import train_learner
 from hydrotheory.sim.game import play_episode
 
-__all__ = ["GapResult", "mixed_value", "duality_gap"]
+__all__ = ["GapResult", "mixed_value", "duality_gap", "gap_responses"]
 
 
 @dataclass(frozen=True)
@@ -76,16 +76,23 @@ def _check(episodes, eval_episodes, seed):
             raise HydrotheoryError(f"{name} must be an integer >= {lo}, got {v!r}")
 
 
-def duality_gap(params: Params, pursuer, evader, *, episodes: int = 3000, eval_episodes: int = 500,
-                seed: int = 0, progress: bool = False) -> GapResult:
+def duality_gap(params: Params, pursuer, evader, **options) -> GapResult:
     """G(P, E) with best responses of ``episodes`` training games each (module docstring)."""
+    return gap_responses(params, pursuer, evader, **options)[0]
+
+
+def gap_responses(params: Params, pursuer, evader, *, episodes: int = 3000, eval_episodes: int = 500,
+                  seed: int = 0, progress: bool = False) -> tuple[GapResult, dict]:
+    """(G(P, E), the best responses): ``{role: (LearnerResult, T of its evaluation games)}``, where the
+    evader answers ``pursuer`` and the pursuer answers ``evader``."""
     _check(episodes, eval_episodes, seed)
     v, v_sem, _ = mixed_value(params, pursuer, evader, eval_episodes, child_seed(seed, 4))
     br_e = train_learner(params, "evader", as_mixture(pursuer), episodes, seed=child_seed(seed, 0),
                          progress=progress)
-    up, up_sem, _ = mixed_value(params, pursuer, br_e.policy, eval_episodes, child_seed(seed, 2))
+    up, up_sem, T_up = mixed_value(params, pursuer, br_e.policy, eval_episodes, child_seed(seed, 2))
     br_p = train_learner(params, "pursuer", as_mixture(evader), episodes, seed=child_seed(seed, 1),
                          progress=progress)
-    lo, lo_sem, _ = mixed_value(params, br_p.policy, evader, eval_episodes, child_seed(seed, 3))
-    return GapResult(v, v_sem, up, up_sem, lo, lo_sem, up - lo, math.hypot(up_sem, lo_sem), int(episodes),
-                     int(eval_episodes), int(seed))
+    lo, lo_sem, T_lo = mixed_value(params, br_p.policy, evader, eval_episodes, child_seed(seed, 3))
+    g = GapResult(v, v_sem, up, up_sem, lo, lo_sem, up - lo, math.hypot(up_sem, lo_sem), int(episodes),
+                  int(eval_episodes), int(seed))
+    return g, {"evader": (br_e, T_up), "pursuer": (br_p, T_lo)}

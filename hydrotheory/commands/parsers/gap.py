@@ -19,6 +19,11 @@ def register(sub):
     p.add_argument("--eval-episodes", type=int, default=1000, metavar="M", help="fresh games of each evaluation (default 1000)")
     p.add_argument("--seed", type=int, default=0, help="root seed of the training and evaluation games")
     p.add_argument("--json", metavar="FILE", help="also write the result as JSON")
+    p.add_argument("--save-policy", metavar="DIR",
+                   help="keep both best responses in DIR (created with missing parents): evader.npz answers "
+                        "PURSUER, pursuer.npz answers EVADER, policy files every command reads; beside each "
+                        "ROLE_games.csv (training and evaluation games) and ROLE.json (what it answers, budget, "
+                        "seed, parameters); a DIR holding a response of another identity is refused")
     add_role_swap_option(p)
     add_param_options(p)
     return p

@@ -13,6 +13,10 @@ PAPER_PLAN = {"runs": 3, "phases": 6, "episodes_per_phase": 5000, "seed": 0,
 CHECKPOINT_EVERY = 250
 MAX_RUNS = 1000
 SCHEMES = ("alternating", "psro", "mmd")
+ROLES = ("pursuer", "evader")
+#: Options of the alternating and regularized schemes that a run against a fixed --opponent has no use for.
+NOT_WITH_OPPONENT = ("phases", "checkpoint_every", "trajectory_every", "trajectory_last", "workers", "mmd_eta",
+                     "mmd_alpha", "mmd_magnet_rate", "psro_iterations", "psro_episodes", "psro_eval_episodes")
 
 
 def register(sub):
@@ -28,7 +32,11 @@ def register(sub):
                     "and --resume continues a killed run identically and rebuilds damaged or missing files; "
                     "policies/pursuer.npz, evader.npz). --scheme psro: policy-space response "
                     "oracles (pursuers.json, evaders.json mixtures and their members; a checkpoint after every "
-                    "iteration, and --resume continues a killed run identically and rebuilds its outputs).")
+                    "iteration, and --resume continues a killed run identically and rebuilds its outputs). "
+                    "--opponent POLICY: no alternation; each run trains one learner (--learner) against POLICY "
+                    "frozen for --episodes-per-phase games, from xi = 0 or --init-policy, and keeps it as a "
+                    "saved response (run<r>/ROLE.npz, ROLE_games.csv, ROLE.json; the format of exploit "
+                    "--save-policy).")
     p.add_argument("--scheme", choices=SCHEMES, default=None,
                    help="alternating phases (default, Sec. III.B; with --resume: the stored run's scheme); mmd: magnetic mirror descent, both learners "
                         "in the same games, phases x episodes-per-phase games; psro: policy-space response "
@@ -65,6 +73,17 @@ def register(sub):
                    help=f"psro: training games of each response (default {PSRO_EPISODES})")
     p.add_argument("--psro-eval-episodes", type=int, default=None,
                    help=f"psro: games per cross-play entry (default {PSRO_EVAL_EPISODES})")
+    p.add_argument("--opponent", metavar="POLICY",
+                   help="train one learner against POLICY frozen (random, straight, actions:SEQ, pure-pursuit:N_P, "
+                        "mirroring, tailgating, cue, FILE.npz or a mixture FILE.json): run r is the best response "
+                        "of seed (--seed, r); --scheme mmd/psro, --phases, --resume, --force, --workers, "
+                        "--checkpoint-every and --trajectory-* do not apply and are refused")
+    p.add_argument("--learner", choices=ROLES, default=None,
+                   help="with --opponent: the learning role (default: the seat facing the role the opponent's "
+                        "file records, else the --init-policy file's role, else pursuer)")
+    p.add_argument("--init-policy", metavar="FILE",
+                   help="with --opponent: the learner starts from this policy file (weights, and critic where "
+                        "saved; its recorded role must be the learner's) instead of xi = 0")
     add_param_options(p)
     return p
 
@@ -89,4 +108,26 @@ def check_plan(plan, args) -> None:
 def check(args) -> None:
     """The numbers given on the command line; the command checks the plan again once the stored
     runs (--resume) and the paper's values have filled it in."""
+    check_opponent_options(args)
     check_plan({key: getattr(args, key) for key in PAPER_PLAN}, args)
+
+
+def check_opponent_options(args) -> None:
+    """--opponent, --learner and --init-policy, and the options that do not go with them."""
+    if getattr(args, "opponent", None) is None:
+        for name in ("init_policy", "learner"):
+            if getattr(args, name, None) is not None:
+                raise HydrotheoryError(f"--{name.replace('_', '-')} needs --opponent (the alternating phases start "
+                                       "both learners at xi = 0, Sec. III.B)")
+        return
+    if args.scheme not in (None, "alternating"):
+        raise HydrotheoryError(f"--opponent does not apply to --scheme {args.scheme} (both of its sides learn); "
+                               "drop one of them")
+    for flag in ("resume", "force"):
+        if getattr(args, flag, False):
+            raise HydrotheoryError(f"--{flag} does not apply with --opponent (each run is one saved response); "
+                               "choose a new --out")
+    for name in NOT_WITH_OPPONENT:
+        if getattr(args, name, None) is not None:
+            raise HydrotheoryError(f"--{name.replace('_', '-')} does not apply with --opponent (each run is one "
+                                   "learner's --episodes-per-phase games)")
