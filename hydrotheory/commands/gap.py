@@ -31,9 +31,9 @@ def run(args: argparse.Namespace) -> int:
     pursuer = _side(args.pursuer, "pursuer", args.allow_role_swap, params)
     evader = _side(args.evader, "evader", args.allow_role_swap, params)
     identities = _identities(args, params) if args.save_policy else None
-    if identities is not None:
-        check_response_folder(args.save_policy, identities)
     with output_lock(args.save_policy, "--save-policy") if args.save_policy else contextlib.nullcontext():
+        if identities is not None:     # under the lock: no other writer finishes there meanwhile
+            check_response_folder(args.save_policy, identities)
         g, responses = gap_responses(params, pursuer, evader, episodes=args.episodes,
                                      eval_episodes=args.eval_episodes, seed=args.seed, progress=True)
         _print(g)
