@@ -49,8 +49,10 @@ def test_existing_folder_without_resume_and_missing_folders_are_refused(tmp_path
     assert [p.name for p in out.iterdir()] == ["notes.txt"]
     assert main(["train", "--out", str(tmp_path / "none"), "--resume"]) == 2
     assert "nothing to resume" in capsys.readouterr().err
-    assert main(["train", "--out", str(tmp_path / "a" / "b"), "--runs", "1", *SMALL]) == 2
-    assert not (tmp_path / "a").exists()
+    # missing parents are created, but not under a file
+    assert main(["train", "--out", str(out / "notes.txt" / "b"), "--runs", "1", *SMALL]) == 2
+    assert "cannot be created" in capsys.readouterr().err
+    assert [p.name for p in out.iterdir()] == ["notes.txt"] and (out / "notes.txt").read_text() == "mine"
 
 
 @pytest.mark.slow

@@ -76,8 +76,9 @@ def test_gap_command_validates_before_training(tmp_path):
     import sys
 
     out = tmp_path / "g.json"
+    (tmp_path / "a_file").write_text("")        # a --json under a file cannot be written (missing parents are created)
     for args, word in ((["--episodes", "0"], "--episodes"), (["--seed", "-1"], "--seed"),
-                       (["--json", str(tmp_path / "nowhere" / "g.json")], "--json")):
+                       (["--json", str(tmp_path / "a_file" / "g.json")], "--json")):
         r = subprocess.run([sys.executable, "-m", "hydrotheory.cli", "gap", "random", "random", *args],
                            capture_output=True, text=True)
         assert r.returncode != 0 and word in r.stderr and "Traceback" not in r.stderr
