@@ -270,6 +270,23 @@ def test_twirling_panel_zooms_on_the_trap(game):
     matplotlib.pyplot.close(fig)
 
 
+def test_twirling_zoom_stays_within_the_game(game):
+    """A trap that runs to the game's end zooms to its last row, not past it; one that spans the
+    whole game is no zoom (the whole game is drawn and no zoom is claimed)."""
+    k, res = game
+    traj = res.trajectory
+    last = len(traj) - 1
+    to_end = EpisodeSummary(0, 2, 4, False, 1.0, {"twirling": 0.5}, spans={"twirling": (last - 20, last)})
+    whole = EpisodeSummary(0, 2, 4, False, 1.0, {"twirling": 0.5}, spans={"twirling": (0, last)})
+    fig = fig2_gallery({"l": (to_end, traj), "m": (whole, traj)})
+    fig.canvas.draw()
+    caption = lambda letter: next(t for t in panel(fig, letter).texts  # noqa: E731
+                                  if (t.get_gid() or "").startswith("caption")).get_text().replace("\n", " ")
+    assert f"decisions {last - 25}-{last})" in caption("l")
+    assert "zoom" not in caption("m")
+    matplotlib.pyplot.close(fig)
+
+
 def test_gallery_captions_stay_inside_their_panels(game):
     k, res = game
     long = EpisodeSummary(0, 2, 4, False, 1.0, {"linear_escape": 1.0},

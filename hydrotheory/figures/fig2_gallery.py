@@ -49,7 +49,7 @@ def _panel(ax, rule, pick, unit):
     designed = caption.startswith(DESIGNED)
     if designed:      # a designed-controller game, not a learned one: said on the panel, in colour
         caption = caption.replace(": ", ":\n", 1).replace(" vs ", "\nvs ")
-    zoom = _zoom_rows(rule, summary)
+    zoom = _zoom_rows(rule, summary, len(traj) - 1)
     if zoom is not None:
         _zoom(ax, traj, *zoom)
         caption += f"\n(zoom: decisions {zoom[0]}-{zoom[1]})"
@@ -71,12 +71,14 @@ _MIN_SPAN = 1.6
 _ZOOM_PAD = 5
 
 
-def _zoom_rows(rule, summary):
-    """(first, last) decision of the longest recognised segment of the panel's trap (twirling), or None."""
+def _zoom_rows(rule, summary, last_row: int):
+    """(first, last) decision of the longest recognised segment of the panel's trap (twirling), padded
+    and within the game's rows 0..``last_row``; None where there is none or it spans the whole game."""
     if TWIRLING not in rule.requires or TWIRLING not in getattr(summary, "spans", {}):
         return None
     a, b = summary.spans[TWIRLING]
-    return max(0, a - _ZOOM_PAD), b + _ZOOM_PAD
+    first, last = max(0, a - _ZOOM_PAD), min(b + _ZOOM_PAD, last_row)
+    return None if (first, last) == (0, last_row) else (first, last)
 
 
 def _zoom(ax, traj, first, last):
@@ -140,7 +142,9 @@ def _fit_caption(text, ax, renderer, narrowest: int = 10, smallest: float = 3.0)
     """Re-wrap ``text`` at words, narrower until it ends inside the panel; a panel narrower than
     ``narrowest`` characters shrinks the font instead (down to ``smallest`` points)."""
     box = ax.get_window_extent(renderer)
-    right = box.x1 - 0.03 * box.width          # a margin as wide as the caption's inset on the left
+    # a margin wider than the caption's inset on the left: text extents measured at the figure's dpi
+    # grow by a few per cent when the PNG is rendered at another
+    right = box.x1 - 0.08 * box.width
     lines = text.get_text().split("\n")
 
     def fits(width):

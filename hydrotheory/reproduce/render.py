@@ -148,7 +148,7 @@ def render_gallery(ctx):
     if empty:
         ctx.log(f"[fig2_strategies] {note}")
     sources_used = ["training"] + (["tournament"] if "tournament" in ctx.work else [])
-    _save(ctx, fig2_gallery(picks, unit=ctx.params.game.R0), "fig2_strategies", sources_used,
+    _save(ctx, fig2_gallery(picks), "fig2_strategies", sources_used,
           {"seed": ctx.plan.seed}, t0, note, size=_training_size(ctx))
 
 
