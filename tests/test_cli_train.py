@@ -4,6 +4,7 @@ import signal
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -19,6 +20,30 @@ SMALL = ["--phases", "2", "--episodes-per-phase", "150", "--checkpoint-every", "
 def _files(out):
     return {str(p.relative_to(out)): p.read_bytes() for p in sorted(out.rglob("*"))
             if p.is_file() and p.name not in ("manifest.json", "run.lock")}
+
+
+def _wait_for_group(pgid: int, timeout: float = 30.0) -> None:
+    """Until no process of group ``pgid`` is left: the parent's exit does not mean its killed workers
+    are gone (one still inside a write finishes it, leaving its temporary behind a later check)."""
+    deadline = time.time() + timeout
+    while time.time() < deadline:
+        if not _live_members(pgid):
+            return
+        time.sleep(0.02)
+    raise AssertionError(f"processes of group {pgid} still alive {timeout} s after SIGKILL")
+
+
+def _live_members(pgid: int) -> list[int]:
+    """Processes of group ``pgid`` that are not zombies (a zombie writes nothing)."""
+    out = []
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            fields = stat.read_text().rsplit(")", 1)[1].split()
+        except OSError:
+            continue
+        if int(fields[2]) == pgid and fields[0] != "Z":
+            out.append(int(stat.parent.name))
+    return out
 
 
 def _done(ckpt):
@@ -77,6 +102,7 @@ def test_kill_9_mid_phase_then_resume_gives_identical_files(tmp_path):
         if proc.poll() is None and killed_at is None:
             os.killpg(proc.pid, signal.SIGKILL)
         proc.wait()
+        _wait_for_group(proc.pid)
     assert killed_at is not None, "the run finished or never checkpointed before it could be killed"
     assert _done(ckpt) < 300                                # it really was interrupted
     assert main(["train", "--out", str(hit), "--resume", "--workers", "2"]) == 0   # plan and params from disk

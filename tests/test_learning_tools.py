@@ -141,7 +141,8 @@ def files(tmp_path):
     (tmp_path / "foreign").mkdir()
     (tmp_path / "foreign" / "keep.txt").write_text("mine")
     save_policy(tmp_path / "big.npz", np.full((3, 13), 1.0), role=np.array("pursuer"))
-    return {"big": str(tmp_path / "big.npz"), "E": str(_policy_file(tmp_path / "evader.npz", "evader")),
+    save_policy(tmp_path / "norole.npz", np.zeros((3, 13)))
+    return {"norole": str(tmp_path / "norole.npz"), "big": str(tmp_path / "big.npz"), "E": str(_policy_file(tmp_path / "evader.npz", "evader")),
             "P": str(_policy_file(tmp_path / "pursuer.npz", "pursuer")), "corrupt": str(tmp_path / "corrupt.npz"),
             "missing": str(tmp_path / "missing.npz"), "file": str(tmp_path / "note.txt"),
             "foreign": str(tmp_path / "foreign")}
@@ -160,7 +161,12 @@ BAD = [
     ([*TRAIN, "--opponent", "random", "--scheme", "psro"], "--opponent does not apply to --scheme psro"),
     ([*TRAIN, "--opponent", "random", "--resume"], "--resume does not apply with --opponent"),
     ([*TRAIN, "--opponent", "random", "--phases", "2"], "--phases does not apply with --opponent"),
-    ([*TRAIN, "--init-policy", "{P}"], "--init-policy needs --opponent"),
+    ([*TRAIN, "--init-policy", "{P}", "--scheme", "mmd"], "--init-policy applies to the alternating phases"),
+    ([*TRAIN, "--learner", "evader"], "--learner needs --opponent or --init-policy"),
+    ([*TRAIN, "--init-policy", "{big}"], "outside its box learner.xi_bound = 4"),
+    ([*TRAIN, "--init-policy", "{E}", "--learner", "pursuer"], "holds an evader policy"),
+    ([*TRAIN, "--init-policy", "{norole}"], "records no role; name the role it starts with --learner"),
+    ([*TRAIN, "--init-policy", "{corrupt}"], "unreadable policy file"),
     ([*TRAIN, "--opponent", "random", "--episodes-per-phase", "0"], "--episodes-per-phase must be an integer in [1,"),
     (["exploit", "{missing}", "--episodes", "3", "--eval-episodes", "2", *QUICK], "no such policy file"),
     (["exploit", "{corrupt}", "--episodes", "3", "--eval-episodes", "2", *QUICK], "unreadable policy file"),
@@ -182,3 +188,54 @@ def test_unusable_output_folders_are_refused(files, capsys, command):
             "train": [*TRAIN, "--opponent", "random", "--out"]}[command]
     _one_line_refusal(capsys, [*argv, files["file"] + "/sub"], "is not a writable folder")
     _one_line_refusal(capsys, [*argv, files["foreign"]], "holds files that are no")
+
+
+# -- the alternating phases from a saved policy -------------------------------------------------
+ALTERNATING = ["train", "--runs", "1", "--episodes-per-phase", "3", "--workers", "1", *QUICK]
+
+
+def test_alternating_runs_start_the_init_role_from_the_file(tmp_path):
+    """An evader file: phase 1's pursuer learns against it (as train_learner against that evader does),
+    it is the evader's policy at the end of phase 1, and phase 2 continues it; the run's manifest keeps
+    the start, so a replay of phase 1 plays the games the log holds."""
+    from hydrotheory.learning import runs
+    from hydrotheory.learning.phases import replay_games
+
+    E = _policy_file(tmp_path / "evader.npz", "evader", 5)
+    assert main([*ALTERNATING, "--phases", "2", "--init-policy", str(E), "--out", str(tmp_path / "o")]) == 0
+    d = tmp_path / "o" / "run0"
+    np.testing.assert_array_equal(load_policy(d / "policies" / "phase01_evader.npz").xi, load_policy(E).xi)
+    ref = train_learner(PARAMS, "pursuer", load_policy(E), 3, seed=0, key=(0, 1))
+    np.testing.assert_array_equal(load_policy(d / "policies" / "phase01_pursuer.npz").xi, ref.xi)
+    assert not np.array_equal(load_policy(d / "policies" / "phase02_evader.npz").xi, load_policy(E).xi)
+    start = runs.read_manifest(d)["start"]
+    assert start["role"] == "evader" and start["source"]["target"] == str(E.resolve())
+    stored = {t.episode: t.data for t in runs.load_run(d).trajectories if t.phase == 1}
+    assert sorted(stored) == [0, 1, 2]
+    for k, T, _, rows in replay_games(d, 1, [0, 1, 2]):     # the same games, row for row
+        np.testing.assert_array_equal(rows.astype(np.float32), stored[k].astype(np.float32))   # kept as float32
+
+
+def test_an_init_pursuer_learns_on_from_its_weights(tmp_path):
+    """A pursuer file with a frozen actor stays the file's policy through phase 1; the evader starts uniform."""
+    P = _policy_file(tmp_path / "pursuer.npz", "pursuer", 7)
+    assert main([*ALTERNATING, "--phases", "1", "--init-policy", str(P), "--set", "learner.alpha_actor=0",
+                 "--out", str(tmp_path / "o")]) == 0
+    pol = tmp_path / "o" / "run0" / "policies"
+    np.testing.assert_array_equal(load_policy(pol / "phase01_pursuer.npz").xi, load_policy(P).xi)
+    np.testing.assert_array_equal(load_policy(pol / "phase01_evader.npz").xi, np.zeros((3, 13)))
+
+
+def test_resume_continues_from_the_stored_start_and_refuses_another(tmp_path, capsys):
+    P, Q = _policy_file(tmp_path / "p.npz", "pursuer", 1), _policy_file(tmp_path / "q.npz", "pursuer", 2)
+    straight, resumed = tmp_path / "straight", tmp_path / "resumed"
+    assert main([*ALTERNATING, "--phases", "2", "--init-policy", str(P), "--out", str(straight)]) == 0
+    assert main([*ALTERNATING, "--phases", "1", "--init-policy", str(P), "--out", str(resumed)]) == 0
+    before = sorted(p.relative_to(resumed) for p in resumed.rglob("*") if p.is_file())
+    _one_line_refusal(capsys, [*ALTERNATING, "--phases", "2", "--init-policy", str(Q), "--resume", "--out",
+                               str(resumed)], "cannot resume from the pursuer policy")
+    assert sorted(p.relative_to(resumed) for p in resumed.rglob("*") if p.is_file()) == before
+    assert main([*ALTERNATING, "--phases", "2", "--resume", "--out", str(resumed)]) == 0   # the stored start
+    for name in ("phase02_pursuer.npz", "phase02_evader.npz"):
+        a, b = (x / "run0" / "policies" / name for x in (straight, resumed))
+        assert a.read_bytes() == b.read_bytes(), name

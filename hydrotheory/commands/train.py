@@ -363,13 +363,14 @@ def _stored_psro(out: Path):
 def _run_alternating(args, out: Path) -> int:
     plan, params = _plan(args, out)
     check_plan(plan, args)
+    start = _run_start(args, params)
     _check_out(out, args.resume, args)
     try:
         train_runs(params, out, runs_=plan["runs"], seed=plan["seed"], phases=plan["phases"],
                    episodes_per_phase=plan["episodes_per_phase"], resume=args.resume,
                    workers=args.workers, progress=True,
                    checkpoint_every=args.checkpoint_every, trajectory_every=plan["trajectory_every"],
-                   trajectory_last=plan["trajectory_last"])
+                   trajectory_last=plan["trajectory_last"], start=start)
     except StorageError as exc:
         if exc.errno in (errno.ENOSPC, errno.EDQUOT, errno.EFBIG):
             raise StorageError(f"{exc}; the runs keep their last checkpoint: free space, then rerun with "
@@ -377,6 +378,18 @@ def _run_alternating(args, out: Path) -> int:
         raise
     print(summary_text(out, last=min(500, plan["episodes_per_phase"])))
     return 0
+
+
+def _run_start(args, params):
+    """The runs' start record for --init-policy FILE (its role: --learner, else the one it records), or None."""
+    if args.init_policy is None:
+        return None
+    role = args.learner or load_policy(args.init_policy).role
+    if not role:
+        raise HydrotheoryError(f"--init-policy {args.init_policy!r} records no role; name the role it starts "
+                               "with --learner pursuer or --learner evader")
+    state = init_state(args.init_policy, role, params)
+    return runs.start_record(role, {"xi": state.xi, "v": state.v, "w": state.w}, target_record(args.init_policy))
 
 
 def summary_text(out, last: int = 500) -> str:

@@ -2,7 +2,9 @@
 
 Phase 1 trains the pursuer against the frozen uniform evader, phase 2 the evader
 against the frozen phase-1 pursuer, and so on; both start at xi = 0 (uniform
-policies).  Each phase is a sequence of online-learning episodes of
+policies), or one of them from a saved policy (``start``, a
+:func:`hydrotheory.learning.runs.start_record` kept in the run's manifest, so that replays and
+repairs start where training did).  Each phase is a sequence of online-learning episodes of
 :func:`hydrotheory.learning.training.train_episodes`; this module adds the bookkeeping:
 checkpoints every few hundred episodes and at each phase end
 (:mod:`hydrotheory.learning.runs` owns the files), exact resume after a kill, one
@@ -64,13 +66,15 @@ def _only_leftovers(d: Path) -> bool:
     return all(p.name == "run.lock" or p.name.endswith(".tmp") for p in d.iterdir())
 
 
-def _start_or_resume(params: Params, d: Path, plan: RunPlan, resume: bool):
+def _start_or_resume(params: Params, d: Path, plan: RunPlan, resume: bool, start: dict | None = None):
     """Validate everything and return the manifest (None: a fresh run) before any file is written."""
+    if start is not None:
+        runs.start_arrays(start, feature_width(params.features.set))
     if runs.manifest_path(d).exists():
         if not resume:
             raise HydrotheoryError(f"{d}: a run already exists there; pass resume=True (--resume) to continue it")
         manifest = runs.read_manifest(d)
-        runs.check_resumable(manifest, params, plan, d)
+        runs.check_resumable(manifest, params, plan, d, start)
         try:
             runs.read_checkpoint(d, params, plan)        # a foreign checkpoint is refused here
         except runs.CheckpointDamaged:
@@ -85,12 +89,14 @@ def _start_or_resume(params: Params, d: Path, plan: RunPlan, resume: bool):
 
 def train_run(params: Params, out_dir, *, run: int = 0, seed: int = 0, phases: int = 6,
               episodes_per_phase: int = 5000, resume: bool = False, progress=True,
-              checkpoint_every: int = 250, trajectory_every: int = 250, trajectory_last: int = 10) -> Path:
+              checkpoint_every: int = 250, trajectory_every: int = 250, trajectory_last: int = 10,
+              start: dict | None = None) -> Path:
     """Train one run of alternating phases (Sec. III.B) into ``out_dir`` (its own run directory).
 
     Phase 1 trains the pursuer against the frozen uniform evader, phase 2 the
-    evader against the frozen phase-1 pursuer, and so on; both start at xi = 0.
-    Episode k of phase p draws from ``SeedSequence(seed, spawn_key=(run, p, k))``.
+    evader against the frozen phase-1 pursuer, and so on; both start at xi = 0, or
+    ``start``'s role from its :func:`~hydrotheory.learning.runs.start_record` (on resume, None
+    continues as the run was started; another record is refused).  Episode k of phase p draws from ``SeedSequence(seed, spawn_key=(run, p, k))``.
     Checkpoints every ``checkpoint_every`` episodes and at every phase end;
     ``resume=True`` continues from the last checkpoint, repairing damaged files,
     and ends byte-identical to an uninterrupted run (``phases`` may grow on
@@ -104,16 +110,17 @@ def train_run(params: Params, out_dir, *, run: int = 0, seed: int = 0, phases: i
     d = Path(out_dir)
     if not d.parent.is_dir():
         raise HydrotheoryError(f"output folder {str(d.parent)!r} does not exist")
-    manifest = _start_or_resume(params, d, plan, resume)
+    manifest = _start_or_resume(params, d, plan, resume, start)
     d.mkdir(exist_ok=True)
     with runs.RunLock(d):
-        return _train_locked(params, d, plan, manifest, progress)
+        return _train_locked(params, d, plan, manifest, progress, start)
 
 
-def _train_locked(params, d, plan, manifest, progress) -> Path:
+def _train_locked(params, d, plan, manifest, progress, start=None) -> Path:
     runs.remove_stale(d)
     if manifest is None:
-        manifest, ckpt = runs.new_manifest(params, plan), runs.Checkpoint.start(feature_width(params.features.set))
+        manifest = runs.new_manifest(params, plan, start)
+        ckpt = runs.Checkpoint.start(feature_width(params.features.set), start)
     else:
         ckpt = _repaired(params, d, plan, manifest)
         manifest["resumed"].append({"time": runs._now(), "git": runs._git_state(), "phases": plan.phases})
@@ -174,8 +181,8 @@ def _save(params, d, plan, manifest, at, states, log, trajs, c) -> None:
 # -- games of a finished phase, played again -------------------------------------------------------
 def replay_games(d, phase: int, episodes) -> list:
     """Trajectories of ``episodes`` (0-based, within ``phase``) of the run in ``d``, by replaying the
-    phase from its start: the learner continues from the end of the previous phase (uniform in
-    phase 1) against the same frozen opponent and the same per-episode streams, so episode k is
+    phase from its start: the learner continues from the end of the previous phase (in phase 1
+    from the run's start: uniform, or the saved policy its manifest records) against the same frozen opponent and the same per-episode streams, so episode k is
     the game it was in training.  Returns ``[(k, T, captured, rows), ...]``; a replayed game whose T
     differs from the run's log is refused (the code changed since the run was trained).  Costs the
     games of the phase up to the last episode asked for."""
@@ -188,7 +195,7 @@ def replay_games(d, phase: int, episodes) -> list:
                                f"1..{plan['phases']}, got phase {phase}, episodes {wanted}")
     c = feature_scale(params)
     raw = (runs.read_phase_states(d, phase - 1) if phase > 1
-           else runs.Checkpoint.start(feature_width(params.features.set)).states)
+           else runs.Checkpoint.start(feature_width(params.features.set), manifest.get("start")).states)
     states = {r: LearnerState(**raw[r]) for r in runs.ROLES}
     role = runs.role_of_phase(phase)
     played = train_episodes(params, role, states[role], _opponent(states, role, c), range(wanted[-1] + 1),
@@ -210,7 +217,7 @@ def _repaired(params, d: Path, plan: RunPlan, manifest: dict) -> runs.Checkpoint
         say(note)
     files = manifest.setdefault("files", {})
     if state.damaged:
-        _rebuild_by_replay(params, d, plan, state, files)
+        _rebuild_by_replay(params, d, plan, state, files, manifest.get("start"))
     ckpt = state.ckpt
     if not state.log_ok:
         files["episodes.parquet"] = runs.write_episode_log(
@@ -224,14 +231,15 @@ def _repaired(params, d: Path, plan: RunPlan, manifest: dict) -> runs.Checkpoint
     return ckpt
 
 
-def _rebuild_by_replay(params, d: Path, plan: RunPlan, state, files: dict) -> None:
-    """Replay the phases holding damaged files in a scratch folder, then copy those files in."""
+def _rebuild_by_replay(params, d: Path, plan: RunPlan, state, files: dict, run_start: dict | None) -> None:
+    """Replay the phases holding damaged files in a scratch folder, then copy those files in
+    (``run_start``: the run's start record, for a replay of phase 1)."""
     M, ckpt = plan.episodes_per_phase, state.ckpt
     phases = sorted({runs.file_phase(rel) for rel in state.damaged})
     first, last = phases[0], phases[-1]
     for rel, problem in sorted(state.damaged.items()):
         say(f"{d}: {rel} {problem}; rebuilding it by replaying phase {runs.file_phase(rel)}")
-    start = runs.Checkpoint.start(feature_width(params.features.set))
+    start = runs.Checkpoint.start(feature_width(params.features.set), run_start)
     if first > 1:   # the previous phase end is intact: the damage found starts at `first`
         n = (first - 1) * M
         start = runs.Checkpoint(n, runs.read_phase_states(d, first - 1), ckpt.T[:n], ckpt.captured[:n], ckpt.labels[:n])
@@ -239,7 +247,7 @@ def _rebuild_by_replay(params, d: Path, plan: RunPlan, state, files: dict) -> No
     shutil.rmtree(scratch, ignore_errors=True)
     scratch.mkdir()
     try:
-        _advance(params, scratch, plan, runs.new_manifest(params, plan), start, lambda *a: None,
+        _advance(params, scratch, plan, runs.new_manifest(params, plan, run_start), start, lambda *a: None,
                  min(last * M, ckpt.done))
         for rel in sorted(state.damaged):
             _copy_rebuilt(scratch / rel, d / rel, files, rel)
@@ -332,7 +340,7 @@ def train_runs(params: Params, out_dir, *, runs_: int = 3, seed: int = 0, phases
         kw = dict(run=r, seed=seed, phases=phases, episodes_per_phase=episodes_per_phase, resume=resume, **options)
         plan = RunPlan(**{k: v for k, v in kw.items() if k in RunPlan.__dataclass_fields__})
         plan.validate()
-        _start_or_resume(params, runs.run_dir(out, r), plan, resume)
+        _start_or_resume(params, runs.run_dir(out, r), plan, resume, options.get("start"))
         jobs.append((params, runs.run_dir(out, r), kw))
     if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
         raise HydrotheoryError(f"workers must be an integer >= 1, got {workers!r}")

@@ -74,7 +74,8 @@ from hydrotheory.core.stats import mean_sem
 
 __all__ = ["RUN_FORMAT", "CHECKPOINT_FORMAT", "EPISODE_COLUMNS", "ROLES", "role_of_phase", "RunPlan",
            "Checkpoint", "Trajectory", "RunData", "load_run", "load_runs", "run_dir", "phase_summary",
-           "RunState", "inspect_run", "CheckpointDamaged", "ManifestDamaged", "RunLock", "array_checksum"]
+           "RunState", "inspect_run", "CheckpointDamaged", "ManifestDamaged", "RunLock", "array_checksum",
+           "start_record", "start_arrays"]
 
 RUN_FORMAT = "hydrotheory-run-v1"
 CHECKPOINT_FORMAT = "hydrotheory-checkpoint-v1"
@@ -164,12 +165,16 @@ def _versions() -> dict:
             "pyarrow": pyarrow.__version__, "hydrotheory": getattr(hydrotheory, "__version__", "unknown")}
 
 
-def new_manifest(params, plan: RunPlan) -> dict:
+def new_manifest(params, plan: RunPlan, start: dict | None = None) -> dict:
     """A run's manifest before its first file; ``scheme`` is the paper's alternating phases unless a
-    scheme's writer (MMD, PSRO) replaces it with its own name and hyperparameters."""
-    return {"format": RUN_FORMAT, "scheme": "alternating", "plan": plan.__dict__.copy(), "params": params.to_dict(),
-            "params_digest": params.digest(), "versions": _versions(), "git": _git_state(),
-            "started": _now(), "resumed": [], "finished": None, "files": {}}
+    scheme's writer (MMD, PSRO) replaces it with its own name and hyperparameters.  ``start``: the
+    :func:`start_record` of a run whose learner starts from a saved policy (absent: both uniform)."""
+    manifest = {"format": RUN_FORMAT, "scheme": "alternating", "plan": plan.__dict__.copy(),
+                "params": params.to_dict(), "params_digest": params.digest(), "versions": _versions(),
+                "git": _git_state(), "started": _now(), "resumed": [], "finished": None, "files": {}}
+    if start is not None:
+        manifest["start"] = start
+    return manifest
 
 
 def write_manifest(d, manifest: dict) -> None:
@@ -217,8 +222,15 @@ def _param_diff(old: dict, new: dict) -> list[str]:
     return sorted(n for n in names if json.dumps(_lookup(old, n)) != json.dumps(_lookup(new, n)))
 
 
-def check_resumable(manifest: dict, params, plan: RunPlan, where) -> None:
-    """Refuse to resume a run with other parameters or another plan than it was started with."""
+def check_resumable(manifest: dict, params, plan: RunPlan, where, start: dict | None = None) -> None:
+    """Refuse to resume a run with other parameters or another plan than it was started with, or
+    from another saved policy (``start``; None: as the run was started)."""
+    if start is not None and manifest.get("start") != start:
+        stored = manifest.get("start")
+        was = (f"from {stored['source'].get('target', '?')!r}" if isinstance(stored, dict)
+               and isinstance(stored.get("source"), dict) else "with both learners uniform")
+        raise ForeignWorkError(f"{where}: cannot resume from the {start['role']} policy "
+                               f"{start['source'].get('target', '?')!r}; the run was started {was}")
     if manifest.get("params_digest") != params.digest() or manifest.get("params") != params.to_dict():
         diff = _param_diff(manifest.get("params", {}), params.to_dict())
         shown = ", ".join(f"{n} = {_lookup(params.to_dict(), n)!r} (run: {_lookup(manifest['params'], n)!r})"
@@ -257,12 +269,38 @@ class Checkpoint:
             self.labels = np.full(len(self.T), UNLABELLED, dtype=np.int64)
 
     @classmethod
-    def start(cls, width: int = N_FEATURES) -> "Checkpoint":
+    def start(cls, width: int = N_FEATURES, start: dict | None = None) -> "Checkpoint":
         """Nothing done yet: both learners uniform (xi = 0, critic and advantage 0), on features
-        ``width`` wide (13, or 31 for ``features.set = "extended"``)."""
+        ``width`` wide (13, or 31 for ``features.set = "extended"``); a :func:`start_record` puts its
+        role's learner at its saved state instead."""
         zero = {"xi": np.zeros((3, width)), "v": np.zeros(width), "w": np.zeros((3, width))}
-        return cls(0, {r: {k: a.copy() for k, a in zero.items()} for r in ROLES}, np.zeros(0, np.int64),
-                   np.zeros(0, bool), np.zeros(0, np.int64))
+        states = {r: {k: a.copy() for k, a in zero.items()} for r in ROLES}
+        if start is not None:
+            states[start["role"]] = start_arrays(start, width)
+        return cls(0, states, np.zeros(0, np.int64), np.zeros(0, bool), np.zeros(0, np.int64))
+
+
+# -- a run that starts one learner from a saved policy -----------------------------------------
+def start_record(role: str, state: dict, source: dict) -> dict:
+    """What a run starting ``role``'s learner at ``state`` ({"xi", "v", "w"} on the scaled features)
+    keeps in its manifest: the arrays themselves (JSON floats read back exactly, so a replay or a
+    repair starts where training did) and ``source``, the file they came from and its sha256."""
+    if role not in ROLES:
+        raise HydrotheoryError(f"a run's start role must be one of {ROLES}, got {role!r}")
+    return {"role": role, "source": dict(source),
+            **{k: np.asarray(state[k], dtype=np.float64).tolist() for k in ("xi", "v", "w")}}
+
+
+def start_arrays(start: dict, width: int) -> dict:
+    """The {"xi", "v", "w"} arrays of a :func:`start_record`, checked against the feature width."""
+    try:
+        arrays = {k: np.array(start[k], dtype=np.float64) for k in ("xi", "v", "w")}
+    except (KeyError, TypeError, ValueError) as exc:
+        raise ManifestDamaged(f"the run's start record is not readable ({type(exc).__name__})") from None
+    shapes = {"xi": (3, width), "v": (width,), "w": (3, width)}
+    if any(arrays[k].shape != shapes[k] or not np.isfinite(arrays[k]).all() for k in arrays):
+        raise ManifestDamaged(f"the run's start record does not hold finite arrays of {width} features")
+    return arrays
 
 
 class ManifestDamaged(HydrotheoryError):
@@ -521,8 +559,10 @@ def _parquet_log(d, table: dict, M: int):
     return _read_log(path, M)
 
 
-def _phase_end(d, table: dict, plan: RunPlan, phases: int, log, width: int) -> tuple[Checkpoint, str]:
-    """The latest phase end whose policies are intact and whose log is known, else the start."""
+def _phase_end(d, table: dict, plan: RunPlan, phases: int, log, width: int,
+               table_start: dict | None = None) -> tuple[Checkpoint, str]:
+    """The latest phase end whose policies are intact and whose log is known, else the run's start
+    (``table_start``: its :func:`start_record`, None for uniform learners)."""
     M = plan.episodes_per_phase
     for p in range(min(phases, len(log[0]) // M) if log is not None else 0, 0, -1):
         if any(file_problem(d, _rel(d, policy_path(d, p, r)), table) is not None for r in ROLES):
@@ -533,7 +573,8 @@ def _phase_end(d, table: dict, plan: RunPlan, phases: int, log, width: int) -> t
             continue
         return (Checkpoint(p * M, states, log[0][:p * M], log[1][:p * M], log[2][:p * M]),
                 f"rebuilt from the end of phase {p} (policies/phase{p:02d}_*.npz, episodes.parquet)")
-    return Checkpoint.start(width), "no intact phase end to rebuild it from; the run restarts from episode 0"
+    return (Checkpoint.start(width, table_start), "no intact phase end to rebuild it from; the run restarts from "
+            "episode 0")
 
 
 def _log_ok(d, ckpt: Checkpoint, params, plan: RunPlan) -> bool:
@@ -556,7 +597,8 @@ def inspect_run(d, manifest: dict, params, plan: RunPlan) -> RunState:
         ckpt, ckpt_ok = read_checkpoint(d, params, plan), True
     except CheckpointDamaged as exc:
         log = _parquet_log(d, table, plan.episodes_per_phase)
-        ckpt, how = _phase_end(d, table, plan, manifest["plan"]["phases"], log, feature_width(params.features.set))
+        ckpt, how = _phase_end(d, table, plan, manifest["plan"]["phases"], log, feature_width(params.features.set),
+                               manifest.get("start"))
         ckpt_ok = False
         if checkpoint_path(d).exists():
             notes.append(f"{d}: checkpoint.npz damaged ({exc.problem}); {how}")

@@ -80,10 +80,13 @@ def register(sub):
                         "--checkpoint-every and --trajectory-* do not apply and are refused")
     p.add_argument("--learner", choices=ROLES, default=None,
                    help="with --opponent: the learning role (default: the seat facing the role the opponent's "
-                        "file records, else the --init-policy file's role, else pursuer)")
+                        "file records, else the --init-policy file's role, else pursuer); with --init-policy "
+                        "alone: the role the file starts (default: the role it records)")
     p.add_argument("--init-policy", metavar="FILE",
-                   help="with --opponent: the learner starts from this policy file (weights, and critic where "
-                        "saved; its recorded role must be the learner's) instead of xi = 0")
+                   help="the learner starts from this policy file (weights, and critic where saved; its recorded "
+                        "role must be the learner's) instead of xi = 0: with --opponent the one learner; in the "
+                        "alternating phases that role's learner in every run, the other starting uniform "
+                        "(kept in each run's manifest; --resume continues from it)")
     add_param_options(p)
     return p
 
@@ -115,10 +118,12 @@ def check(args) -> None:
 def check_opponent_options(args) -> None:
     """--opponent, --learner and --init-policy, and the options that do not go with them."""
     if getattr(args, "opponent", None) is None:
-        for name in ("init_policy", "learner"):
-            if getattr(args, name, None) is not None:
-                raise HydrotheoryError(f"--{name.replace('_', '-')} needs --opponent (the alternating phases start "
-                                       "both learners at xi = 0, Sec. III.B)")
+        if args.init_policy is not None and args.scheme not in (None, "alternating"):
+            raise HydrotheoryError(f"--init-policy applies to the alternating phases and to --opponent, not to "
+                                   f"--scheme {args.scheme}")
+        if args.learner is not None and args.init_policy is None:
+            raise HydrotheoryError("--learner needs --opponent or --init-policy (the alternating phases start "
+                                   "both learners at xi = 0, Sec. III.B)")
         return
     if args.scheme not in (None, "alternating"):
         raise HydrotheoryError(f"--opponent does not apply to --scheme {args.scheme} (both of its sides learn); "
