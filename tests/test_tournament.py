@@ -165,7 +165,10 @@ def _files(d):
 
 
 @pytest.mark.parametrize("extra, message", [
-    (["--episodes", "0"], "--episodes must be >= 1"),
+    (["--episodes", "0"], "--episodes must be an integer in [1,"),
+    (["--episodes", str(10**23)], "--episodes must be an integer in [1,"),        # was an allocation traceback
+    (["--episodes", "2", "--br-episodes", "0"], "--br-episodes must be an integer in [1,"),
+    (["--episodes", "2", "--seed", "-1"], "--seed must be an integer in [0,"),
     (["--episodes", "2", "--baselines", "straight", "zig-zag"], "unknown baseline 'zig-zag'"),
     (["--episodes", "2", "--best-response", "evader:nobody"], "no evader named 'nobody'"),
 ])

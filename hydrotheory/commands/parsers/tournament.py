@@ -5,7 +5,7 @@ import argparse
 import os
 
 from hydrotheory.analysis.defaults import BASELINES, ROLES
-from hydrotheory.commands.parsers.common import add_param_options
+from hydrotheory.commands.parsers.common import MAX_EPISODES, add_param_options, check_int, check_seed, check_workers
 from hydrotheory.core.errors import HydrotheoryError
 
 
@@ -58,14 +58,10 @@ def best_response_targets(items) -> list[tuple[str, str]]:
 def check(args) -> None:
     """Counts, seed, workers, the output folder's place and --best-response; the runs are checked by
     the command."""
-    if args.episodes < 1:
-        raise HydrotheoryError(f"--episodes must be >= 1, got {args.episodes}")
-    if not 0 <= args.seed < 2**63:
-        raise HydrotheoryError(f"--seed must be in [0, 2^63), got {args.seed}")
-    if args.workers is not None and args.workers < 1:
-        raise HydrotheoryError(f"--workers must be >= 1, got {args.workers}")
-    if args.br_episodes < 1:
-        raise HydrotheoryError(f"--br-episodes must be >= 1, got {args.br_episodes}")
+    check_int("--episodes", args.episodes, 1, MAX_EPISODES)        # a huge count: one line, not an allocation error
+    check_seed(args.seed)
+    check_workers(args.workers)
+    check_int("--br-episodes", args.br_episodes, 1, MAX_EPISODES)
     if os.path.exists(args.out) and not os.path.isdir(args.out):
         raise HydrotheoryError(f"--out {args.out!r} exists and is not a folder")
     where = os.path.abspath(args.out)          # the folder, or the nearest ancestor that exists
