@@ -104,3 +104,21 @@ def test_start_problem_reads_the_team_sizes_given():
     st = np.array([[0, 0, 0], [0.03, 0, 0], [1, 0, 0]], float)
     assert "p0 and p1" in start_problem(p, st, 2) and "inside the hard core" in start_problem(p, st, 2)
     assert "capture radius" in start_problem(p, st, 1)
+
+
+@pytest.mark.parametrize("argv", [
+    ["simulate", "--pursuer", "random", "--evader", "straight", "--episodes", "2", "--workers", "1", "--out", "{out}/o.csv"],
+    ["train", "--runs", "1", "--phases", "1", "--episodes-per-phase", "2", "--workers", "1", "--out", "{out}/t"],
+    ["baseline", "--np", "1,5", "--episodes", "2", "--workers", "1", "--out", "{out}/scan"],
+])
+def test_teams_no_start_can_seat_are_refused_before_any_output(tmp_path, capfd, argv):
+    """Too many swimmers for Rc: one line before the progress bar (it came from the first game, after
+    the bar and, for train, after --out was made)."""
+    from hydrotheory.cli import main
+
+    out = tmp_path / "out"
+    crowded = ["--set", "game.Tmax_over_T0=0.5", "--set", "game.n_evaders=17", "--set", "game.Rc_over_R0=0.9"]
+    assert main([a.format(out=out) for a in argv] + crowded) == 2
+    err = capfd.readouterr().err
+    assert len(err.strip().splitlines()) == 1 and "no random start of 1 pursuer(s) and 17 evader(s)" in err, err
+    assert not out.exists()
