@@ -4,13 +4,13 @@ import signal
 import subprocess
 import sys
 import time
-from pathlib import Path
 
 import numpy as np
 import pandas as pd
 import pytest
 
 from hydrotheory.cli import main
+from kill9 import group_members
 
 QUICK = ["--set", "game.Tmax_over_T0=4"]                    # 400 decisions per game
 SMALL = ["--phases", "2", "--episodes-per-phase", "150", "--checkpoint-every", "15", "--trajectory-every", "50",
@@ -27,23 +27,10 @@ def _wait_for_group(pgid: int, timeout: float = 30.0) -> None:
     are gone (one still inside a write finishes it, leaving its temporary behind a later check)."""
     deadline = time.time() + timeout
     while time.time() < deadline:
-        if not _live_members(pgid):
+        if not group_members(pgid):
             return
         time.sleep(0.02)
     raise AssertionError(f"processes of group {pgid} still alive {timeout} s after SIGKILL")
-
-
-def _live_members(pgid: int) -> list[int]:
-    """Processes of group ``pgid`` that are not zombies (a zombie writes nothing)."""
-    out = []
-    for stat in Path("/proc").glob("[0-9]*/stat"):
-        try:
-            fields = stat.read_text().rsplit(")", 1)[1].split()
-        except OSError:
-            continue
-        if int(fields[2]) == pgid and fields[0] != "Z":
-            out.append(int(stat.parent.name))
-    return out
 
 
 def _done(ckpt):

@@ -13,6 +13,7 @@ import time
 from pathlib import Path
 
 import pytest
+from kill9 import group_members
 
 #: Whole pipelines, real processes and interruptions: the slow tier (make test-all).
 pytestmark = pytest.mark.slow
@@ -49,19 +50,6 @@ def wait_for(condition, proc, timeout=240.0) -> None:
             os.killpg(proc.pid, signal.SIGKILL)
             raise AssertionError("never reached the moment to interrupt")
         time.sleep(0.02)
-
-
-def group_members(pgid: int) -> list[int]:
-    """Processes still in the command's process group (its workers, if any were left behind)."""
-    out = []
-    for stat in Path("/proc").glob("[0-9]*/stat"):
-        try:
-            fields = stat.read_text().rsplit(")", 1)[1].split()
-        except OSError:
-            continue
-        if int(fields[2]) == pgid and fields[0] != "Z":
-            out.append(int(stat.parent.name))
-    return out
 
 
 def interrupt(proc) -> tuple[int, list, str, float]:

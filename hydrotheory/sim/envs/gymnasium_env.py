@@ -31,7 +31,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from hydrotheory.sim.envs.render import RENDER_FPS, RENDER_MODES, SwimmerRenderer, check_render_mode
+from hydrotheory.sim.envs.render import RENDER_FPS, RENDER_MODES, SwimmerRenderer, check_render_mode, env_frame
 from hydrotheory.sim.envs.swimmers import REWARD, SwimmerPair
 from hydrotheory.core.errors import HydrotheoryError
 from hydrotheory.sim.game import episode_rng
@@ -110,8 +110,4 @@ class MicroswimmerEnv(gym.Env):
     def render(self):
         """With ``render_mode="rgb_array"``: the (H, W, 3) uint8 frame of the swimmers over their flow
         (:mod:`hydrotheory.sim.envs.render`); None without a render mode."""
-        if self._renderer is None:
-            return None
-        if self.pair.rng is None:
-            raise HydrotheoryError("render() before reset(); call reset() first")
-        return self._renderer.frame_of(self.pair)
+        return env_frame(self._renderer, self.pair)

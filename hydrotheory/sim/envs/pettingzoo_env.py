@@ -27,7 +27,7 @@ from gymnasium import spaces
 from pettingzoo import ParallelEnv
 
 from hydrotheory.sim.envs.gymnasium_env import EpisodeStreams
-from hydrotheory.sim.envs.render import RENDER_FPS, RENDER_MODES, SwimmerRenderer, check_render_mode
+from hydrotheory.sim.envs.render import RENDER_FPS, RENDER_MODES, SwimmerRenderer, check_render_mode, env_frame
 from hydrotheory.sim.envs.swimmers import REWARD, Swimmers
 from hydrotheory.core.errors import HydrotheoryError
 from hydrotheory.core.params import Params
@@ -97,11 +97,7 @@ class PursuitEvasionEnv(ParallelEnv):
     def render(self):
         """With ``render_mode="rgb_array"``: the (H, W, 3) uint8 frame of the swimmers over their flow
         (:mod:`hydrotheory.sim.envs.render`); None without a render mode."""
-        if self._renderer is None:
-            return None
-        if self.pair.rng is None:
-            raise HydrotheoryError("render() before reset(); call reset() first")
-        return self._renderer.frame_of(self.pair)
+        return env_frame(self._renderer, self.pair)
 
     def close(self):
         pass

@@ -23,7 +23,7 @@ from hydrotheory.core.errors import HydrotheoryError
 from hydrotheory.physics.dynamics import D, EVADER, FLOW, TEAM
 from hydrotheory.physics.flows import FREE, PLANE, flow, image_flow
 
-__all__ = ["RENDER_MODES", "RENDER_FPS", "check_render_mode", "frame_window", "to_pixel", "flow_speed",
+__all__ = ["RENDER_MODES", "RENDER_FPS", "check_render_mode", "env_frame", "frame_window", "to_pixel", "flow_speed",
            "SwimmerRenderer", "PURSUER_COLOUR", "EVADER_COLOUR"]
 
 RENDER_MODES = ("rgb_array",)
@@ -42,6 +42,16 @@ def check_render_mode(render_mode) -> str | None:
     if render_mode is not None and render_mode not in RENDER_MODES:
         raise HydrotheoryError(f"render_mode must be None or one of {list(RENDER_MODES)}, got {render_mode!r}")
     return render_mode
+
+
+def env_frame(renderer, pair):
+    """What both environments' ``render()`` returns: the frame of ``pair`` (the environment's game)
+    from its ``renderer``, None without a render mode; refused before the first reset."""
+    if renderer is None:
+        return None
+    if pair.rng is None:
+        raise HydrotheoryError("render() before reset(); call reset() first")
+    return renderer.frame_of(pair)
 
 
 def frame_window(xy: np.ndarray, Rc: float, aspect: float = 1.0) -> tuple[float, float, float, float]:
