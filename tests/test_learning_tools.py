@@ -239,3 +239,14 @@ def test_resume_continues_from_the_stored_start_and_refuses_another(tmp_path, ca
     for name in ("phase02_pursuer.npz", "phase02_evader.npz"):
         a, b = (x / "run0" / "policies" / name for x in (straight, resumed))
         assert a.read_bytes() == b.read_bytes(), name
+
+
+def test_runs_of_another_start_are_named_when_refused(tmp_path, capsys):
+    """train into runs that started from another policy file (or uniform) names the start, not 'this plan'."""
+    P = _policy_file(tmp_path / "p.npz", "pursuer", 1)
+    out = tmp_path / "o"
+    assert main([*ALTERNATING, "--phases", "1", "--init-policy", str(P), "--out", str(out)]) == 0
+    _one_line_refusal(capsys, [*ALTERNATING, "--phases", "1", "--out", str(out)],
+                      f"start policy ({str(P.resolve())!r} there, 'uniform' here)")
+    _one_line_refusal(capsys, [*ALTERNATING, "--phases", "1", "--init-policy", str(P), "--out", str(out)],
+                      "holds runs of this plan")

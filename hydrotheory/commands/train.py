@@ -177,11 +177,18 @@ def _replace(args, out: Path) -> int:
 def _stored_any(out: Path):
     """(scheme, plan, params, scheme options) of the runs in ``out``; None: no run with a manifest."""
     scheme = _scheme(SimpleNamespace(scheme=None, resume=True), out)
-    if scheme == "alternating":
+    if scheme == "alternating":          # its option: where the runs' learners started
         plan, params = _stored(out)
-        return None if params is None else (scheme, plan, params, None)
+        return None if params is None else (scheme, plan, params, _stored_start(out))
     plan, params, options = (_stored_mmd if scheme == "mmd" else _stored_psro)(out)
     return scheme, plan, params, options.as_dict() if scheme == "mmd" else options
+
+
+def _stored_start(out: Path) -> str:
+    """The policy file the stored alternating runs started from ('uniform': none)."""
+    d = next(d for d in _run_dirs(out) if runs.manifest_path(d).exists())
+    start = runs.read_manifest(d).get("start")
+    return start["source"].get("target", "?") if isinstance(start, dict) else "uniform"
 
 
 def _difference(args, out: Path) -> list[str] | None:
@@ -205,6 +212,10 @@ def _difference(args, out: Path) -> list[str] | None:
     elif scheme == "psro":
         words += differences({"psro": {k: options.get(k) for k in _scheme_options(args)}},
                              {"psro": _scheme_options(args)})
+    else:
+        ours = target_record(args.init_policy)["target"] if args.init_policy else "uniform"
+        if ours != options:
+            words.append(f"start policy ({options!r} there, {ours!r} here)")
     return words
 
 
