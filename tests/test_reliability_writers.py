@@ -18,6 +18,7 @@ import os
 import signal
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import numpy as np
@@ -26,6 +27,7 @@ import pytest
 from hydrotheory import cli
 from hydrotheory.agents.policies import random_policy
 from hydrotheory.core.errors import HydrotheoryError
+from hydrotheory.core.io import process_alive, remove_stale_temps
 from hydrotheory.core.params import Params
 from hydrotheory.learning import comparison
 from hydrotheory.reproduce import studies
@@ -192,3 +194,28 @@ def test_an_interrupt_in_process_leaves_the_callers_sigint_handling():
         assert guarded("prog", work, False) == 130
     assert err.getvalue() == "prog: interrupted\n"
     assert signal.getsignal(signal.SIGINT) is before
+
+
+def test_the_temporaries_of_a_zombie_writer_are_stale(tmp_path):
+    """A killed worker nobody reaps (a container's init that does not) stays a zombie: kill(pid, 0)
+    still answers, but it writes nothing, so a resume must remove what it left half written."""
+    pid = os.fork()
+    if pid == 0:
+        os._exit(0)
+    try:
+        deadline = time.time() + 10
+        while time.time() < deadline:                       # until the child has exited (a zombie, unreaped)
+            with open(f"/proc/{pid}/stat") as fh:
+                if fh.read().rsplit(")", 1)[1].split()[0] == "Z":
+                    break
+            time.sleep(0.01)
+        live = tmp_path / f".checkpoint.npz.{os.getpid()}.abcdefgh.tmp"
+        dead = tmp_path / f".checkpoint.npz.{pid}.r1qgi6fw.tmp"
+        live.write_bytes(b"x")
+        dead.write_bytes(b"x")
+        assert not process_alive(pid) and process_alive(os.getpid())
+        assert remove_stale_temps(tmp_path) == 1
+        assert live.exists() and not dead.exists()
+    finally:
+        os.waitpid(pid, 0)
+    assert not process_alive(pid)

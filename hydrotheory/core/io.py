@@ -271,7 +271,12 @@ def process_alive(pid: int) -> bool:
     except ProcessLookupError:
         return False
     except PermissionError:
-        return True
+        pass
+    # A zombie answers kill(pid, 0) but writes nothing: a killed worker stays one where no one reaps
+    # it (a container whose init does not), and its temporaries are as stale as a dead writer's.
+    with contextlib.suppress(OSError, IndexError):
+        with open(f"/proc/{pid}/stat") as fh:
+            return fh.read().rsplit(")", 1)[1].split()[0] not in ("Z", "X")
     return True
 
 
