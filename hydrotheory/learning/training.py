@@ -95,6 +95,12 @@ def one_side(side: int, xi, v, w) -> Sides:
     return out
 
 
+#: The loop's scratch, allocated once per game by :func:`learn_episode`: ``alive`` (N,), ``F``
+#: (N, n) the features the policies read (scaled for learners), ``probs``, ``pstate``, ``actions``,
+#: ``target``, ``work`` and ``capture_k`` as in :mod:`hydrotheory.sim.step`.
+_Scratch = namedtuple("_Scratch", "alive F probs pstate actions target work capture_k")
+
+
 # learn_episode calls kernels of nac.py, policies.py, step.py; hydrotheory.core.jit keys the
 # on-disk cache on every package source, so an edit to any of them recompiles it.
 @jit
@@ -108,45 +114,54 @@ def learn_episode(st, table, consts, seats, needs, mu, max_decisions, lr, sides,
     are its team's actor and whose features are its scaled features, so the random stream is
     consumed exactly as in :func:`hydrotheory.sim.game.run_episode`: actions in swimmer order,
     then substep noise.  Returns (T, every evader captured).
+
+    This function allocates the game's arrays; the decisions run in :func:`_learn_loop`, compiled
+    without reference counting and with the learner's step inlined, so that a decision passes no
+    arrays by reference count (measured: the counted call of the learner's step cost as much as
+    its sensing and update together).
     """
     n = st.shape[0]
     n_l = lr.index.shape[0]
     nf = lr.c.shape[0]                 # the width of the feature set
-    alive = np.ones(n, dtype=np.int64)
-    F = np.zeros((n, nf))              # features as the policies read them (scaled for learners)
+    sc = _Scratch(np.ones(n, dtype=np.int64), np.zeros((n, nf)), np.zeros((n, N_ACTIONS)), np.zeros((n, 1)),
+                  np.zeros(n, dtype=np.int64), np.zeros(n, dtype=np.int64), np.zeros((WORK_COLUMNS, n)),
+                  np.full(n, -1, dtype=np.int64))
     tr = _Traces(np.zeros((n_l, nf)), np.zeros((n_l, nf)), np.zeros((n_l, nf)), np.zeros((n_l, N_ACTIONS, nf)),
                  np.zeros((N_ACTIONS, nf)), np.zeros(n_l, dtype=np.bool_))
-    probs = np.zeros((n, N_ACTIONS))
-    pstate = np.zeros((n, 1))
-    actions = np.zeros(n, dtype=np.int64)
-    target = np.zeros(n, dtype=np.int64)
-    work = np.zeros((WORK_COLUMNS, n))
-    capture_k = np.full(n, -1, dtype=np.int64)
     for m in range(n_l):
         seats.xi[lr.index[m]] = sides.xi[lr.side[m]]
-    nearest_opponents(st, alive, table, target)
+    nearest_opponents(st, sc.alive, table, sc.target)
     for m in range(n_l):
-        sense(tr.raw[m], st, alive, table, lr.index[m], mu, True, consts.boundary)
-        _scaled(tr.raw[m], lr.c, F[lr.index[m]])
-    for k in range(max_decisions):
-        begin_decision(st, alive, table, consts, seats, needs, mu, k, F, target, pstate, probs, actions, rng, traj)
-        advance(st, alive, actions, table, consts, seats, k, target, work, rng)
-        over = count_captures(table, alive, capture_k, k) == 0
-        _learn_decision(st, alive, table, consts, mu, seats, F, probs, actions, over, lr, sides, tr)
-        if over:
-            record_last(traj, k + 1, st, alive, table, consts.tau, actions, target)
-            return k + 1, True
-        if n > 2:
-            nearest_opponents(st, alive, table, target)
-    record_last(traj, max_decisions, st, alive, table, consts.tau, actions, target)
-    return max_decisions, False
+        sense(tr.raw[m], st, sc.alive, table, lr.index[m], mu, True, consts.boundary)
+        _scaled(tr.raw[m], lr.c, sc.F[lr.index[m]])
+    T, captured = _learn_loop(st, table, consts, seats, needs, mu, max_decisions, lr, sides, rng, traj, sc, tr)
+    record_last(traj, T, st, sc.alive, table, consts.tau, sc.actions, sc.target)
+    return T, captured
 
 
 @hot_jit
-def _learn_decision(st, alive, table, consts, mu, seats, F, probs, actions, over, lr, sides, tr):
+def _learn_loop(st, table, consts, seats, needs, mu, max_decisions, lr, sides, rng, traj, sc, tr):
+    """The decisions of :func:`learn_episode`; returns (T, every evader captured)."""
+    n = st.shape[0]
+    for k in range(max_decisions):
+        begin_decision(st, sc.alive, table, consts, seats, needs, mu, k, sc.F, sc.target, sc.pstate, sc.probs,
+                       sc.actions, rng, traj)
+        advance(st, sc.alive, sc.actions, table, consts, seats, k, sc.target, sc.work, rng)
+        over = count_captures(table, sc.alive, sc.capture_k, k) == 0
+        _learn_decision(st, sc, table, consts, mu, seats, over, lr, sides, tr)
+        if over:
+            return k + 1, True
+        if n > 2:
+            nearest_opponents(st, sc.alive, table, sc.target)
+    return max_decisions, False
+
+
+@leaf_jit
+def _learn_decision(st, sc, table, consts, mu, seats, over, lr, sides, tr):
     """After a decision: each learner senses its next features and takes one natural actor-critic
     step (a TD error of reward -1 per decision for pursuers, +1 for evaders; capture is terminal,
     Tmax is not), and every seat of its team plays the new actor."""
+    alive, F, probs, actions = sc.alive, sc.F, sc.probs, sc.actions
     n_l = lr.index.shape[0]
     for m in range(n_l):
         i, s = lr.index[m], lr.side[m]
