@@ -6,10 +6,16 @@ STAMP := $(VENV)/.installed
 
 .PHONY: figures test test-all venv kernels bench notebooks docs clean
 
+EXTRAS := test,notebooks,distributed,envs,docs
+
+# uv installs the same requirements in seconds where pip takes about a minute (it resolves and
+# links wheels in parallel and compiles no bytecode up front); pip is the fallback wherever uv
+# cannot be had or fails.
 $(STAMP): pyproject.toml
 	$(PY) -m venv $(VENV)
-	$(BIN)/python -m pip install --quiet --upgrade pip
-	$(BIN)/python -m pip install --quiet -e ".[test,notebooks,distributed,envs,docs]"
+	$(BIN)/python -m pip install --quiet --upgrade pip uv
+	$(BIN)/python -m uv pip install --quiet --python $(BIN)/python -e ".[$(EXTRAS)]" \
+	  || $(BIN)/python -m pip install --quiet -e ".[$(EXTRAS)]"
 	touch $(STAMP)
 
 venv: $(STAMP)
