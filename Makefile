@@ -4,7 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: figures test test-all venv kernels bench notebooks docs clean
+.PHONY: figures test test-all venv kernels rl bench notebooks docs clean
 
 EXTRAS := test,notebooks,distributed,envs,docs
 
@@ -32,8 +32,13 @@ figures: kernels
 test: kernels
 	$(BIN)/python -m pytest -m "not slow" -n auto
 
-test-all: kernels
+test-all: kernels rl
 	$(BIN)/python -m pytest -n auto
+
+# Stable-Baselines3 and PyTorch (several GB) for notebooks/ppo_pursuer.py; not in the venv's base
+# install.  pip, not uv: pip reads the machine's own configuration (local wheels of PyTorch).
+rl: $(STAMP)
+	$(BIN)/python -m pip install --quiet -e ".[rl]"
 
 # Each script's .ipynb goes to notebooks/ipynb/ (its pairing, notebooks/jupytext.toml), so Jupyter lists it once.
 notebooks: $(STAMP)

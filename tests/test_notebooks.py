@@ -20,7 +20,7 @@ PAIRING = "ipynb//ipynb,py:percent"
 def test_every_notebook_is_present_and_starts_with_its_parameters():
     names = {p.stem for p in NOTEBOOKS}
     assert {"theory", "model_and_angles", "coevolution_gallery_switching", "pure_pursuit_scan", "reduced_model",
-            "supplementary"} <= names
+            "supplementary", "ppo_pursuer"} <= names
     for path in NOTEBOOKS:
         nb = jupytext.read(path)
         code = [c for c in nb.cells if c.cell_type == "code"]
@@ -101,22 +101,85 @@ def test_jupyter_lists_each_notebook_once_after_saving_it(tmp_path):
     assert paired == sorted(f"{p.stem}.ipynb" for p in NOTEBOOKS)
 
 
-#: Whole pipelines, real processes: the slow tier (make test-all).
-@pytest.mark.slow
-@pytest.mark.parametrize("path", NOTEBOOKS, ids=[p.stem for p in NOTEBOOKS])
-def test_notebook_runs_in_quick_mode(path, monkeypatch):
+#: Notebooks already run in this test process, by path: the PPO checks read the run of the
+#: per-notebook test instead of training again.
+_EXECUTED = {}
+
+
+def run_quick(path, monkeypatch, cache=True):
+    """``path`` executed in quick mode (raises CellExecutionError on the first failing cell)."""
     from nbclient import NotebookClient
 
     monkeypatch.setenv("HYDROTHEORY_QUICK", "1")
     monkeypatch.setenv("MPLBACKEND", "module://matplotlib_inline.backend_inline")
+    if cache and path in _EXECUTED:
+        return _EXECUTED[path]
     nb = jupytext.read(path)
     client = NotebookClient(nb, timeout=120, kernel_name="python3",
                             resources={"metadata": {"path": str(path.parent)}})
-    client.execute()   # raises CellExecutionError on the first failing cell
-    outputs = [o for c in nb.cells if c.cell_type == "code" for o in c.outputs]
+    client.execute()
+    if cache:
+        _EXECUTED[path] = nb
+    return nb
+
+
+def outputs_of(nb):
+    return [o for c in nb.cells if c.cell_type == "code" for o in c.outputs]
+
+
+def printed(nb) -> str:
+    return "".join(o.get("text", "") for o in outputs_of(nb) if o.get("output_type") == "stream")
+
+
+def images(nb) -> int:
+    return sum("image/png" in o.get("data", {}) for o in outputs_of(nb))
+
+
+#: Whole pipelines, real processes: the slow tier (make test-all).
+@pytest.mark.slow
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=[p.stem for p in NOTEBOOKS])
+def test_notebook_runs_in_quick_mode(path, monkeypatch):
+    nb = run_quick(path, monkeypatch)
+    outputs = outputs_of(nb)
     assert not [o for o in outputs if o.get("output_type") == "error"]
     # the notebook shows what it is for: figures, or (theory) rendered formulas
     kinds = {k for o in outputs for k in o.get("data", {})}
     wanted = "text/markdown" if path.stem == "theory" else "image/png"
     assert wanted in kinds, f"{path.name} displayed no {wanted}"
     assert os.environ["HYDROTHEORY_QUICK"] == "1"
+
+
+PPO_NOTEBOOK = ROOT / "notebooks" / "ppo_pursuer.py"
+#: What the PPO notebook prints for each way the trained pursuer plays.
+PPO_SCORE = r"PPO {} pursuer vs saved evader: capture fraction = ([0-9.]+), <T>/Tmax = ([0-9.]+)"
+PPO_SKIPPED = "stable_baselines3 is not importable"
+
+
+@pytest.mark.slow
+def test_ppo_notebook_trains_and_scores_ppo_where_stable_baselines3_imports(monkeypatch):
+    """With the rl extra the PPO cells run: the trained pursuer's scores are printed and its game drawn."""
+    import re
+
+    pytest.importorskip("stable_baselines3", reason='needs the rl extra (pip install -e ".[rl]")')
+    nb = run_quick(PPO_NOTEBOOK, monkeypatch)
+    text = printed(nb)
+    assert PPO_SKIPPED not in text
+    for mode in ("deterministic", "stochastic"):
+        score = re.search(PPO_SCORE.format(mode), text)
+        assert score, f"no {mode} PPO score printed:\n{text}"
+        assert 0 <= float(score[1]) <= 1 and 0 < float(score[2]) <= 1
+    assert images(nb) == 2, "the comparison and the rendered PPO game"
+
+
+@pytest.mark.slow
+def test_ppo_notebook_says_it_skips_ppo_without_stable_baselines3(tmp_path, monkeypatch):
+    """A stable_baselines3 that fails to import (first on the kernel's path): one line says so, the
+    PPO cells are skipped, and the package's learners are still compared in a figure."""
+    (tmp_path / "stable_baselines3.py").write_text("raise ImportError('hidden by the test')\n")
+    monkeypatch.setenv("PYTHONPATH", os.pathsep.join(filter(None, [str(tmp_path), os.environ.get("PYTHONPATH")])))
+    nb = run_quick(PPO_NOTEBOOK, monkeypatch, cache=False)
+    text = printed(nb)
+    assert text.count(PPO_SKIPPED) == 1
+    assert "natural actor-critic pursuer vs saved evader: capture fraction" in text
+    assert "PPO deterministic" not in text
+    assert images(nb) == 1
