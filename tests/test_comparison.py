@@ -154,7 +154,7 @@ def test_the_reproduce_step_caches_draws_and_reports_the_comparison(tiny, tmp_pa
     from hydrotheory.reproduce.steps import STEPS, step_schemes
 
     assert PAPER.schemes == comparison.SIZES["small"] and QUICK.schemes == comparison.SIZES["smoke"]
-    assert STEPS[-1] == ("schemes", step_schemes)
+    assert ("schemes", step_schemes) in STEPS
     ctx = Context(SHORT, plan_with(PAPER, schemes=TINY), tmp_path / "data", tmp_path / "out", "cmd",
                   progress=False, log=quiet)
     step_schemes(ctx)

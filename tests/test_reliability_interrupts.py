@@ -223,3 +223,21 @@ def test_ctrl_c_during_games_over_a_worker_pool(tmp_path):
     rc, lines, err, seconds = interrupt(proc)
     assert_clean(rc, lines, err, seconds, "simulate")
     assert not (tmp_path / "o.csv").exists()
+
+
+def test_ctrl_c_while_the_runs_train_beside_the_other_steps(tmp_path):
+    """With two workers the training runs go on in a thread beside the audit and the scan: Ctrl-C
+    stops both in one line, no worker is left, and a rerun resumes the runs and finishes."""
+    data, out = tmp_path / "data", tmp_path / "o"
+    argv = ["reproduce", "--quick", "--episodes-per-phase", "40", "--scan-episodes", "3", "--no-studies",
+            "--no-progress", "--workers", "2", "--set", "game.Tmax_over_T0=4", "--out", str(out), "--data", str(data)]
+    proc = start(argv)
+    wait_for(lambda: any(_checkpointed(p) for p in data.glob("training-*/run*/checkpoint.npz")), proc)
+    rc, lines, err, seconds = interrupt(proc)
+    assert_clean(rc, lines, err, seconds, "reproduce")
+    print(f"reproduce (training beside the audit) stopped {seconds:.2f} s after Ctrl-C")
+    assert not out.exists()
+    done = subprocess.run([*CLI, *argv], capture_output=True, text=True, timeout=900, cwd=ROOT)
+    assert done.returncode == 0, done.stderr
+    assert "[training] resuming" in done.stdout + done.stderr
+    assert (out / "MANIFEST.json").exists()

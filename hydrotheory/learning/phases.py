@@ -320,14 +320,15 @@ def _run_worker(job):
 
 def train_runs(params: Params, out_dir, *, runs_: int = 3, seed: int = 0, phases: int = 6,
                episodes_per_phase: int = 5000, resume: bool = False, workers: int | None = None,
-               progress: bool = True, **options) -> list[Path]:
+               progress: bool = True, stop=None, **options) -> list[Path]:
     """Train runs 0 .. ``runs_ - 1`` into ``out_dir/run<r>`` in parallel processes (one tqdm bar each).
 
     ``workers`` defaults to one process per run, up to 4 per core: a run is
     sequential, so 3 runs on 2 cores finish in 1.5 run-times when the cores are
     shared by 3 processes, against 2 run-times with 2 processes (run 2 waiting).
     Every run is validated (parameters, existing directories, checkpoints) before
-    any process starts.  Run r is the same whatever ``workers``: its streams are
+    any process starts.  ``stop``: a ``threading.Event`` whose setting stops the worker processes
+    as Ctrl-C does (their checkpoints stay resumable), for a caller that trains in a thread of its own.  Run r is the same whatever ``workers``: its streams are
     (seed, r, phase, episode).  Extra ``options`` go to :func:`train_run`.
     Returns the run directories.
     """
@@ -351,10 +352,10 @@ def train_runs(params: Params, out_dir, *, runs_: int = 3, seed: int = 0, phases
             train_run(params_, d, progress=progress, **kw)
         return [d for _, d, _ in jobs]
     compile_learning(params)              # once here, so that the workers load the kernels
-    return _parallel(jobs, workers, progress, phases * episodes_per_phase)
+    return _parallel(jobs, workers, progress, phases * episodes_per_phase, stop)
 
 
-def _parallel(jobs, workers: int, progress: bool, total: int) -> list[Path]:
+def _parallel(jobs, workers: int, progress: bool, total: int, stop=None) -> list[Path]:
     ctx = mp.get_context("spawn")
     queue = ctx.Queue()
     bars = {}
@@ -365,7 +366,7 @@ def _parallel(jobs, workers: int, progress: bool, total: int) -> list[Path]:
                     for i, (_, _, kw) in enumerate(jobs)}
         with children_ignore_interrupts():    # submitting starts the worker processes
             futures = [pool.submit(_run_worker, job) for job in jobs]
-        _follow(queue, futures, bars, jobs[0][2]["episodes_per_phase"])
+        _follow(queue, futures, bars, jobs[0][2]["episodes_per_phase"], stop)
         for f in futures:
             f.result()
         pool.shutdown()
@@ -380,10 +381,13 @@ def _parallel(jobs, workers: int, progress: bool, total: int) -> list[Path]:
     return [d for _, d, _ in jobs]
 
 
-def _follow(queue, futures, bars: dict, M: int) -> None:
-    """Feed the progress bars from the workers' messages until every run has finished."""
+def _follow(queue, futures, bars: dict, M: int, stop=None) -> None:
+    """Feed the progress bars from the workers' messages until every run has finished (or
+    ``stop`` is set: KeyboardInterrupt, which the caller answers by stopping the workers)."""
     pending = len(futures)
     while pending:
+        if stop is not None and stop.is_set():
+            raise KeyboardInterrupt
         try:
             run, phase, k, mean = queue.get(timeout=0.5)
         except queue_module.Empty:    # also check for a failed worker

@@ -30,6 +30,7 @@ import json
 import os
 import re
 import shutil
+import threading
 import time
 from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
@@ -166,6 +167,7 @@ class Context:
     skipped: dict = field(default_factory=dict)    # step or file -> reason
     files: dict = field(default_factory=dict)      # file name -> manifest entry
     final_dir: Path | None = None                  # the output folder the rendered files will replace
+    stop: object = None                            # threading.Event: stop the training run in a thread
 
     def skip(self, what: str, reason: str) -> None:
         self.skipped[what] = reason
@@ -262,11 +264,71 @@ def reproduce(out_dir, params=None, plan: Plan = PAPER, data_dir="data", force=F
     return ctx
 
 
+#: The step whose pool of processes (one per run) is run in a thread beside the others.
+_BESIDE = "training"
+
+
 def _run_steps(ctx: Context, steps, bar) -> None:
-    for name, step in steps:
-        bar.set_description(name)
-        step(ctx)
-        bar.update(1)
+    """Each step in order.  With several cores and runs, the training runs go on in a thread
+    (:class:`_Beside`) while the steps that do not read them (:data:`~hydrotheory.reproduce.steps.NEEDS`)
+    run here, quietly (no progress bars under the runs'); a step that reads them waits for them.
+    The cores are then busy through the steps that alone would leave one idle (the audit, the
+    tails of the studies' and the scan's batches), and no result depends on the overlap (each
+    step draws from its own seeds)."""
+    beside = None
+    try:
+        for name, step in steps:
+            if beside is not None and beside.name in reproduce_steps.NEEDS.get(name, ()):
+                beside.finish()
+                bar.update(1)
+                beside = None
+            bar.set_description(name)
+            if name == _BESIDE and ctx.workers > 1 and ctx.plan.runs > 1:
+                beside = _Beside(name, step, ctx)
+                continue
+            step(ctx if beside is None else replace(ctx, progress=False))
+            bar.update(1)
+            if beside is not None:
+                beside.check()
+        if beside is not None:
+            beside.finish()
+            bar.update(1)
+    except BaseException:
+        if beside is not None:
+            beside.stop()
+        raise
+
+
+class _Beside:
+    """One step run in a thread of its own (the training runs); :meth:`stop` ends it as Ctrl-C would."""
+
+    def __init__(self, name: str, step, ctx: Context):
+        self.name, self.error, self.event = name, None, threading.Event()
+        self.thread = threading.Thread(target=self._run, args=(step, replace(ctx, stop=self.event)),
+                                       name=f"reproduce {name}", daemon=True)
+        self.thread.start()
+
+    def _run(self, step, ctx: Context) -> None:
+        try:
+            step(ctx)
+        except BaseException as exc:      # raised in the main thread by check() or finish()
+            self.error = exc
+
+    def check(self) -> None:
+        """Raise the step's error now if it has failed (the other steps need not go on)."""
+        if self.error is not None:
+            self.finish()
+
+    def finish(self) -> None:
+        while self.thread.is_alive():     # in short waits, so that Ctrl-C reaches this thread
+            self.thread.join(0.2)
+        if self.error is not None:
+            raise self.error
+
+    def stop(self) -> None:
+        self.event.set()
+        while self.thread.is_alive():
+            self.thread.join(0.2)
 
 
 _RENDER_DIR = re.compile(r"^\.(.+)\.render-(\d+)$")

@@ -62,7 +62,7 @@ def train(ctx, path, resume):
     workers = min(p.runs, 2 * ctx.workers) if ctx.workers > 1 else 1
     train_runs(ctx.params, path, runs_=p.runs, seed=p.seed, phases=p.phases,
                episodes_per_phase=p.episodes_per_phase, resume=resume, workers=workers,
-               progress=ctx.progress)
+               progress=ctx.progress, stop=ctx.stop)
     check_runs(ctx, path)
 
 

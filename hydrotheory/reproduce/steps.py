@@ -55,7 +55,7 @@ from hydrotheory.reproduce.studies import ArenaGame, learned_arena_game, save_ar
 from hydrotheory.core.errors import HydrotheoryError
 from hydrotheory.learning.comparison import Sizes, run_comparison
 
-__all__ = ["STEPS", "available", "unflatten", "audit_spec"]
+__all__ = ["STEPS", "NEEDS", "available", "unflatten", "audit_spec"]
 
 #: What every game runs: the packages of the step kernel, the flows and their walls, the policies.
 _SIM = ("hydrotheory.sim", "hydrotheory.physics", "hydrotheory.agents")
@@ -314,7 +314,11 @@ def step_schemes(ctx):
     _run(ctx, "schemes", spec, compute, resumable=True)
 
 
-STEPS = [("audit", step_audit), ("scan", step_scan), ("training", step_training),
-         ("switching", step_switching), ("supplementary", step_supplementary), ("arena_game", step_arena_game),
-         ("reduced", step_reduced),
-         ("exploit", step_exploit), ("tournament", step_tournament), ("schemes", step_schemes)]
+#: The steps in the order they start.  The training runs come first: with several cores the
+#: pipeline runs them beside the steps that do not read them (:data:`NEEDS`).
+STEPS = [("training", step_training), ("audit", step_audit), ("scan", step_scan),
+         ("supplementary", step_supplementary), ("arena_game", step_arena_game), ("reduced", step_reduced),
+         ("schemes", step_schemes), ("switching", step_switching), ("exploit", step_exploit),
+         ("tournament", step_tournament)]
+#: The work each step reads from other steps: it starts only once they are done.
+NEEDS = {"switching": ("training",), "exploit": ("training",), "tournament": ("training",)}
