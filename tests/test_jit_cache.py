@@ -89,3 +89,20 @@ def test_a_first_run_compiles_the_labels_aside_into_the_cache_the_game_reads(tmp
         pytest.skip("one core: nothing is compiled aside")
     assert out == ["True", "0", "True"]
     assert list(tmp_path.glob("*/recognisers.episode_labels-*.nbi"))
+
+
+@pytest.mark.slow
+def test_make_kernels_leaves_every_part_in_the_cache_including_what_compiled_aside(tmp_path):
+    """From an empty cache, warm_kernels (the learner compiled in a process aside on two cores)
+    leaves the learner's, the labels' and the lockstep kernels where a later process loads them."""
+    import subprocess
+    import sys
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path))
+    subprocess.run([sys.executable, "-m", "hydrotheory.commands.warm"], env=env, capture_output=True, check=True)
+    code = ("from hydrotheory.core.jit import is_cached; from hydrotheory.learning.training import learn_episode; "
+            "from hydrotheory.sim.recognisers import episode_labels; from hydrotheory.sim.lockstep import run_lockstep; "
+            "from hydrotheory.commands.warm import _aside; "
+            "print(all(is_cached(k) for k in (learn_episode, episode_labels, run_lockstep)), "
+            "_aside('learner', learn_episode) is None)")
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True)
+    assert out.stdout.split() == ["True", "True"]
