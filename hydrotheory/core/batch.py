@@ -23,7 +23,7 @@ from concurrent.futures import ProcessPoolExecutor
 import numpy as np
 from tqdm.auto import tqdm
 
-__all__ = ["run_batch", "ignore_interrupts", "children_ignore_interrupts", "stop_workers", "worker_pool"]
+__all__ = ["run_batch", "thread_map", "ignore_interrupts", "children_ignore_interrupts", "stop_workers", "worker_pool"]
 
 
 def ignore_interrupts(*_) -> None:
@@ -77,6 +77,42 @@ def worker_pool(workers: int, **kwargs):
         stop_workers(pool)
         raise
     pool.shutdown()
+
+
+def thread_map(fn, items, workers: int) -> list:
+    """``[fn(x) for x in items]`` over ``workers`` threads, in order; the first error is raised.
+
+    For jobs whose time is spent in the compiled kernels, which release the GIL (``nogil``): a
+    best response's training games, one per job, share the cores without worker processes (nothing
+    to start or pickle).  The threads are daemons and this thread waits in short joins, so Ctrl-C
+    stops the command at once (a job still running ends with the process)."""
+    items = list(items)
+    out, errors, lock, next_index = [None] * len(items), [], threading.Lock(), [0]
+
+    def work():
+        while not errors:
+            with lock:
+                i = next_index[0]
+                next_index[0] += 1
+            if i >= len(items):
+                return
+            try:
+                out[i] = fn(items[i])
+            except BaseException as exc:         # re-raised in the caller's thread
+                errors.append(exc)
+
+    if workers <= 1 or len(items) <= 1:
+        return [fn(x) for x in items]
+    threads = [threading.Thread(target=work, daemon=True, name=f"thread_map {k}")
+               for k in range(min(workers, len(items)))]
+    for t in threads:
+        t.start()
+    for t in threads:
+        while t.is_alive():
+            t.join(0.2)
+    if errors:
+        raise errors[0]
+    return out
 
 
 def _chunk(args):
