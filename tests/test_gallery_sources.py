@@ -163,3 +163,17 @@ def test_gallery_takes_a_best_response_game_before_a_designed_one():
     np.testing.assert_array_equal(picks[ours[0]][1], res.trajectory)
     without, _ = gallery_from_runs([], params, seed=3)
     assert without[ours[0]][0].caption().startswith(DESIGNED)
+
+
+def test_responses_and_their_games_are_the_same_on_two_threads(tmp_path):
+    """The targeted best responses (really trained, a tiny budget) and their recorded games, on one
+    thread and on two: the same files, byte for byte."""
+    folders = {}
+    for workers in (1, 2):
+        folders[workers] = tmp_path / f"w{workers}"
+        kept_best_responses(SHORT, _population(), TARGETS, 4, SEED, ResponseStore(folders[workers], GAMES),
+                            workers=workers)
+    names = sorted(p.name for p in folders[1].iterdir())
+    assert names == sorted(p.name for p in folders[2].iterdir()) and len(names) == 2 * len(TARGETS)
+    for name in names:
+        assert (folders[1] / name).read_bytes() == (folders[2] / name).read_bytes(), name

@@ -40,6 +40,7 @@ from hydrotheory.analysis.census import census_table
 from hydrotheory.analysis.defaults import BASELINES, ROLES
 from hydrotheory.analysis.cue_control import cue_policy
 from hydrotheory.analysis.metagame import MetaGameSolution, solve_zero_sum
+from hydrotheory.core.batch import thread_map
 from hydrotheory.core.errors import HydrotheoryError
 from hydrotheory.core.io import atomic_write_text, differences, read_sealed_npz, sealed_savez
 from hydrotheory.core.jit import source_hash
@@ -146,22 +147,25 @@ def _other(role: str) -> str:
 
 
 def targeted_best_responses(params, population: Population, targets, episodes: int, seed: int, train,
-                            progress: bool = False) -> Population:
+                            progress: bool = False, workers: int = 1) -> Population:
     """Train a fresh learner against each frozen target and add it to the population.
 
     ``targets``: (role, name) of members to respond to.  ``train(params, policy, role, episodes,
     seed)`` returns the trained Policy of the other role (e.g. a wrapper of
     :func:`hydrotheory.learning.exploit.best_response`).  Each response's seed is keyed on the
-    target's arrays, so adding targets changes no other response.
+    target's arrays, so adding targets changes no other response, and ``workers`` threads
+    (:func:`hydrotheory.core.batch.thread_map`) train them side by side with the same results.
     """
-    trained = []
-    for role, name in targets:
+    def respond(pair):
+        role, name = pair
         target = population.member(role, name)
         s = keyed_seed(seed, policy_digest(target.policy).encode())
-        trained.append(response_member(target, train(params, target.policy, role, episodes, s)))
+        member = response_member(target, train(params, target.policy, role, episodes, s))
         if progress:
             print(f"trained br:{name} ({_other(role)}, {episodes} games)")
-    return population.add(*trained)
+        return member
+
+    return population.add(*thread_map(respond, targets, workers))
 
 
 def policy_digest(policy: Policy) -> str:

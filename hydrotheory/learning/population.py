@@ -29,6 +29,7 @@ import numpy as np
 from hydrotheory.agents.policies import Policy, load_policy, save_policy
 from hydrotheory.analysis.tournament import (Population, baseline_members, phase_member, policy_digest,
                                              targeted_best_responses)
+from hydrotheory.core.batch import thread_map
 from hydrotheory.core.errors import HydrotheoryError, PolicyFileError
 from hydrotheory.core.io import read_sealed_npz, sealed_savez
 from hydrotheory.core.params import Params
@@ -94,7 +95,7 @@ def train_response(params, policy, role, episodes, seed):
 
 def population_of_runs(dirs, params: Params | None, baselines, targets=(), br_episodes: int = 3000,
                        seed: int = 0, progress: bool = False,
-                       store: "ResponseStore | None" = None) -> tuple[Population, Params]:
+                       store: "ResponseStore | None" = None, workers: int = 1) -> tuple[Population, Params]:
     """Phase learners of ``dirs`` plus ``baselines`` plus a best response to each (role, name) target.
 
     Unknown targets are refused before any training.  With ``store``, each best response is
@@ -106,9 +107,9 @@ def population_of_runs(dirs, params: Params | None, baselines, targets=(), br_ep
         population.member(role, name)
     if targets and store is None:
         population = targeted_best_responses(params, population, list(targets), br_episodes, seed,
-                                             train_response, progress=progress)
+                                             train_response, progress=progress, workers=workers)
     elif targets:
-        population = kept_best_responses(params, population, targets, br_episodes, seed, store, progress)
+        population = kept_best_responses(params, population, targets, br_episodes, seed, store, progress, workers)
     return population, params
 
 
@@ -198,7 +199,7 @@ def _check_stems(targets) -> None:
 def _stored_train(store: ResponseStore, population: Population, targets):
     """A ``train`` for :func:`targeted_best_responses` that saves each response, or reuses a stored one."""
     _check_stems(targets)
-    names: dict = {}        # (role, policy digest) -> target names, in the order they are trained
+    names: dict = {}        # (role, policy digest) -> target names; one of the same digest trains as the other
     for role, name in targets:
         names.setdefault((role, policy_digest(population.member(role, name).policy)), []).append(name)
 
@@ -217,13 +218,14 @@ def _stored_train(store: ResponseStore, population: Population, targets):
 
 
 def kept_best_responses(params, population: Population, targets, episodes: int, seed: int, store: ResponseStore,
-                        progress: bool = False) -> Population:
+                        progress: bool = False, workers: int = 1) -> Population:
     """:func:`hydrotheory.analysis.tournament.targeted_best_responses` with every response saved in
-    ``store`` (or reused from there) and ``store.games`` of its games against its target recorded."""
+    ``store`` (or reused from there) and ``store.games`` of its games against its target recorded,
+    on ``workers`` threads."""
     population = targeted_best_responses(params, population, list(targets), episodes, seed,
-                                         _stored_train(store, population, targets), progress=progress)
-    for role, name in targets:
-        _save_response_games(store, params, population, role, name)
+                                         _stored_train(store, population, targets), progress=progress,
+                                         workers=workers)
+    thread_map(lambda t: _save_response_games(store, params, population, *t), list(targets), workers)
     return population
 
 

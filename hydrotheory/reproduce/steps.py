@@ -286,7 +286,7 @@ def step_tournament(ctx):
         store = ResponseStore(path / reproduce_runs.BEST_RESPONSES, p.tournament_br_games)
         population, params = population_of_runs(run_directories([ctx.work["training"].path]), ctx.params,
                                                 BASELINES, p.tournament_targets, p.tournament_br_episodes,
-                                                p.seed, progress=ctx.progress, store=store)
+                                                p.seed, progress=ctx.progress, store=store, workers=ctx.workers)
         run_tournament(population, params, p.tournament_episodes, p.seed, path, workers=ctx.workers,
                        progress=ctx.progress)
 
