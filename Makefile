@@ -8,13 +8,14 @@ STAMP := $(VENV)/.installed
 
 EXTRAS := test,notebooks,distributed,envs,docs
 
-# uv installs the same requirements in seconds where pip takes about a minute (it resolves and
-# links wheels in parallel and compiles no bytecode up front); pip is the fallback wherever uv
-# cannot be had or fails.
+# uv installs the same requirements in about 20 s where pip takes about a minute (it resolves and
+# links wheels in parallel); bytecode is compiled at install, as pip does, so that the test
+# workers do not each compile it on their first imports.  pip is the fallback wherever uv cannot
+# be had or fails.
 $(STAMP): pyproject.toml
 	$(PY) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip uv
-	$(BIN)/python -m uv pip install --quiet --python $(BIN)/python -e ".[$(EXTRAS)]" \
+	$(BIN)/python -m uv pip install --quiet --compile-bytecode --python $(BIN)/python -e ".[$(EXTRAS)]" \
 	  || $(BIN)/python -m pip install --quiet -e ".[$(EXTRAS)]"
 	touch $(STAMP)
 
