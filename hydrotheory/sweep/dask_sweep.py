@@ -146,7 +146,10 @@ def local_cluster(workers: int | None = None):
                                # no dashboard, and the scheduler's HTTP routes on a free port: a
                                # second sweep on the machine must not warn that 8787 is taken
                                dashboard_address=":0", scheduler_kwargs={"dashboard": False},
-                               silence_logs=logging.ERROR)
+                               # a task's error reaches the caller through its future; the workers'
+                               # own error logs are the noise of a loaded machine's shutdown (a
+                               # heartbeat that misses the closing scheduler), printed past the command
+                               silence_logs=logging.CRITICAL)
     try:
         yield cluster
     except KeyboardInterrupt:
