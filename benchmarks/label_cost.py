@@ -1,7 +1,7 @@
 """Cost of labelling every training game: the learning loop with and without its labels.
 
 Labelling a game costs twice: the loop records one row per decision into a scratch buffer
-(:func:`hydrotheory.sim.step.record_row`), and :func:`hydrotheory.sim.recognisers.episode_labels`
+(label rows, :func:`hydrotheory.sim.step.record_row`), and :func:`hydrotheory.sim.recognisers.episode_labels`
 reads the rows once the game ends.  This plays the same learning games (a pursuer against an
 always-turning evader, an evader against pure pursuit: long and short games) three ways through
 :func:`hydrotheory.learning.training.learn_episode` -- no rows, rows, rows and labels -- in
@@ -23,7 +23,7 @@ from hydrotheory.learning.nac import hyper_array
 from hydrotheory.learning.training import LearnerState, feature_scale, learn_episode, learners_of, one_side
 from hydrotheory.sim.game import episode_rng, game_of, team_start
 from hydrotheory.sim.recognisers import episode_labels
-from hydrotheory.sim.step import row_width
+from hydrotheory.sim.step import LABEL_WIDTH
 
 WAYS = ("no rows", "rows", "rows + labels")
 
@@ -38,7 +38,7 @@ def _player(params: Params, role: str, opponent: str):
     needs = game.needs.copy()
     needs[me] = False                              # the learner senses its own features
     lr = learners_of(np.array([me]), np.array([me]), feature_scale(params), hyper_array(params.learner))
-    full = np.zeros((params.max_decisions + 1, row_width(2)))
+    full = np.zeros((params.max_decisions + 1, LABEL_WIDTH))
     none = full[:0]
 
     def play(way: str, episodes: int, seed: int):

@@ -60,13 +60,28 @@ def test_designed_controllers_show_every_evader_label_and_online_equals_stored(s
     assert expected[(strategy, evader)] in seen
 
 
+def _pair_rows(t, evader, R, Phi_e, Phi_p, actions):
+    """A pair's trajectory with the evader's path ``evader`` (x, y, theta) and the pursuer placed
+    and turned so that the separation is R and the bearings are Phi_e and Phi_p (Fig. 1d); the R
+    and bearing columns computed from the state as the game loop records them."""
+    x_e, y_e, th_e = evader
+    a = th_e + Phi_p                                  # direction from the evader to the pursuer
+    x_p, y_p = x_e + R * np.cos(a), y_e + R * np.sin(a)
+    th_p = a + np.pi - Phi_e
+    dx, dy = x_e - x_p, y_e - y_p
+    wrap = lambda q: np.arctan2(np.sin(q), np.cos(q))   # noqa: E731
+    return np.column_stack([t, x_p, y_p, th_p, x_e, y_e, th_e, np.hypot(dx, dy),
+                            wrap(np.arctan2(dy, dx) - th_p), wrap(np.arctan2(-dy, -dx) - th_e), actions[0], actions[1]])
+
+
 def test_the_defense_reads_each_dipole_in_its_own_seat():
     """Phi_e = 0, Phi_p = pi/2, R held: the flows open the gap at (D_p - D_e)/R, which cancels the
     closing speed v_p for D_p = 0.05, D_e = 0.01 at R = 0.05 and does not when the dipoles swap."""
     n = 400
-    traj = np.zeros((n, len(st.TRAJECTORY_COLUMNS)))
-    traj[:, 0] = SHORT.tau * np.arange(n)
-    traj[:, 7], traj[:, 8], traj[:, 9] = 0.05, 0.0, np.pi / 2
+    zero, one = np.zeros(n), np.ones(n)
+    traj = _pair_rows(SHORT.tau * np.arange(n), (zero, zero, one * np.pi / 2), 0.05 * one, zero, one * np.pi / 2,
+                      (zero, zero))
+    assert np.allclose(traj[:, 7:10], [0.05, 0.0, np.pi / 2])
     swapped = SHORT.with_overrides(["pursuer.D=0.01", "evader.D=0.05"])
     assert st.DEFENSE in st.episode_strategies(traj, SHORT) and st.DEFENSE in ref.episode_strategies(traj, SHORT)
     assert st.DEFENSE not in st.episode_strategies(traj, swapped)
@@ -77,17 +92,17 @@ def test_the_defense_reads_each_dipole_in_its_own_seat():
 @given(n=hs.integers(1, 400), seed=hs.integers(0, 2**31), turn=hs.sampled_from([0.0, 0.05, 0.45]),
        sigma=hs.sampled_from([0.0, 0.3, 3.0]))
 def test_compiled_segments_equal_the_reference_on_drawn_trajectories(n, seed, turn, sigma):
-    """Random paths with bearings that hold or wander, of any length (windows clipped at both ends)."""
+    """Random paths with bearings that hold or wander, of any length (windows clipped at both ends).
+    The reference reads the R and bearing columns, the compiled kernels the state columns."""
     rng = np.random.default_rng(seed)
     act = rng.integers(0, 3, n)
     theta = np.cumsum(np.select([act == 1, act == 2], [turn, -turn], 0.0))
     x, y = np.cumsum(0.01 * np.cos(theta)), np.cumsum(0.01 * np.sin(theta))
     base = rng.choice([0.0, np.pi])
-    traj = np.column_stack([0.01 * np.arange(n), x - 0.5, y, theta, x, y, theta, 0.3 + rng.random(n),
-                            base + sigma * rng.standard_normal(n).cumsum() / 10, rng.uniform(-np.pi, np.pi, n),
-                            rng.integers(0, 3, n), act])
-    traj[:, 8] = (traj[:, 8] + np.pi) % (2 * np.pi) - np.pi
-    traj[:, 9] = np.where(rng.random(n) < 0.8, -traj[:, 8] + base, traj[:, 9])
+    Phi_e = base + sigma * rng.standard_normal(n).cumsum() / 10
+    Phi_p = np.where(rng.random(n) < 0.8, -Phi_e + base, rng.uniform(-np.pi, np.pi, n))
+    traj = _pair_rows(0.01 * np.arange(n), (x, y, theta), 0.3 + rng.random(n), Phi_e, Phi_p,
+                      (rng.integers(0, 3, n), act))
     params = SHORT
     assert st.label_segments(traj, params) == ref.label_segments(traj, params)
     assert st.find_switch(traj, params) == ref.find_switch(traj, params)
@@ -198,3 +213,41 @@ def test_run_spans_equal_the_reference_runs(mask, min_len, max_gap):
     """The kernel's single pass against the oracle's steps-then-merge-then-drop."""
     got = run_spans(np.array(mask, dtype=np.bool_), min_len, max_gap)
     assert [tuple(map(int, r)) for r in got] == ref._runs(np.array(mask, dtype=bool), min_len, max_gap)
+
+
+def test_the_label_row_cos_sigma_is_the_cosine_of_the_bearing_sum_in_sympy():
+    """cos(Phi_e + Phi_p) from the bearings' definition (Fig. 1d) equals the dot-product form of
+    :func:`hydrotheory.sim.step.label_row`, for any separation and headings."""
+    import sympy as sp
+    r, alpha, th_p, th_e = sp.symbols("r alpha theta_p theta_e", real=True)
+    dx, dy = r * sp.cos(alpha), r * sp.sin(alpha)
+    Phi_e = alpha - th_p                        # atan2(dy, dx) - theta_p
+    Phi_p = alpha + sp.pi - th_e                # atan2(-dy, -dx) - theta_e, up to 2 pi
+    cp, s_p, ce, se = sp.cos(th_p), sp.sin(th_p), sp.cos(th_e), sp.sin(th_e)
+    row = -((dx**2 - dy**2) * (cp * ce - s_p * se) + 2 * dx * dy * (cp * se + s_p * ce)) / r**2
+    assert sp.simplify(sp.expand_trig(row - sp.cos(Phi_e + Phi_p))) == 0
+    assert sp.simplify(sp.expand_trig((dx * cp + dy * s_p) / r - sp.cos(Phi_e))) == 0
+    assert sp.simplify(sp.expand_trig(-(dx * ce + dy * se) / r - sp.cos(Phi_p))) == 0
+
+
+@settings(max_examples=200, deadline=None)
+@given(xy=hs.lists(hs.floats(-5, 5), min_size=4, max_size=4), th=hs.lists(hs.floats(-40, 40), min_size=2, max_size=2),
+       a=hs.integers(-1, 2))
+def test_label_rows_agree_with_the_bearings_and_with_the_trajectory(xy, th, a):
+    from hydrotheory.physics.geometry import bearing_angle
+    from hydrotheory.sim.step import LABEL_COLUMNS, label_row, label_rows_of
+    x_p, y_p, x_e, y_e = xy
+    if np.hypot(x_e - x_p, y_e - y_p) < 1e-3:
+        return
+    out = np.empty(len(LABEL_COLUMNS))
+    label_row(out, 0.7, x_p, y_p, th[0], x_e, y_e, th[1], float(a))
+    Phi_e = bearing_angle(x_p, y_p, th[0], x_e, y_e)
+    Phi_p = bearing_angle(x_e, y_e, th[1], x_p, y_p)
+    col = dict(zip(LABEL_COLUMNS, out))
+    assert np.isclose(col["cos_Phi_e"], np.cos(Phi_e), atol=1e-12)
+    assert np.isclose(col["cos_Phi_p"], np.cos(Phi_p), atol=1e-12)
+    assert np.isclose(col["cos_Sigma"], np.cos(Phi_e + Phi_p), atol=1e-12)
+    assert np.isclose(col["R"], np.hypot(x_e - x_p, y_e - y_p), rtol=1e-14)
+    assert (col["t"], col["x_e"], col["y_e"], col["theta_e"], col["action_e"]) == (0.7, x_e, y_e, th[1], float(a))
+    traj = np.array([[0.7, x_p, y_p, th[0], x_e, y_e, th[1], 0.0, 0.0, 0.0, 2.0, float(a)]])
+    assert np.array_equal(label_rows_of(traj, 1)[0], out)      # a stored trajectory: the same bits

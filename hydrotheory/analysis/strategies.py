@@ -74,8 +74,9 @@ import pandas as pd
 from hydrotheory.physics.geometry import wrap_angles
 from hydrotheory.sim.game import TRAJECTORY_COLUMNS
 from hydrotheory.sim.recognisers import (DEFENSE, LABELS, LINEAR_ESCAPE, MIRRORING, SWITCHING, TAILGATING, TWIRLING,
-                                         Thresholds, episode_labels, label_names, pursuer_rows, recogniser_constants,
-                                         segment_rows, straightness_rows, switch_rows)
+                                         Thresholds, label_names, pursuer_rows, recogniser_constants, segment_rows,
+                                         straightness_rows, switch_rows, trajectory_labels)
+from hydrotheory.sim.step import label_rows_of
 
 __all__ = ["MIRRORING", "TAILGATING", "SWITCHING", "DEFENSE", "LINEAR_ESCAPE", "TWIRLING", "LABELS",
            "PURSUER_LABELS", "EVADER_LABELS", "Segment", "Switch", "Thresholds",
@@ -107,6 +108,12 @@ def _array(traj) -> np.ndarray:
     return np.ascontiguousarray(arr)
 
 
+def _label_rows(traj) -> np.ndarray:
+    """The label rows the recognisers read (:func:`hydrotheory.sim.step.label_rows_of`)."""
+    arr = _array(traj)
+    return label_rows_of(arr, len(arr))
+
+
 def bearing_sum(traj) -> np.ndarray:
     """Sigma = Phi_e + Phi_p per row, wrapped to (-pi, pi] (Fig. 3a)."""
     arr = _array(traj)
@@ -127,8 +134,8 @@ def path_straightness(traj, window: int) -> np.ndarray:
 
     1 on a straight path, sin(a/2)/(a/2) on an arc turning by a, near 0 on a loop.
     """
-    arr = _array(traj)
-    return straightness_rows(arr, len(arr), int(window))[0]
+    rows = _label_rows(traj)
+    return straightness_rows(rows, len(rows), int(window))[0]
 
 
 def swim_straightness(traj, window: int) -> np.ndarray:
@@ -137,14 +144,14 @@ def swim_straightness(traj, window: int) -> np.ndarray:
     The chord-to-arc ratio of the path the evader swims by itself (constant speed along its
     heading), without the advection by the pursuer's flow; aligned with :func:`path_straightness`.
     """
-    arr = _array(traj)
-    return straightness_rows(arr, len(arr), int(window))[1]
+    rows = _label_rows(traj)
+    return straightness_rows(rows, len(rows), int(window))[1]
 
 
 def label_segments(traj, params, thresholds: Thresholds | None = None) -> list[Segment]:
     """All recognised segments ``(start, end, label)``, sorted."""
-    arr = _array(traj)
-    rows = segment_rows(arr, len(arr), recogniser_constants(params, thresholds))
+    rows = _label_rows(traj)
+    rows = segment_rows(rows, len(rows), recogniser_constants(params, thresholds))
     return sorted(Segment(int(a), int(b), LABELS[c]) for a, b, c in rows)
 
 
@@ -152,7 +159,7 @@ def find_switch(traj, params, thresholds: Thresholds | None = None) -> list[Swit
     """Switches between mirroring and tailgating (Fig. 3), in time order."""
     arr = _array(traj)
     rc = recogniser_constants(params, thresholds)
-    rows = pursuer_rows(arr, len(arr), rc)            # sorted mirroring and tailgating segments
+    rows = pursuer_rows(_label_rows(arr), len(arr), rc)   # sorted mirroring and tailgating segments
     return [Switch(int(rows[i, 0]), float(arr[rows[i, 0], _COL["t"]]), LABELS[rows[i - 1, 2]], LABELS[rows[i, 2]])
             for i in switch_rows(rows, rc.switch_gap)]
 
@@ -160,7 +167,7 @@ def find_switch(traj, params, thresholds: Thresholds | None = None) -> list[Swit
 def episode_strategies(traj, params, thresholds: Thresholds | None = None) -> set[str]:
     """The set of labels found in one episode, plus ``switching`` if a switch occurs."""
     arr = _array(traj)
-    return label_names(int(episode_labels(arr, len(arr), recogniser_constants(params, thresholds))))
+    return label_names(int(trajectory_labels(arr, len(arr), recogniser_constants(params, thresholds))))
 
 
 def segments_frame(segments, traj):

@@ -28,14 +28,18 @@ from hydrotheory.core.jit import is_cached
 from hydrotheory.core.params import Params
 from hydrotheory.learning.training import learn_episode, train_learner
 from hydrotheory.sim.game import play_episode, play_episodes
-from hydrotheory.sim.recognisers import episode_labels, recogniser_constants
+from hydrotheory.sim.recognisers import episode_labels, recogniser_constants, trajectory_labels
+from hydrotheory.sim.step import LABEL_WIDTH, row_width
 
 __all__ = ["warm_kernels", "warm_labels", "warm_learner", "labels_aside"]
 
 
 def warm_labels() -> None:
-    """Compile or load the strategy labels' kernel (the signature the game loops call)."""
-    episode_labels(np.zeros((2, 12)), 2, recogniser_constants(Params()))
+    """Compile or load the strategy labels' kernels (from label rows, as the game loops call
+    them, and from a kept trajectory)."""
+    rc = recogniser_constants(Params())
+    episode_labels(np.zeros((2, LABEL_WIDTH)), 2, rc)
+    trajectory_labels(np.zeros((2, row_width(2))), 2, rc)
 
 
 def warm_learner() -> None:

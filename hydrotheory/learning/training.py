@@ -52,8 +52,9 @@ from hydrotheory.physics.dynamics import PURSUER, TEAM, WORK_COLUMNS
 from hydrotheory.physics.sensing import (ABS_OMEGA, EXTENDED_FEATURES, LOG_RHAT, N_FEATURES, OMEGA_OVER_RHAT, RHAT,
                                          RHAT_SQUARED, feature_mask, feature_width, sense)
 from hydrotheory.sim.game import game_of, team_start
-from hydrotheory.sim.recognisers import UNLABELLED, episode_labels
-from hydrotheory.sim.step import advance, begin_decision, count_captures, nearest_opponents, record_last, row_width
+from hydrotheory.sim.recognisers import UNLABELLED, episode_labels, trajectory_labels
+from hydrotheory.sim.step import (LABEL_WIDTH, advance, begin_decision, count_captures, nearest_opponents, record_last,
+                                  row_width)
 
 __all__ = ["learn_episode", "compile_learning", "Learners", "Sides", "learners_of", "one_side", "LearnerState", "LearnerResult", "feature_scale", "episode_stream",
            "Played", "train_episodes", "train_learner"]
@@ -312,7 +313,8 @@ def train_episodes(params: Params, role: str, state: LearnerState, opponent: Pol
     n_max = params.max_decisions
     full = np.zeros((n_max + 1, row_width(n_p + n_e)))
     none = np.zeros((0, row_width(n_p + n_e)))
-    rc = games[0].recognise           # the pair's games record their rows for the labels; teams' do not
+    rc = games[0].recognise           # the pair's games record their label rows; teams' do not
+    label_only = np.zeros((n_max + 1, LABEL_WIDTH)) if rc is not None else none
     Ts, caps, bits, trajs = [], [], [], []
     for k in episodes:
         m = mixture.member(seed, tuple(key) + (k,))   # a single opponent: always 0, nothing drawn
@@ -321,11 +323,14 @@ def train_episodes(params: Params, role: str, state: LearnerState, opponent: Pol
         st = team_start(params, n_p, n_e, rng)
         keep = record is not None and record(k)
         T, cap = learn_episode(st, game.table, game.consts, game.seats, needs[m], game.mu, n_max, lr, sides, rng,
-                               full if keep or rc is not None else none)
+                               full if keep else label_only)
         state.xi[:], state.v[:], state.w[:] = sides.xi[side], sides.v[side], sides.w[side]
         Ts.append(T)
         caps.append(cap)
-        bits.append(episode_labels(full, T + 1, rc) if rc is not None else UNLABELLED)
+        if rc is None:
+            bits.append(UNLABELLED)
+        else:
+            bits.append(trajectory_labels(full, T + 1, rc) if keep else episode_labels(label_only, T + 1, rc))
         if keep:
             trajs.append((k, int(T), bool(cap), full[:T + 1].copy()))
         if on_episode is not None:

@@ -36,9 +36,9 @@ from hydrotheory.core.seeding import stream
 from hydrotheory.physics.dynamics import WORK_COLUMNS, swimmer_table
 from hydrotheory.physics.sensing import feature_width
 from hydrotheory.sim.lockstep import LANES, generator_list, lanes_for, lockstep_enabled, lockstep_supported, new_lanes, run_lockstep
-from hydrotheory.sim.recognisers import UNLABELLED, episode_labels, recogniser_constants
+from hydrotheory.sim.recognisers import UNLABELLED, episode_labels, recogniser_constants, trajectory_labels
 from hydrotheory.sim.starts import check_finite_end, clear_start
-from hydrotheory.sim.step import (TRAJECTORY_COLUMNS, Seats, advance, begin_decision, count_captures, nearest_opponents, record_last,
+from hydrotheory.sim.step import (LABEL_WIDTH, TRAJECTORY_COLUMNS, Seats, advance, begin_decision, count_captures, nearest_opponents, record_last,
                                   row_width, seats_of, sensing_swimmers, step_constants)
 
 __all__ = ["TRAJECTORY_COLUMNS", "trajectory_columns", "EpisodeResult", "episode_rng", "random_start", "team_start", "Game", "game_of", "play_game",
@@ -184,18 +184,21 @@ def play_game(game: Game, start: np.ndarray, rng: np.random.Generator, *, trajec
     """Play one game from ``start`` (flat or (N, 3)).
 
     ``labels``: the pair's strategy labels (:func:`hydrotheory.sim.recognisers.episode_labels`),
-    from rows recorded into a scratch buffer unless the trajectory is kept anyway; recording
-    draws nothing, so T is the same either way.
+    from label rows recorded into a scratch buffer, or from the trajectory if it is kept anyway
+    (the same bits); recording draws nothing, so T is the same either way.
     """
     st = np.array(start, dtype=np.float64).reshape(-1, 3)
     n = st.shape[0]
     label = labels and game.recognise is not None
     rows = (game.max_decisions + 1) if (trajectory or label) else 0
-    traj = np.zeros((rows, row_width(n))) if trajectory else np.empty((rows, row_width(n)))
+    traj = np.zeros((rows, row_width(n))) if trajectory else np.empty((rows, LABEL_WIDTH if label else row_width(n)))
     capture_k = np.full(n, -1, dtype=np.int64)
     T, captured = run_episode(st, game.table, game.consts, game.seats, game.needs, game.mu, game.max_decisions,
                               rng, traj, capture_k)
-    bits = int(episode_labels(traj, T + 1, game.recognise)) if label else UNLABELLED
+    if label:
+        bits = int((trajectory_labels if trajectory else episode_labels)(traj, T + 1, game.recognise))
+    else:
+        bits = UNLABELLED
     return EpisodeResult(int(T), bool(captured), T / game.max_decisions, st.reshape(-1),
                          traj[: T + 1] if trajectory else None, capture_k, bits)
 

@@ -6,7 +6,7 @@ are *lanes* of a structure of arrays (:data:`Lanes`: one row of ``S`` per state 
 column per game), and every decision runs in three phases:
 
 * per lane, the step kernel's own :func:`~hydrotheory.sim.step.begin_decision` (features, actions
-  drawn from the game's own Generator in swimmer order, the trajectory row) and its substep count
+  drawn from the game's own Generator in swimmer order, the label row) and its substep count
   (:func:`~hydrotheory.sim.step.opponent_substeps`).  A lane refined near contact (more than
   the configured minimum of substeps) is integrated right there by the step kernel's
   :func:`~hydrotheory.sim.step._advance_pair`;
@@ -16,8 +16,8 @@ column per game), and every decision runs in three phases:
   :func:`~hydrotheory.physics.dynamics.rk4_pair_substep`, the rotational-noise kicks (D_r > 0)
   from the lane's Generator, and the capture test; a captured lane stops at that substep;
 * per lane, the end of the game (capture or Tmax): its results, its last row and its strategy
-  labels (:func:`hydrotheory.sim.recognisers.episode_labels`, from the rows recorded exactly as
-  :func:`~hydrotheory.sim.step.record_row` records them), and the lane takes the next pending
+  labels (:func:`hydrotheory.sim.recognisers.episode_labels`, from the label rows recorded by
+  :func:`~hydrotheory.sim.step.record_row`), and the lane takes the next pending
   game, or the last lane moves into it so that the loops run over live lanes only.
 
 Every game thus performs the operations of the step kernel in the same order and consumes its
@@ -44,7 +44,7 @@ from hydrotheory.core.jit import hot_jit, jit, leaf_jit
 from hydrotheory.physics.dynamics import EVADER, FLOW, SHAPE, TEAM, V, VARPI, D, rk4_pair_series, rk4_pair_substep, rotate, turn_rate
 from hydrotheory.physics.flows import BOUNDARIES, FREE
 from hydrotheory.sim.recognisers import UNLABELLED, episode_labels
-from hydrotheory.sim.step import _advance_pair, begin_decision, opponent_substeps, record_last
+from hydrotheory.sim.step import LABEL_WIDTH, _advance_pair, begin_decision, opponent_substeps, record_last
 
 __all__ = ["LANES", "ROW_BUDGET", "lanes_for", "Lanes", "Slots", "lockstep_enabled", "lockstep_supported", "generator_list",
            "run_lockstep"]
@@ -58,8 +58,8 @@ ROW_BUDGET = 64 * 2**20
 
 
 def lanes_for(rows: int, lanes: int = LANES) -> int:
-    """Lanes for games of ``rows`` recorded rows of 12 floats within :data:`ROW_BUDGET`."""
-    return max(1, min(lanes, ROW_BUDGET // max(1, rows * 12 * 8)))
+    """Lanes for games of ``rows`` recorded label rows within :data:`ROW_BUDGET`."""
+    return max(1, min(lanes, ROW_BUDGET // max(1, rows * LABEL_WIDTH * 8)))
 
 
 #: Rows of ``Lanes.S``: the register state of :func:`~hydrotheory.physics.dynamics.rk4_pair_substep`.
@@ -72,7 +72,7 @@ X0, Y0, T0, C0, S0, X1, Y1, T1, C1, S1 = range(10)
 Lanes = namedtuple("Lanes", "S Om act cap flag slot")
 #: The lanes' cold data, by slot: ``game`` index in the batch, ``k`` decisions played, features
 #: ``F`` (L, 2, width), pure-pursuit offsets ``pstate`` (L, 2, 1), trajectory rows ``traj``
-#: (L, rows, 12) (rows = 0: none recorded).
+#: (L, rows, LABEL_WIDTH) label rows (rows = 0: none recorded).
 Slots = namedtuple("Slots", "game k F pstate traj")
 #: Per-decision scratch of :func:`begin_decision`, shared by the lanes (each fills it before use).
 Scratch = namedtuple("Scratch", "st alive probs actions target Om")
@@ -98,7 +98,7 @@ def new_lanes(n_lanes: int, width: int, rows: int):
                   np.zeros(n_lanes, dtype=np.int64), np.zeros(n_lanes, dtype=np.int64),
                   np.arange(n_lanes, dtype=np.int64))
     slots = Slots(np.zeros(n_lanes, dtype=np.int64), np.zeros(n_lanes, dtype=np.int64),
-                  np.zeros((n_lanes, 2, width)), np.zeros((n_lanes, 2, 1)), np.zeros((n_lanes, rows, 12)))
+                  np.zeros((n_lanes, 2, width)), np.zeros((n_lanes, 2, 1)), np.zeros((n_lanes, rows, LABEL_WIDTH)))
     scratch = Scratch(np.zeros((2, 3)), np.ones(2, dtype=np.int64), np.zeros((2, N_ACTIONS)),
                       np.zeros(2, dtype=np.int64), np.array([1, 0], dtype=np.int64), np.zeros(2))
     return lanes, slots, scratch

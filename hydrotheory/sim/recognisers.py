@@ -9,11 +9,19 @@ Why a scratch of rows and not running sums: the held relations use *centred* win
 (``hold_window_T0`` around each decision) and the straight-path test windows that start at each
 decision, so a decision's verdict needs half a window of the future, and the segment ends are
 trimmed back to the last row in a band.  A loop that records its rows into one reusable buffer of
-``Tmax / tau + 1`` rows (:func:`hydrotheory.sim.step.record_row`, the same rows a stored trajectory
-has) and calls :func:`episode_labels` once at the end gives exactly the labels of the stored
-trajectory, in O(T) time and a fixed memory per worker (a few hundred kB), whatever the number of
-games; streaming sums with a delay line would give the same verdicts with more code and a second
-copy of every rule.
+``Tmax / tau + 1`` rows and calls :func:`episode_labels` once at the end gives the labels in O(T)
+time and a fixed memory per worker (a few hundred kB), whatever the number of games; streaming
+sums with a delay line would give the same verdicts with more code and a second copy of every rule.
+
+The kernels read *label rows* (:data:`hydrotheory.sim.step.LABEL_COLUMNS`): the evader's position
+and heading with its cosine and sine, R, cos Phi_e, cos Phi_p and cos Sigma, computed from the
+state by dot products (:func:`hydrotheory.sim.step.label_row`).  A game that keeps no trajectory
+records them directly; a stored trajectory is turned into the same rows, bit for bit, by
+:func:`~hydrotheory.sim.step.label_rows_of` (the x, y and theta columns are the game's state), so
+a game has the same labels whether they were found as it was played or later from its file.
+Why not the bearings: recording them costs two arctangents per decision and the tests read them
+back through cosines; the band tests |Sigma| < tol are the same as cos Sigma > cos tol, and the
+row costs a third of the trajectory's.
 
 Labels are bits of an integer, in the order of :data:`LABELS`; ``-1`` means "not labelled"
 (games between teams: the recognisers are defined for the pair).
@@ -27,12 +35,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from hydrotheory.core.jit import jit
-from hydrotheory.physics.geometry import wrap_angle
-from hydrotheory.sim.step import TRAJECTORY_COLUMNS
+from hydrotheory.sim.step import LABEL_COLUMNS, LABEL_WIDTH, label_rows_of
 
 __all__ = ["MIRRORING", "TAILGATING", "SWITCHING", "DEFENSE", "LINEAR_ESCAPE", "TWIRLING", "LABELS",
            "UNLABELLED", "Thresholds", "RecogniserConstants", "recogniser_constants", "pursuer_rows", "segment_rows",
-           "switch_rows", "episode_labels", "label_bits", "label_names"]
+           "switch_rows", "episode_labels", "trajectory_labels", "label_bits", "label_names", "LABEL_COLUMNS"]
 
 MIRRORING, TAILGATING, SWITCHING = "mirroring", "tailgating", "switching"
 DEFENSE, LINEAR_ESCAPE, TWIRLING = "hydrodynamic_defense", "linear_escape", "twirling"
@@ -41,8 +48,7 @@ LABELS = (MIRRORING, TAILGATING, SWITCHING, DEFENSE, LINEAR_ESCAPE, TWIRLING)
 UNLABELLED = -1
 _MIR, _TAIL, _SW, _DEF, _ESC, _TWI = range(6)
 
-_T, _XE, _YE, _THE, _R, _PHE, _PHP, _AE = (TRAJECTORY_COLUMNS.index(c) for c in
-                                           ("t", "x_e", "y_e", "theta_e", "R", "Phi_e", "Phi_p", "action_e"))
+_T, _XE, _YE, _THE, _CE, _SE, _R, _CPE, _CPP, _CSIG, _AE = range(LABEL_WIDTH)
 
 
 @dataclass(frozen=True)
@@ -160,13 +166,15 @@ def _held(mask, window, fraction, n_min):
 # -- the four recognisers -----------------------------------------------------------------------
 @jit
 def _relation(rows, n, tol):
-    """Per row: +1 in the mirroring band |Sigma| < tol, -1 in the tailgating band |Sigma - pi| < tol."""
+    """Per row: +1 in the mirroring band |Sigma| < tol, -1 in the tailgating band |Sigma - pi| < tol
+    (the latter wins where both hold, tol > pi / 2): cos Sigma > cos tol and cos Sigma < -cos tol."""
     rel = np.zeros(n, dtype=np.int8)
+    c = math.cos(tol)
     for i in range(n):
-        sigma = wrap_angle(rows[i, _PHE] + rows[i, _PHP])
-        if abs(sigma) < tol:
+        cs = rows[i, _CSIG]
+        if cs > c:
             rel[i] = 1
-        if abs(wrap_angle(sigma - np.pi)) < tol:
+        if cs < -c:
             rel[i] = -1
     return rel
 
@@ -199,7 +207,7 @@ def _defense_rows(rows, n, rc):
     closing = np.empty(n)
     mask = np.empty(n, dtype=np.bool_)
     for i in range(n):
-        ce, cp = np.cos(rows[i, _PHE]), np.cos(rows[i, _PHP])
+        ce, cp = rows[i, _CPE], rows[i, _CPP]
         closing[i] = rc.v_p * ce + rc.v_e * cp
         mask[i] = False
         if closing[i] > rc.min_closing * rc.v_p:     # the opening flows only where the pair closes
@@ -245,8 +253,7 @@ def _swim_path(rows, n):
     """Prefix sums of exp(i theta_e) over the rows (the swimming path in units of v tau)."""
     swim = np.zeros(n, dtype=np.complex128)
     for i in range(1, n):       # exp(i theta) as cmath computes it for a real theta, without exp(0)
-        theta = rows[i - 1, _THE]
-        swim[i] = swim[i - 1] + complex(math.cos(theta), math.sin(theta))
+        swim[i] = swim[i - 1] + complex(rows[i - 1, _CE], rows[i - 1, _SE])
     return swim
 
 
@@ -341,7 +348,7 @@ def _twirl_rows(rows, n, rc):
 # -- a game's segments and labels ---------------------------------------------------------------
 @jit
 def segment_rows(rows, n, rc):
-    """Every segment of the first ``n`` rows of a pair's trajectory: (k, 3) rows (start, end, code),
+    """Every segment of the first ``n`` label rows of a pair's game: (k, 3) rows (start, end, code),
     end exclusive, code the index in :data:`LABELS`; pursuer segments first, sorted."""
     parts = (pursuer_rows(rows, n, rc), _defense_rows(rows, n, rc), _escape_rows(rows, n, rc),
              _twirl_rows(rows, n, rc))
@@ -371,7 +378,7 @@ def switch_rows(pursuer, gap):
 
 @jit
 def episode_labels(rows, n, rc):
-    """The labels of a game (bits of :data:`LABELS`) from its first ``n`` rows."""
+    """The labels of a game (bits of :data:`LABELS`) from its first ``n`` label rows."""
     pursuer = pursuer_rows(rows, n, rc)
     bits = 0
     for part in (pursuer, _defense_rows(rows, n, rc), _escape_rows(rows, n, rc), _twirl_rows(rows, n, rc)):
@@ -380,6 +387,13 @@ def episode_labels(rows, n, rc):
     if switch_rows(pursuer, rc.switch_gap).shape[0] > 0:
         bits |= 1 << _SW
     return bits
+
+
+@jit
+def trajectory_labels(traj, n, rc):
+    """The labels of a game from the first ``n`` rows of its trajectory (:data:`TRAJECTORY_COLUMNS`
+    of :mod:`hydrotheory.sim.step`): the labels its game found as it was played."""
+    return episode_labels(label_rows_of(traj, n), n, rc)
 
 
 def label_bits(names) -> int:

@@ -66,7 +66,8 @@ Glossary of the names every kernel of the game loop takes (one place for all of 
 ``work``
     scratch of the RK4 substep, one row per quantity (:data:`hydrotheory.physics.dynamics.WORK_COLUMNS`).
 ``traj``
-    the trajectory rows to record (:func:`record_row`), or an empty array not to record.
+    the rows to record (:func:`record_row`): trajectory rows (:data:`TRAJECTORY_COLUMNS`), the
+    pair's narrower label rows (:data:`LABEL_COLUMNS`), or an empty array not to record.
 ``rng``
     the game's Generator: every draw of the game comes from it, in the order of
     :mod:`hydrotheory.sim.game`.
@@ -89,11 +90,18 @@ from hydrotheory.physics.sensing import N_FEATURES, sense
 
 __all__ = ["TRAJECTORY_COLUMNS", "StepConstants", "step_constants", "Seats", "seats_of", "sensing_swimmers", "REFINE", "impose_all", "advance",
            "begin_decision", "count_captures", "record_last", "choose_all", "sense_all",
-           "nearest_opponents", "min_distance", "opponent_substeps", "row_width", "record_row"]
+           "nearest_opponents", "min_distance", "opponent_substeps", "row_width", "record_row",
+           "LABEL_COLUMNS", "LABEL_WIDTH", "label_row", "label_rows_of"]
 
 #: Columns of a trajectory row of the pair (:func:`record_row`; teams: :func:`hydrotheory.sim.game.trajectory_columns`).
 TRAJECTORY_COLUMNS = ("t", "x_p", "y_p", "theta_p", "x_e", "y_e", "theta_e", "R", "Phi_e", "Phi_p",
                       "action_p", "action_e")
+
+#: Columns of a label row: what the strategy recognisers (:mod:`hydrotheory.sim.recognisers`)
+#: read of the pair's decision, without inverse trigonometry (:func:`label_row`).
+LABEL_COLUMNS = ("t", "x_e", "y_e", "theta_e", "cos_theta_e", "sin_theta_e", "R", "cos_Phi_e", "cos_Phi_p",
+                 "cos_Sigma", "action_e")
+LABEL_WIDTH = len(LABEL_COLUMNS)
 
 #: Substeps per simulator substep while a controller imposes a heading.  The imposed heading turns
 #: at up to ~2(v_p + v_e)/R, faster than any discrete action; with 3x the substeps the D = 0 runs
@@ -514,13 +522,17 @@ def row_width(n: int) -> int:
 
 @jit
 def record_row(traj, k, st, alive, table, tau, actions, target):
-    """Row k: t, the state, R, the bearings of the targets and the actions.
+    """Row k: t, the state, R, the bearings of the targets and the actions; or, if ``traj`` is
+    :data:`LABEL_WIDTH` wide (never a trajectory's width 2 + 5N), the pair's label row.
 
     R is the smallest distance of a pursuer to a live evader (to any evader once all are
     captured); ``target`` the opponents chosen at the decision's start, so that for the pair the
     bearings are (Phi_e, Phi_p) and the last row still shows the captured evader; actions are
     -1 after the last decision.
     """
+    if traj.shape[1] == LABEL_WIDTH:
+        label_row(traj[k], k * tau, st[0, 0], st[0, 1], st[0, 2], st[1, 0], st[1, 1], st[1, 2], actions[1])
+        return
     n = st.shape[0]
     traj[k, 0] = k * tau
     for i in range(n):
@@ -533,3 +545,42 @@ def record_row(traj, k, st, alive, table, tau, actions, target):
         j = target[i]
         traj[k, 2 + 3 * n + i] = bearing_angle(st[i, 0], st[i, 1], st[i, 2], st[j, 0], st[j, 1]) if j >= 0 else 0.0
         traj[k, 2 + 4 * n + i] = actions[i]
+
+
+@leaf_jit
+def label_row(out, t, x_p, y_p, theta_p, x_e, y_e, theta_e, action_e):
+    r"""The label row of the pair (:data:`LABEL_COLUMNS`) at time t.
+
+    With the separation d = x_e - x_p, R = |d| and the headings e_i = (cos theta_i, sin theta_i),
+    the bearings of Fig. 1d (:func:`~hydrotheory.physics.geometry.bearing_angle`) have
+    cos Phi_e = d.e_p / R and cos Phi_p = -d.e_e / R, and their sum Sigma = Phi_e + Phi_p of
+    Eq. (C1) has
+
+        cos Sigma = -[(d_x^2 - d_y^2) cos(theta_p + theta_e) + 2 d_x d_y sin(theta_p + theta_e)] / R^2,
+
+    (Sigma = 2 atan2(d_y, d_x) + pi - theta_p - theta_e; ``tests/test_online_labels.py`` derives
+    it in sympy and checks it against the angles).  So the bands |Sigma| < tol and |Sigma - pi| < tol are cos Sigma > cos tol
+    and cos Sigma < -cos tol, the defense's flows read cos Phi directly, and the recognisers need
+    no arctangent: a row costs four cosines and sines of the headings and one square root.
+    """
+    dx, dy = x_e - x_p, y_e - y_p
+    cp, sp = math.cos(theta_p), math.sin(theta_p)
+    ce, se = math.cos(theta_e), math.sin(theta_e)
+    r2 = max(dx * dx + dy * dy, 1e-300)        # the hard core keeps R > 0; no 0 / 0 even so
+    r = math.sqrt(r2)
+    out[0], out[1], out[2], out[3], out[4], out[5], out[6] = t, x_e, y_e, theta_e, ce, se, r
+    out[7] = (dx * cp + dy * sp) / r
+    out[8] = -(dx * ce + dy * se) / r
+    out[9] = -((dx * dx - dy * dy) * (cp * ce - sp * se) + 2.0 * dx * dy * (cp * se + sp * ce)) / r2
+    out[10] = action_e
+
+
+@jit
+def label_rows_of(traj, n):
+    """The label rows of the first ``n`` rows of a pair's trajectory (:data:`TRAJECTORY_COLUMNS`):
+    the rows its game would have recorded for its labels alone, bit for bit."""
+    out = np.empty((n, LABEL_WIDTH))
+    for k in range(n):
+        row = traj[k]
+        label_row(out[k], row[0], row[1], row[2], row[3], row[4], row[5], row[6], row[11])
+    return out
