@@ -107,7 +107,7 @@ if traj is not None:
 # Exploitability: each phase's policies of run0 against a freshly trained best response.
 
 # %%
-from hydrotheory.learning.exploit import run_exploitability
+from hydrotheory.learning.exploitability import run_exploitability
 from hydrotheory.figures.exploitability import exploitability_figure
 from hydrotheory.learning.runs import run_dir
 

@@ -14,6 +14,7 @@ from hydrotheory.core.errors import ParameterError
 from hydrotheory.core.params import Params
 from hydrotheory.figures.schemes import schemes_figure
 from hydrotheory.learning import comparison
+from hydrotheory.learning.schemes import alternating as alternating_scheme
 from hydrotheory.learning.comparison import SCHEMES, Sizes, main, run_comparison
 
 SHORT = Params().with_overrides(["game.Tmax_over_T0=2"])
@@ -293,14 +294,14 @@ def test_kill_9_during_training_then_rerun_gives_the_same_bytes(tmp_path, monkey
     assert killed, "the comparison finished or never checkpointed before it could be killed"
     assert not (hit / "units" / "alternating-seed0.npz").exists()
     resumed = []
-    real = comparison.train_run
+    real = alternating_scheme.train_run
 
     def spy(*a, **k):
         d = real(*a, **k)
         resumed.append(len(json.loads((d / "manifest.json").read_text())["resumed"]))
         return d
 
-    monkeypatch.setattr(comparison, "train_run", spy)
+    monkeypatch.setattr(alternating_scheme, "train_run", spy)
     assert main(["--out", str(hit), *args]) == 0
     assert resumed == [1]                       # continued from the killed run's checkpoint
     table = pd.read_csv(hit / "schemes.csv")

@@ -6,7 +6,7 @@ runs first, then from those games, then from the designed controllers.
 
 The learner is replaced here by a seeded stand-in (:func:`stand_in_learner`: softmax weights
 drawn from the training seed), as what is tested is how a response is kept and replayed; the
-natural actor-critic behind :func:`hydrotheory.learning.exploit.best_response` has its own tests.
+natural actor-critic behind :func:`hydrotheory.learning.exploitability.best_response` has its own tests.
 """
 import json
 

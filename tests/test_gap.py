@@ -6,7 +6,7 @@ from hydrotheory.agents.mixtures import Mixture, load_mixture, save_mixture
 from hydrotheory.agents.policies import PolicyFileError, pure_pursuit_policy, random_policy, straight_policy
 from hydrotheory.core.errors import ParameterError
 from hydrotheory.core.params import Params
-from hydrotheory.learning.gap import duality_gap, mixed_value
+from hydrotheory.learning.exploitability import duality_gap, mixed_value
 from hydrotheory.learning.psro import PsroPlan, psro_iterations
 from hydrotheory.sim.game import play_episodes
 

@@ -11,8 +11,8 @@ from hydrotheory.agents.mixtures import load_mixture, save_mixture
 from hydrotheory.agents.policies import load_policy, pure_pursuit_policy, random_policy, save_policy
 from hydrotheory.cli import main
 from hydrotheory.core.params import Params
-from hydrotheory.learning.exploit import exploit_response, init_state, read_games, read_response
-from hydrotheory.learning.gap import gap_responses
+from hydrotheory.learning.exploitability import (exploit_response, gap_responses, init_state, read_games,
+                                                 read_response)
 from hydrotheory.learning.training import train_learner
 
 QUICK = ["--set", "game.Tmax_over_T0=4"]                    # 400 decisions per game

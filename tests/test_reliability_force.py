@@ -18,7 +18,7 @@ import pytest
 
 from hydrotheory import cli
 from hydrotheory.analysis import tournament as tour
-from hydrotheory.commands import train as train_command
+from hydrotheory.learning.schemes import alternating
 from hydrotheory.commands.parsers import tournament as tournament_options
 from hydrotheory.core.params import Params
 from hydrotheory.learning.phases import train_run
@@ -161,18 +161,18 @@ def test_runs_of_the_same_plan_ask_for_resume_and_resume(trained, tmp_path):
 def test_force_replaces_the_runs_only_when_complete(trained, tmp_path, monkeypatch):
     out = _copy(trained / "old", tmp_path / "out")
     before = _tree(out)
-    real = train_command.train_runs
+    real = alternating.train_runs
 
     def killed(*a, **k):              # the new runs trained, then Ctrl-C before the swap
         real(*a, **k)
         assert _tree(out) == before
         raise KeyboardInterrupt
 
-    monkeypatch.setattr(train_command, "train_runs", killed)
+    monkeypatch.setattr(alternating, "train_runs", killed)
     rc, err = _cli(*TRAIN, "--seed", "4", "--out", str(out), "--force")
     assert rc == 130, err
     assert _tree(out) == before
-    monkeypatch.setattr(train_command, "train_runs", real)
+    monkeypatch.setattr(alternating, "train_runs", real)
     rc, err = _cli(*TRAIN, "--seed", "4", "--out", str(out), "--force")      # continues in the staging folder
     assert rc == 0, err
     assert _policies(out) == _policies(trained / "fresh")

@@ -14,7 +14,8 @@ from hydrotheory.agents.policies import load_policy, softmax_policy
 from hydrotheory.cli import main
 from hydrotheory.core.errors import ParameterError
 from hydrotheory.core.params import Params
-from hydrotheory.learning.mmd import MmdConfig, MmdState, mmd_actor_step, mmd_episodes, train_mmd_run
+from hydrotheory.learning.mmd import MmdConfig, MmdState, mmd_actor_step, mmd_episodes
+from hydrotheory.learning.schemes.mmd import train_mmd_run
 from hydrotheory.learning.training import LearnerState, train_episodes
 
 QUICK = ["--set", "game.Tmax_over_T0=2"]                    # 200 decisions per game

@@ -152,7 +152,7 @@ def targeted_best_responses(params, population: Population, targets, episodes: i
 
     ``targets``: (role, name) of members to respond to.  ``train(params, policy, role, episodes,
     seed)`` returns the trained Policy of the other role (e.g. a wrapper of
-    :func:`hydrotheory.learning.exploit.best_response`).  Each response's seed is keyed on the
+    :func:`hydrotheory.learning.exploitability.best_response`).  Each response's seed is keyed on the
     target's arrays, so adding targets changes no other response, and ``workers`` threads
     (:func:`hydrotheory.core.batch.thread_map`) train them side by side with the same results.
     """

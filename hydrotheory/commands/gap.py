@@ -14,8 +14,8 @@ from hydrotheory.agents.policies import parse_policy
 from hydrotheory.commands._common import check_output_file, params_from_args
 from hydrotheory.core.entry import output_lock
 from hydrotheory.core.io import atomic_write_text
-from hydrotheory.learning.exploit import check_response_folder, response_identity, save_response
-from hydrotheory.learning.gap import gap_responses
+from hydrotheory.learning.exploitability import (check_response_folder, gap_responses, response_identity,
+                                                 save_response)
 
 
 def _side(spec: str, role: str, allow_swap: bool, params):

@@ -1,13 +1,12 @@
-"""``hydrotheory train``: independent runs of one training scheme.
+"""``hydrotheory train``: independent runs of one learning scheme.
 
-``--scheme alternating`` (default): alternating pursuer / evader phases (Sec. III.B),
-:mod:`hydrotheory.learning.phases`.  ``--scheme mmd``: both learners in the same games with magnetic
-mirror descent (:mod:`hydrotheory.learning.mmd`), ``phases x episodes-per-phase`` games per run.
-``--scheme psro``: policy-space response oracles (:mod:`hydrotheory.learning.psro`), two mixtures
-and their members per run.  ``--opponent POLICY``: no alternation, each run trains one learner
-against POLICY frozen (:func:`hydrotheory.learning.training.train_learner`, from xi = 0 or
-``--init-policy``) and keeps it as a saved best response
-(:func:`hydrotheory.learning.exploit.save_response`).
+The scheme is looked up by name in :data:`hydrotheory.learning.schemes.SCHEMES` (``--scheme``;
+default the paper's alternating phases, Sec. III.B); with ``--resume`` and no ``--scheme``, it is
+the one the stored runs' manifests record.  Each scheme's own options (``--mmd-*``, ``--psro-*``,
+``--init-policy``) are the flags its record lists; given to another scheme they are refused.
+``--opponent POLICY``: no scheme, each run trains one learner against POLICY frozen
+(:func:`hydrotheory.learning.training.train_learner`, from xi = 0 or ``--init-policy``) and keeps it
+as a saved best response (:func:`hydrotheory.learning.exploitability.save_response`).
 
 Its options, and the checks of their values that ``run`` relies on:
 :mod:`hydrotheory.commands.parsers.train` (the command line runs them before importing this
@@ -26,32 +25,21 @@ import argparse
 import copy
 import errno
 import re
-import sys
 from pathlib import Path
-from types import SimpleNamespace
 
-import pandas as pd
-from tqdm.auto import tqdm
-
+from hydrotheory.agents.mixtures import load_mixture
+from hydrotheory.agents.policies import load_policy, parse_policy
 from hydrotheory.commands._common import check_output_dir, params_from_args
 from hydrotheory.commands.parsers.train import CHECKPOINT_EVERY, PAPER_PLAN, check_plan
 from hydrotheory.core.errors import ForeignWorkError, HydrotheoryError, StorageError
 from hydrotheory.core.io import differences, staging_dir, swap_dirs
-from hydrotheory.core.params import Params
-from hydrotheory.core.seeding import child_seed
-from hydrotheory.agents.mixtures import load_mixture
-from hydrotheory.agents.policies import load_policy, parse_policy
 from hydrotheory.learning import runs
-from hydrotheory.learning.exploit import (check_response_folder, init_state, response_identity, save_response,
-                                          target_record)
+from hydrotheory.learning.exploitability import (check_response_folder, init_state, response_identity, save_response,
+                                                 target_record)
+from hydrotheory.learning.schemes import SCHEMES, scheme_named
+from hydrotheory.learning.schemes.protocol import Job, Scheme
 from hydrotheory.learning.training import train_learner
-from hydrotheory.learning.mmd import MmdConfig, read_mmd_manifest, train_mmd_run
-from hydrotheory.learning.phases import train_runs
-from hydrotheory.learning.psro import PsroPlan, read_psro_manifest, write_psro_run
 
-_MMD_OPTIONS = (("mmd_eta", "eta"), ("mmd_alpha", "alpha"), ("mmd_magnet_rate", "magnet_rate"))
-_PSRO_OPTIONS = (("psro_iterations", "iterations"), ("psro_episodes", "episodes"),
-                 ("psro_eval_episodes", "eval_episodes"))
 _RUN_DIR = re.compile(r"^run\d+$")
 _OTHER = {"pursuer": "evader", "evader": "pursuer"}
 
@@ -65,77 +53,73 @@ def _started(d: Path) -> bool:
     return any(p.name != "run.lock" and not p.name.endswith(".tmp") for p in d.iterdir())
 
 
-def _stored(out: Path):
-    """Plan and parameters of the existing runs (for --resume without explicit values); ({}, None) if
-    no run got as far as its manifest."""
-    dirs = _run_dirs(out)
-    with_manifest = [d for d in dirs if runs.manifest_path(d).exists()]
-    if not with_manifest:
-        return {"runs": len(dirs)} if dirs else {}, None
-    manifest = runs.read_manifest(with_manifest[0])
-    plan = manifest["plan"]
-    stored = {key: plan[key] for key in PAPER_PLAN if key != "runs"}
-    stored["runs"] = len(dirs)
-    try:
-        return stored, Params.from_dict(manifest["params"])
-    except HydrotheoryError as exc:
-        raise HydrotheoryError(f"{runs.manifest_path(with_manifest[0])}: stored parameters refused ({exc})") from None
+def _first_run(out: Path) -> Path | None:
+    """The first run folder of ``out`` with a manifest (None: none got that far)."""
+    if not out.is_dir():
+        return None
+    return next((d for d in _run_dirs(out) if runs.manifest_path(d).exists()), None)
 
 
-def _plan(args, out):
-    """(plan dict, params): explicit options first, then the stored run (--resume), then the paper's."""
+# -- the scheme, its options and its plan ------------------------------------------------------------
+def _scheme(args, out: Path) -> Scheme:
+    """--scheme, else (with --resume) the scheme the stored runs record, else alternating; a
+    --resume of runs another scheme wrote is refused naming their manifest and scheme."""
+    first = _first_run(out) if args.resume else None
+    stored = _recorded(first) if first is not None else None
+    if getattr(args, "scheme", None) is None:
+        return stored or scheme_named("alternating")
+    want = scheme_named(args.scheme)
+    if stored is not None and stored is not want:
+        raise ForeignWorkError(f"{runs.manifest_path(first)}: runs of the {stored.name} scheme; --scheme {want.name} "
+                               "cannot resume them")
+    return want
+
+
+def _recorded(d: Path) -> Scheme:
+    """The scheme run folder ``d`` records; an unknown name is a damaged manifest (--force replaces it)."""
+    name = runs.recorded_scheme(d)
+    if name not in SCHEMES:
+        raise runs.ManifestDamaged(f"{runs.manifest_path(d)}: records an unknown learning scheme {name!r} "
+                                   f"(known: {', '.join(SCHEMES)})")
+    return scheme_named(name)
+
+
+def _explicit_values(args, scheme: Scheme) -> dict:
+    """The scheme's own options given on the command line, by field; another scheme's are refused."""
+    own = {dest for dest, _ in scheme.flags}
+    for other in map(scheme_named, SCHEMES):
+        for dest, _ in other.flags:
+            if dest not in own and getattr(args, dest, None) is not None:
+                raise HydrotheoryError(f"--{dest.replace('_', '-')} applies only to --scheme {other.name}")
+    return {f: getattr(args, dest) for dest, f in scheme.flags if getattr(args, dest, None) is not None}
+
+
+def _job(args, out: Path) -> Job:
+    """The runs to train: explicit options first, then (--resume) the stored runs', then the paper's."""
+    if args.resume and not out.is_dir():
+        raise HydrotheoryError(f"--resume: {str(out)!r} does not exist; nothing to resume")
+    scheme = _scheme(args, out)
+    args.scheme = scheme.name
+    values = _explicit_values(args, scheme)
+    first = _first_run(out) if args.resume else None
+    stored = scheme.stored(first) if first is not None else None
+    kept = dict(stored.plan) if stored is not None else {}
+    if args.resume and _run_dirs(out):
+        kept["runs"] = len(_run_dirs(out))
+    plan = {key: getattr(args, key) if getattr(args, key) is not None else kept.get(key, PAPER_PLAN[key])
+            for key in PAPER_PLAN}
+    if args.checkpoint_every is None:
+        args.checkpoint_every = kept.get("checkpoint_every", CHECKPOINT_EVERY)
+    check_plan(plan, args)
+    plan["checkpoint_every"] = args.checkpoint_every
     explicit_params = bool(args.config or args.overrides)
-    stored, stored_params = ({}, None)
-    if args.resume:
-        if not out.is_dir():
-            raise HydrotheoryError(f"--resume: {str(out)!r} does not exist; nothing to resume")
-        stored, stored_params = _stored(out)
-    plan = {}
-    for key in PAPER_PLAN:
-        value = getattr(args, key)
-        plan[key] = value if value is not None else stored.get(key, PAPER_PLAN[key])
-    params = params_from_args(args) if explicit_params or stored_params is None else stored_params
-    return plan, params
+    params = params_from_args(args) if explicit_params or stored is None else stored.params
+    options = scheme.options({**(stored.values if stored is not None else {}), **values}, params)
+    return Job(params, out, plan, options, resume=args.resume, workers=args.workers, say=_say)
 
 
-def _check_out(out: Path, resume: bool, args_of_check=None) -> None:
-    check_output_dir(out, "--out")
-    if resume or not out.exists():
-        return
-    leftovers = all(p.is_dir() and _RUN_DIR.match(p.name) and not _started(p) for p in out.iterdir())
-    if not leftovers:
-        raise _occupied(args_of_check, out)
-
-
-def _scheme_options(args):
-    """The scheme's own hyperparameters (validated: a bad value is refused naming its field); options
-    of another scheme are refused."""
-    scheme = getattr(args, "scheme", "alternating")
-    for own, options in (("mmd", _MMD_OPTIONS), ("psro", _PSRO_OPTIONS)):
-        if scheme != own:
-            for attr, _ in options:
-                if getattr(args, attr, None) is not None:
-                    raise HydrotheoryError(f"--{attr.replace('_', '-')} applies only to --scheme {own}")
-    if scheme == "mmd":
-        return MmdConfig(**{f: getattr(args, a) for a, f in _MMD_OPTIONS if getattr(args, a) is not None})
-    if scheme == "psro":
-        return {f: getattr(args, a) for a, f in _PSRO_OPTIONS if getattr(args, a) is not None}
-    return None
-
-
-def _scheme(args, out: Path) -> str:
-    """--scheme, else (with --resume) the scheme of the stored runs, else alternating."""
-    if getattr(args, "scheme", None) is not None:
-        return args.scheme
-    if args.resume and out.is_dir():
-        dirs = [d for d in _run_dirs(out) if runs.manifest_path(d).exists()]
-        for name, reader in (("mmd", read_mmd_manifest), ("psro", read_psro_manifest)):
-            try:
-                if dirs and reader(dirs[0]):
-                    return name
-            except HydrotheoryError:
-                pass                       # not this scheme: the alternating path says what is wrong
-    return "alternating"
+def _say(message: str) -> None:
+    print(message, flush=True)
 
 
 FORCE_HINT = ("choose another --out, or replace the runs with --force (the new runs are trained beside them; the "
@@ -174,49 +158,26 @@ def _replace(args, out: Path) -> int:
     return rc
 
 
-def _stored_any(out: Path):
-    """(scheme, plan, params, scheme options) of the runs in ``out``; None: no run with a manifest."""
-    scheme = _scheme(SimpleNamespace(scheme=None, resume=True), out)
-    if scheme == "alternating":          # its option: where the runs' learners started
-        plan, params = _stored(out)
-        return None if params is None else (scheme, plan, params, _stored_start(out))
-    plan, params, options = (_stored_mmd if scheme == "mmd" else _stored_psro)(out)
-    return scheme, plan, params, options.as_dict() if scheme == "mmd" else options
-
-
-def _stored_start(out: Path) -> str:
-    """The policy file the stored alternating runs started from ('uniform': none)."""
-    d = next(d for d in _run_dirs(out) if runs.manifest_path(d).exists())
-    start = runs.read_manifest(d).get("start")
-    return start["source"].get("target", "?") if isinstance(start, dict) else "uniform"
-
-
 def _difference(args, out: Path) -> list[str] | None:
     """What differs between the runs stored in ``out`` and those the command asks for (its options,
     else the paper's plan and parameters); None: no run with a manifest there."""
+    first = _first_run(out)
+    if first is None:
+        return None
     try:
-        stored = _stored_any(out)
+        there = _recorded(first)
+        stored = there.stored(first)
     except HydrotheoryError as exc:
         return [f"runs that cannot be read ({exc})"]
-    if stored is None:
-        return None
-    scheme, plan, params, options = stored
-    want = getattr(args, "scheme", None) or "alternating"
-    if want != scheme:
-        return [f"scheme ({scheme!r} there, {want!r} here)"]
-    ours = {k: getattr(args, k) if getattr(args, k) is not None else PAPER_PLAN[k] for k in plan if k in PAPER_PLAN}
-    words = differences({k: plan[k] for k in ours}, ours)
-    words += differences(params.to_dict(), params_from_args(args).to_dict())[:4]
-    if scheme == "mmd":
-        words += differences({"mmd": options}, {"mmd": _scheme_options(args).as_dict()})
-    elif scheme == "psro":
-        words += differences({"psro": {k: options.get(k) for k in _scheme_options(args)}},
-                             {"psro": _scheme_options(args)})
-    else:
-        ours = target_record(args.init_policy)["target"] if args.init_policy else "uniform"
-        if ours != options:
-            words.append(f"start policy ({options!r} there, {ours!r} here)")
-    return words
+    want = scheme_named(getattr(args, "scheme", None) or "alternating")
+    if want is not there:
+        return [f"scheme ({there.name!r} there, {want.name!r} here)"]
+    kept = {**stored.plan, "runs": len(_run_dirs(out))}
+    ours = {k: getattr(args, k) if getattr(args, k) is not None else PAPER_PLAN[k] for k in kept if k in PAPER_PLAN}
+    params = params_from_args(args)
+    words = differences({k: kept[k] for k in ours}, ours)
+    words += differences(stored.params.to_dict(), params.to_dict())[:4]
+    return words + differences(stored.identity, want.identity(want.options(_explicit_values(args, want), params)))
 
 
 def _occupied(args, out: Path) -> HydrotheoryError:
@@ -232,58 +193,26 @@ def _occupied(args, out: Path) -> HydrotheoryError:
                             "are complete), or choose a new folder")
 
 
-def _train(args, out: Path) -> int:
-    args.scheme = scheme = _scheme(args, out)
-    if args.resume and scheme == "mmd" and args.checkpoint_every is None:
-        args.checkpoint_every = _stored_mmd(out)[0]["checkpoint_every"]
-    if args.checkpoint_every is None:
-        args.checkpoint_every = CHECKPOINT_EVERY
-    options = _scheme_options(args)
-    if scheme == "alternating":
-        return _run_alternating(args, out)
-    stored, params = {}, params_from_args(args)
-    if args.resume and scheme in ("mmd", "psro"):
-        stored, stored_params, stored_options = (_stored_mmd if scheme == "mmd" else _stored_psro)(out)
-        if not (args.config or args.overrides):
-            params = stored_params
-        if scheme == "mmd" and all(getattr(args, a) is None for a, _ in _MMD_OPTIONS):
-            options = stored_options
-        if scheme == "psro":
-            options = {**stored_options, **options}
-    plan = {key: getattr(args, key) if getattr(args, key) is not None else stored.get(key, PAPER_PLAN[key])
-            for key in PAPER_PLAN}
-    check_plan(plan, args)
-    if scheme == "psro":
-        for run_ in range(plan["runs"]):       # every plan validated before anything is written
-            PsroPlan(**options, seed=child_seed(plan["seed"], run_))
+def _check_out(args, out: Path) -> None:
+    """--out may be new, or hold only run folders killed before their manifest, or (--resume) runs."""
     check_output_dir(out, "--out")
-    if not args.resume and out.exists() and any(out.iterdir()):
+    if args.resume or not out.exists():
+        return
+    if not all(p.is_dir() and _RUN_DIR.match(p.name) and not _started(p) for p in out.iterdir()):
         raise _occupied(args, out)
-    if args.resume and not out.is_dir():
-        raise HydrotheoryError(f"--resume: {str(out)!r} does not exist; nothing to resume")
+
+
+def _train(args, out: Path) -> int:
+    job = _job(args, out)
+    _check_out(args, out)
     out.mkdir(parents=True, exist_ok=True)
-    for run_ in range(plan["runs"]):       # one after another (--workers applies to alternating runs)
-        d = runs.run_dir(out, run_)
-        if scheme == "mmd":
-            total = plan["phases"] * plan["episodes_per_phase"]
-            with tqdm(total=total, unit="ep", desc=f"mmd run {run_}", dynamic_ncols=True) as bar:
-                train_mmd_run(params, d, options, run=run_, seed=plan["seed"], phases=plan["phases"],
-                              episodes_per_phase=plan["episodes_per_phase"],
-                              checkpoint_every=args.checkpoint_every, resume=args.resume,
-                              on_episode=lambda k, T, cap: bar.update(k + 1 - bar.n),
-                              on_note=lambda msg: print(msg, file=sys.stderr))
-            ep = pd.read_parquet(runs.episodes_path(d))
-            last = min(500, len(ep))
-            print(f"mmd run {run_}: {d}; mean T/Tmax over the last {last} games {ep.T_over_Tmax.tail(last).mean():.3f}; "
-                  f"policies {d}/policies/pursuer.npz, evader.npz")
-        else:
-            psro_plan = PsroPlan(**options, seed=child_seed(plan["seed"], run_))
-            write_psro_run(params, d, psro_plan, run=run_, root_seed=plan["seed"], resume=args.resume,
-                           on_note=lambda msg: print(msg, file=sys.stderr, flush=True),
-                           on_iteration=lambda i, st: print(f"psro run {run_}: iteration {i}/{psro_plan.iterations}, "
-                                                            f"meta-game value {st.history[-1]['value']:.3f}",
-                                                            flush=True))
-            print(f"psro run {run_}: {d}; mixtures {d}/pursuers.json, evaders.json")
+    try:
+        scheme_named(args.scheme).train(job)
+    except StorageError as exc:
+        if exc.errno in (errno.ENOSPC, errno.EDQUOT, errno.EFBIG):
+            raise StorageError(f"{exc}; the runs keep their last checkpoint: free space, then rerun with "
+                               f"--resume", exc.errno) from None
+        raise
     return 0
 
 
@@ -344,74 +273,3 @@ def _run_identity(args, params, role: str, plan: dict, r: int) -> dict:
     init = target_record(args.init_policy) if args.init_policy else None
     return response_identity(args.opponent, _OTHER[role], role, episodes=plan["episodes_per_phase"],
                              seed=plan["seed"], params=params, run=r, init_policy=init, command="train")
-
-
-def _stored_mmd(out: Path):
-    """(plan, params, MmdConfig) of an existing MMD run folder, for --resume without explicit values."""
-    if not out.is_dir():
-        raise HydrotheoryError(f"--resume: {str(out)!r} does not exist; nothing to resume")
-    dirs = [d for d in _run_dirs(out) if runs.manifest_path(d).exists()]
-    if not dirs:
-        raise HydrotheoryError(f"--resume: {str(out)!r} holds no MMD run with a manifest")
-    manifest = read_mmd_manifest(dirs[0])
-    plan = manifest["plan"]
-    stored = {"runs": len(_run_dirs(out)), "seed": plan["seed"], "phases": plan["phases"],
-              "episodes_per_phase": plan["episodes_per_phase"], "checkpoint_every": plan["checkpoint_every"]}
-    return stored, Params.from_dict(manifest["params"]), MmdConfig(**manifest["mmd"])
-
-
-def _stored_psro(out: Path):
-    """(plan, params, PSRO options) of an existing PSRO run folder, for --resume without explicit values."""
-    dirs = [d for d in _run_dirs(out) if runs.manifest_path(d).exists()] if out.is_dir() else []
-    if not dirs:
-        raise HydrotheoryError(f"--resume: {str(out)!r} holds no PSRO run with a manifest")
-    manifest = read_psro_manifest(dirs[0])
-    stored = {"runs": len(_run_dirs(out)), "seed": manifest["plan"]["root_seed"]}
-    options = {k: v for k, v in manifest["psro"].items() if k != "seed"}
-    return stored, Params.from_dict(manifest["params"]), options
-
-
-def _run_alternating(args, out: Path) -> int:
-    plan, params = _plan(args, out)
-    check_plan(plan, args)
-    start = _run_start(args, params)
-    _check_out(out, args.resume, args)
-    try:
-        train_runs(params, out, runs_=plan["runs"], seed=plan["seed"], phases=plan["phases"],
-                   episodes_per_phase=plan["episodes_per_phase"], resume=args.resume,
-                   workers=args.workers, progress=True,
-                   checkpoint_every=args.checkpoint_every, trajectory_every=plan["trajectory_every"],
-                   trajectory_last=plan["trajectory_last"], start=start)
-    except StorageError as exc:
-        if exc.errno in (errno.ENOSPC, errno.EDQUOT, errno.EFBIG):
-            raise StorageError(f"{exc}; the runs keep their last checkpoint: free space, then rerun with "
-                               f"--resume", exc.errno) from None
-        raise
-    print(summary_text(out, last=min(500, plan["episodes_per_phase"])))
-    return 0
-
-
-def _run_start(args, params):
-    """The runs' start record for --init-policy FILE (its role: --learner, else the one it records), or None."""
-    if args.init_policy is None:
-        return None
-    role = args.learner or load_policy(args.init_policy).role
-    if not role:
-        raise HydrotheoryError(f"--init-policy {args.init_policy!r} records no role; name the role it starts "
-                               "with --learner pursuer or --learner evader")
-    state = init_state(args.init_policy, role, params)
-    return runs.start_record(role, {"xi": state.xi, "v": state.v, "w": state.w}, target_record(args.init_policy))
-
-
-def summary_text(out, last: int = 500) -> str:
-    """The per-phase table: mean T/Tmax of the last ``last`` episodes, one column per run."""
-    data = runs.load_runs(out)
-    table = runs.phase_summary(pd.concat([r.episodes for r in data], ignore_index=True), last=last)
-    lines = [f"mean T/Tmax over the last {last} episodes of each phase (+- sem)",
-             "phase  learner  " + "  ".join(f"{'run ' + str(r.run):>15s}" for r in data)]
-    for phase, g in table.groupby("phase"):
-        cells = {int(row.run): f"{row.mean_T_over_Tmax:.3f} +- {row.sem:.3f}" for row in g.itertuples()}
-        lines.append(f"{phase:5d}  {runs.role_of_phase(int(phase)):7s}  "
-                     + "  ".join(f"{cells.get(r.run, '-'):>15s}" for r in data))
-    lines.append(f"policies: {out}/run<r>/policies/phaseNN_<pursuer|evader>.npz")
-    return "\n".join(lines)

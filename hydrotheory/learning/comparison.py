@@ -6,7 +6,7 @@ game on the same number of training games?
 * ``alternating``: the paper's alternating phases (Borra et al. 2022, Sec. III.B),
   :func:`hydrotheory.learning.phases.train_run`, 6 phases of budget / 6 games;
 * ``mmd``: magnetic mirror descent (Sokota et al., ICLR 2023),
-  :func:`hydrotheory.learning.mmd.train_mmd_run`, budget games each training both learners;
+  :func:`hydrotheory.learning.schemes.mmd.train_mmd_run`, budget games each training both learners;
 * ``psro``: policy-space response oracles (Lanctot et al., NeurIPS 2017),
   :func:`hydrotheory.learning.psro.psro_iterations`, ``psro_iterations`` rounds of two responses
   of budget / (2 psro_iterations) games each; its output is the pair of meta-Nash mixtures (the
@@ -15,7 +15,7 @@ game on the same number of training games?
 Checkpoint k = 1 .. C (C = ``checkpoints`` <= 6) is the end of phase round(6 k / C) of
 alternating, the same number of games of MMD, and PSRO iteration round(I k / C); checkpoint 0
 is the uniform pair xi = 0, common to all schemes and seeds, so its gap is measured once.  At
-every checkpoint :func:`hydrotheory.learning.gap.duality_gap` measures
+every checkpoint :func:`hydrotheory.learning.exploitability.duality_gap` measures
 ``G = max_e V(P, e) - min_p V(p, E)`` with best responses of ``br_episodes`` games and
 ``eval_episodes`` evaluation games (the last checkpoint: ``final_br_episodes``, the budget of the
 goal), seed ``child_seed(gap_seed, k)`` for every scheme and training seed (common random
@@ -24,7 +24,7 @@ every number.
 
 Then every scheme's final pursuer plays every scheme's final evader (the uniform mixture of the
 final policies of its seeds; a PSRO side is a mixture already), ``crossplay_episodes`` games per
-pair (:func:`hydrotheory.learning.gap.mixed_value`).  The scheme with the lowest mean final G
+pair (:func:`hydrotheory.learning.exploitability.mixed_value`).  The scheme with the lowest mean final G
 is the *best*; the bracket of the game value is read from its final gaps (the lower ends
 ``min_p V(p, E)`` and upper ends ``max_e V(P, e)`` of its seeds: the value lies in
 [max lower, min upper] as far as the best responses found), and the strategy census of its final
@@ -90,7 +90,7 @@ import numpy as np
 import pandas as pd
 
 from hydrotheory.agents.mixtures import Mixture, as_mixture
-from hydrotheory.agents.policies import SOFTMAX, Policy, load_policy
+from hydrotheory.agents.policies import SOFTMAX, Policy
 from hydrotheory.analysis.census import EVADER_CATEGORIES, PURSUER_CATEGORIES, categories
 from hydrotheory.analysis.tournament import PairGames, play_labelled
 from hydrotheory.core.batch import children_ignore_interrupts, ignore_interrupts, stop_workers
@@ -101,19 +101,17 @@ from hydrotheory.core.io import (atomic_savez, atomic_write_text, check_output_d
                                  sealed_json_text, staging_dir, swap_dirs)
 from hydrotheory.core.params import Params
 from hydrotheory.core.seeding import child_seed
-from hydrotheory.learning.gap import GapResult, duality_gap, mixed_value
-from hydrotheory.learning.mmd import MmdConfig, load_mmd_policies, train_mmd_run
-from hydrotheory.learning.phases import train_run
-from hydrotheory.learning.psro import PsroPlan, write_psro_run
-from hydrotheory.learning.psro import read_checkpoint as read_psro_checkpoint
+from hydrotheory.learning.exploitability import GapResult, duality_gap, mixed_value
+from hydrotheory.learning.schemes import SCHEMES as _REGISTRY
+from hydrotheory.learning.schemes import scheme_named
+from hydrotheory.learning.schemes.protocol import Budget
 from hydrotheory.learning import runs
-from hydrotheory.learning.runs import policy_path
 from hydrotheory.physics.sensing import feature_width
 
 __all__ = ["SCHEMES", "PHASES", "GOAL", "Sizes", "SIZES", "CSV_COLUMNS", "run_comparison", "progress_rows", "readme_text",
            "summary_of", "summary_lines", "finished_difference", "main"]
 
-SCHEMES = ("alternating", "psro", "mmd")
+SCHEMES = tuple(_REGISTRY)        # every registered scheme, in the registry's order
 PHASES = 6                  # the paper's alternating phases; the budget is split into as many chunks
 GOAL = 0.2                  # final G <= GOAL (units of Tmax) in every seed
 CSV_COLUMNS = ("scheme", "seed", "checkpoint", "training_episodes", "G", "G_sem", "upper", "lower", "value",
@@ -123,8 +121,8 @@ _GAP_FIELDS = ("gap", "gap_sem", "upper", "lower", "value")
 #: Modules whose source decides a unit's numbers (part of its identity).
 _CODE = ("hydrotheory.sim", "hydrotheory.physics", "hydrotheory.agents", "hydrotheory.learning.training",
          "hydrotheory.learning.nac", "hydrotheory.learning.phases", "hydrotheory.learning.mmd",
-         "hydrotheory.learning.psro", "hydrotheory.learning.gap", "hydrotheory.analysis.strategies",
-         "hydrotheory.analysis.census", "hydrotheory.analysis.tournament", "hydrotheory.learning.comparison")
+         "hydrotheory.learning.psro", "hydrotheory.learning.schemes", "hydrotheory.learning.exploitability",
+         "hydrotheory.analysis.strategies", "hydrotheory.analysis.census", "hydrotheory.analysis.tournament", "hydrotheory.learning.comparison")
 
 
 @dataclass(frozen=True)
@@ -216,40 +214,11 @@ def _uniform(params: Params) -> Policy:
     return Policy(SOFTMAX, xi=np.zeros((3, feature_width(params.features.set))), name="uniform")
 
 
-def _chunks(sizes: Sizes) -> list[int]:
-    """The chunk (1 .. 6) ending each checkpoint k = 1 .. C."""
-    return [round(PHASES * k / sizes.checkpoints) for k in range(1, sizes.checkpoints + 1)]
-
-
-def _alternating(params, seed, sizes, work: Path) -> list:
-    M = sizes.phase_games
-    d = train_run(params, work / "run", run=0, seed=seed, phases=PHASES, episodes_per_phase=M, progress=False,
-                  checkpoint_every=min(M, _RESUME_EVERY), trajectory_every=M, trajectory_last=0, resume=True)
-    return [(j * M, load_policy(policy_path(d, j, "pursuer")), load_policy(policy_path(d, j, "evader")))
-            for j in _chunks(sizes)]
-
-
-def _mmd(params, seed, sizes, work: Path) -> list:
-    M = sizes.phase_games
-    d = train_mmd_run(params, work / "run", MmdConfig(), seed=seed, phases=PHASES, episodes_per_phase=M,
-                      checkpoint_every=min(M, _RESUME_EVERY), resume=True)
-    out = []
-    for j in _chunks(sizes):
-        pol = load_mmd_policies(d, j * M)
-        out.append((j * M, pol["pursuer"], pol["evader"]))
-    return out
-
-
-def _psro(params, seed, sizes, work: Path) -> list:
-    I, e = sizes.psro_iterations, sizes.response_games
-    plan = PsroPlan(iterations=I, episodes=e, eval_episodes=sizes.psro_eval_episodes, seed=child_seed(seed, 0))
-    d = write_psro_run(params, work / "run", plan, resume=True)
-    state = read_psro_checkpoint(d, params, plan)
-    return [(2 * i * e, *state.mixtures(i)) for i in (round(I * k / sizes.checkpoints)
-                                                      for k in range(1, sizes.checkpoints + 1))]
-
-
-_TRAIN = {"alternating": _alternating, "mmd": _mmd, "psro": _psro}
+def _budget(sizes: Sizes) -> Budget:
+    """The sizes as every scheme reads them (:class:`hydrotheory.learning.schemes.protocol.Budget`)."""
+    return Budget(chunk_games=sizes.phase_games, chunks=PHASES, checkpoints=sizes.checkpoints,
+                  iterations=sizes.psro_iterations, response_games=sizes.response_games,
+                  eval_episodes=sizes.psro_eval_episodes, resume_every=_RESUME_EVERY)
 
 
 # -- units: one (scheme, seed), or the uniform start ------------------------------------------------
@@ -351,9 +320,10 @@ def _points(unit: _Unit, params: Params, sizes: Sizes, scratch: Path, identity: 
         u = _uniform(params)
         return [(0, u, u)]
     try:
-        return _TRAIN[unit.scheme](params, unit.seed, sizes, scratch)
+        return scheme_named(unit.scheme).snapshots(params, unit.seed, _budget(sizes), scratch)
     except HydrotheoryError:
-        return _TRAIN[unit.scheme](params, unit.seed, sizes, _scratch(scratch, identity, fresh=True))
+        return scheme_named(unit.scheme).snapshots(params, unit.seed, _budget(sizes),
+                                                   _scratch(scratch, identity, fresh=True))
 
 
 def _gap(params: Params, sizes: Sizes, k: int, pair: tuple, scratch: Path) -> GapResult:

@@ -3,7 +3,7 @@
 :mod:`hydrotheory.analysis.tournament` plays a population; this module fills one from the
 run directories of :mod:`hydrotheory.learning.runs` (the learner of every phase of every run,
 Sec. III.B) and trains targeted best responses with the learner of the phases
-(:func:`hydrotheory.learning.exploit.best_response`).  Both ``hydrotheory tournament`` and the
+(:func:`hydrotheory.learning.exploitability.best_response`).  Both ``hydrotheory tournament`` and the
 figures pipeline use it, so they build the same population from the same runs.
 
 With a :class:`ResponseStore`, every targeted best response is also kept on disk: its policy as
@@ -34,7 +34,7 @@ from hydrotheory.core.errors import HydrotheoryError, PolicyFileError
 from hydrotheory.core.io import read_sealed_npz, sealed_savez
 from hydrotheory.core.params import Params
 from hydrotheory.core.seeding import child_seed
-from hydrotheory.learning.exploit import best_response
+from hydrotheory.learning.exploitability import best_response
 from hydrotheory.learning.runs import load_run, role_of_phase
 from hydrotheory.sim.game import play_episode
 

@@ -20,47 +20,26 @@ The output is the pair of mixtures.  Training budget per iteration: 2 x ``episod
 Seeds: the responses of iteration i train with ``child_seed(seed, 2 i)`` and ``child_seed(seed, 2 i + 1)``;
 matrix entry (a, b) is evaluated with ``child_seed(seed, 10**6 + 1000 a + b)``.
 
-A run directory of ``train --scheme psro`` (:func:`write_psro_run`; every file written atomically;
-a run killed at any moment, even by ``kill -9``, continues with ``--resume`` from its last
-checkpoint and ends with the same files)::
-
-    manifest.json                 scheme "psro", its plan, parameters, versions, git, times,
-                                  size and SHA-256 of every other file
-    pursuers.json, evaders.json   the meta-Nash mixtures (hydrotheory.agents.mixtures format,
-                                  members by path relative to the run directory)
-    policies/pursuer_NN.npz       member NN of each population (NN = 0: the uniform policy),
-    policies/evader_NN.npz        in the policy file format of save_policy
-    metagame.json                 the cross-play matrix and the per-iteration history
-    checkpoint.npz                both populations' weights, the matrix and the history after the
-                                  last meta-solve (written after every iteration: the commit point)
+Its run folder, checkpoints and resume: :mod:`hydrotheory.learning.schemes.psro`.
 """
 from __future__ import annotations
 
-import json
-import zipfile
 from dataclasses import dataclass, field
-from pathlib import Path
 
 import numpy as np
 
-from hydrotheory.agents.mixtures import Mixture, save_mixture
-from hydrotheory.agents.policies import SOFTMAX, Policy, save_policy, softmax_policy
+from hydrotheory.agents.mixtures import Mixture
+from hydrotheory.agents.policies import SOFTMAX, Policy, softmax_policy
 from hydrotheory.analysis.metagame import solve_zero_sum
-from hydrotheory.core.errors import ForeignWorkError, HydrotheoryError, ParameterError
-from hydrotheory.core.io import atomic_savez, atomic_write_text, file_record
+from hydrotheory.core.errors import HydrotheoryError, ParameterError
 from hydrotheory.core.params import Params
 from hydrotheory.core.seeding import child_seed
-from hydrotheory.learning.gap import mixed_value
-from hydrotheory.learning import runs
 from hydrotheory.learning.defaults import PSRO_EPISODES, PSRO_EVAL_EPISODES, PSRO_ITERATIONS
+from hydrotheory.learning.exploitability import mixed_value
 from hydrotheory.learning.training import train_learner
 from hydrotheory.physics.sensing import feature_width
 
-__all__ = ["PsroPlan", "PsroState", "psro_iterations", "write_psro_run", "read_checkpoint", "read_psro_manifest",
-           "checkpoint_path", "PSRO_FORMAT", "PSRO_CHECKPOINT_FORMAT"]
-
-PSRO_FORMAT = "hydrotheory-psro-run-v1"
-PSRO_CHECKPOINT_FORMAT = "hydrotheory-psro-checkpoint-v1"
+__all__ = ["PsroPlan", "PsroState", "psro_iterations", "uniform_member", "new_member"]
 
 
 @dataclass(frozen=True)
@@ -105,7 +84,7 @@ class PsroState:
                 Mixture(tuple(self.evaders[:n]), cols, name="psro-evaders"))
 
 
-def _uniform(params: Params) -> Policy:
+def uniform_member(params: Params) -> Policy:
     """The uniform policy xi = 0 on the features of ``features.set`` (13 wide, or 31 for ``extended``)."""
     return softmax_policy(np.zeros((3, feature_width(params.features.set))))
 
@@ -136,7 +115,7 @@ def psro_iterations(params: Params, plan: PsroPlan, on_iteration=None, state: Ps
     ``state``: a checkpointed state after iteration ``len(state.history) - 1``, continued exactly.
     """
     if state is None:
-        state = PsroState([_uniform(params)], [_uniform(params)])
+        state = PsroState([uniform_member(params)], [uniform_member(params)])
         _extend(params, state, plan)
         _meta_solve(state, 0, plan)
         if on_iteration is not None:
@@ -145,8 +124,8 @@ def psro_iterations(params: Params, plan: PsroPlan, on_iteration=None, state: Ps
         sigma_p, sigma_e = state.mixtures()
         br_p = train_learner(params, "pursuer", sigma_e, plan.episodes, seed=child_seed(plan.seed, 2 * i))
         br_e = train_learner(params, "evader", sigma_p, plan.episodes, seed=child_seed(plan.seed, 2 * i + 1))
-        state.pursuers.append(_member("p", i + 1, br_p.policy.xi))
-        state.evaders.append(_member("e", i + 1, br_e.policy.xi))
+        state.pursuers.append(new_member("p", i + 1, br_p.policy.xi))
+        state.evaders.append(new_member("e", i + 1, br_e.policy.xi))
         _extend(params, state, plan)
         _meta_solve(state, i + 1, plan)
         if on_iteration is not None:
@@ -154,138 +133,5 @@ def psro_iterations(params: Params, plan: PsroPlan, on_iteration=None, state: Ps
     return state
 
 
-def _member(side: str, i: int, xi) -> Policy:
+def new_member(side: str, i: int, xi) -> Policy:
     return Policy(SOFTMAX, xi=np.ascontiguousarray(xi, dtype=np.float64), name=f"psro-{side}{i}")
-
-
-# -- checkpoints: every array the next iteration reads, sealed by a checksum --------------------
-def checkpoint_path(d) -> Path:
-    return Path(d) / "checkpoint.npz"
-
-
-def _write_checkpoint(d: Path, state: PsroState, params: Params, plan: PsroPlan) -> dict:
-    arrays = {"params_digest": np.array(params.digest()), "psro": np.array(json.dumps(_plan_record(plan))),
-              "pursuers": np.stack([p.xi for p in state.pursuers]), "evaders": np.stack([e.xi for e in state.evaders]),
-              "matrix": state.matrix, "history": np.array(json.dumps(state.history))}
-    return atomic_savez(checkpoint_path(d), format=np.array(PSRO_CHECKPOINT_FORMAT),
-                        checksum=np.array(runs.array_checksum(arrays)), **arrays)
-
-
-_CHECKPOINT_KEYS = {"params_digest", "psro", "pursuers", "evaders", "matrix", "history"}
-
-
-def read_checkpoint(d, params: Params, plan: PsroPlan) -> PsroState:
-    """The state of a killed run; :class:`runs.CheckpointDamaged` if it is unreadable or fails its
-    checksum (the run can be rebuilt), a one-line refusal if it is of another run.
-
-    The plan may have grown in ``iterations`` only; every other field must match, and so must the
-    parameters."""
-    path = checkpoint_path(d)
-    try:
-        with np.load(path, allow_pickle=False) as z:
-            arrays = {k: z[k] for k in z.files}
-    except FileNotFoundError:
-        raise HydrotheoryError(f"{path}: no checkpoint; the run stopped before its first meta-game") from None
-    except (ValueError, OSError, EOFError, KeyError, AttributeError, zipfile.BadZipFile) as exc:
-        raise runs.CheckpointDamaged(path, f"unreadable: {exc}") from None
-    if str(arrays.pop("format", "")) != PSRO_CHECKPOINT_FORMAT:
-        raise runs.CheckpointDamaged(path, "not a PSRO checkpoint")
-    if str(arrays.pop("checksum", "")) != runs.array_checksum(arrays) or not _CHECKPOINT_KEYS <= set(arrays):
-        raise runs.CheckpointDamaged(path, "checksum differs")
-    if str(arrays["params_digest"]) != params.digest():
-        raise ForeignWorkError(f"{path}: checkpoint was trained with other parameters")
-    stored = json.loads(str(arrays["psro"]))
-    for name, value in _plan_record(plan).items():
-        if name != "iterations" and stored[name] != value:
-            raise ForeignWorkError(f"{path}: checkpoint belongs to another plan (psro.{name} = {stored[name]}, "
-                                   f"expected {value})")
-    history = json.loads(str(arrays["history"]))
-    if len(history) - 1 > plan.iterations:
-        raise ForeignWorkError(f"{path}: the run has done {len(history) - 1} iterations, more than the "
-                               f"{plan.iterations} asked (iterations can only grow)")
-    pursuers = [_uniform(params)] + [_member("p", i, x) for i, x in enumerate(arrays["pursuers"][1:], 1)]
-    evaders = [_uniform(params)] + [_member("e", i, x) for i, x in enumerate(arrays["evaders"][1:], 1)]
-    return PsroState(pursuers, evaders, np.array(arrays["matrix"], dtype=np.float64), history)
-
-
-def _readable_checkpoint(d: Path, params: Params, plan: PsroPlan, on_note) -> PsroState | None:
-    """The checkpoint to resume from, or None (none yet, or damaged: the run starts again)."""
-    if not checkpoint_path(d).exists():
-        return None
-    try:
-        return read_checkpoint(d, params, plan)
-    except runs.CheckpointDamaged as exc:
-        if on_note is not None:
-            on_note(f"{exc}; rebuilding it from the first iteration")
-        return None
-
-
-def _plan_record(plan: PsroPlan) -> dict:
-    return {k: int(v) for k, v in plan.__dict__.items()}
-
-
-def write_psro_run(params: Params, out_dir, plan: PsroPlan, *, run: int = 0, root_seed: int | None = None,
-                   on_iteration=None, resume: bool = False, on_note=None) -> Path:
-    """Run :func:`psro_iterations` and write its run directory (module docstring) into ``out_dir``.
-
-    A checkpoint follows every meta-solve; with ``resume`` a killed run continues from it and ends
-    with the same files as an uninterrupted one (the manifest excepted: it records the times), and
-    a finished run rewrites its outputs from the checkpoint (a damaged file is rebuilt).  A damaged
-    checkpoint is rebuilt by running again from the first iteration (the iterations are
-    deterministic: the same files), told in one line to ``on_note``."""
-    d = Path(out_dir)
-    if not d.parent.is_dir():
-        raise HydrotheoryError(f"output folder {str(d.parent)!r} does not exist")
-    started = d.exists() and any(p.name != "run.lock" for p in d.iterdir())
-    if started and not resume:
-        raise HydrotheoryError(f"{d}: folder exists and is not empty; refusing to write into it")
-    resume = resume and started                  # a run killed before its manifest starts afresh
-    d.mkdir(exist_ok=True)
-    with runs.RunLock(d):
-        if resume:
-            manifest = read_psro_manifest(d)
-            state = _readable_checkpoint(d, params, plan, on_note)
-            manifest["resumed"].append({"time": runs._now(), "git": runs._git_state()})
-            manifest["psro"], manifest["finished"] = _plan_record(plan), None
-            manifest["plan"]["training_episodes"] = 2 * plan.iterations * plan.episodes
-        else:
-            manifest = runs.new_manifest(params, runs.RunPlan())
-            manifest.update({"format": PSRO_FORMAT, "scheme": "psro", "psro": _plan_record(plan),
-                             "plan": {"run": int(run), "root_seed": root_seed, "seed": int(plan.seed),
-                                      "training_episodes": 2 * plan.iterations * plan.episodes}, "files": {}})
-            state = None
-        runs.write_manifest(d, manifest)
-
-        def checkpoint(i, st):
-            _write_checkpoint(d, st, params, plan)
-            if on_iteration is not None:
-                on_iteration(i, st)
-
-        state = psro_iterations(params, plan, checkpoint, state)
-        _write_outputs(d, state, plan, run, manifest["files"], params.features.set)
-        manifest["files"]["checkpoint.npz"] = file_record(checkpoint_path(d))
-        manifest["finished"] = runs._now()
-        runs.write_manifest(d, manifest)
-    return d
-
-
-def _write_outputs(d: Path, state: PsroState, plan: PsroPlan, run: int, files: dict, feature_set: str) -> None:
-    sol = solve_zero_sum(state.matrix)
-    for role, members, weights in (("pursuer", state.pursuers, sol.row_mixture),
-                                   ("evader", state.evaders, sol.col_mixture)):
-        specs = []
-        for i, pol in enumerate(members):
-            rel = f"policies/{role}_{i:02d}.npz"
-            files[rel] = save_policy(d / rel, pol.xi, role=np.array(role), scheme=np.array("psro"),
-                                     member=np.array(i), run=np.array(run), seed=np.array(plan.seed, dtype=np.uint64),
-                                     feature_set=np.array(feature_set))
-            specs.append(rel)
-        save_mixture(d / f"{role}s.json", specs, weights)
-        files[f"{role}s.json"] = file_record(d / f"{role}s.json")
-    files["metagame.json"] = atomic_write_text(d / "metagame.json", json.dumps(
-        {"matrix": state.matrix.tolist(), "value": float(sol.value), "history": state.history}, indent=1) + "\n")
-
-
-def read_psro_manifest(d) -> dict:
-    """The manifest of a PSRO run directory, refused in one line if it is not one."""
-    return runs.read_scheme_manifest(d, PSRO_FORMAT, "psro", "a PSRO")

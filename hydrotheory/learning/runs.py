@@ -75,7 +75,8 @@ from hydrotheory.core.stats import mean_sem
 __all__ = ["RUN_FORMAT", "CHECKPOINT_FORMAT", "EPISODE_COLUMNS", "ROLES", "role_of_phase", "RunPlan",
            "Checkpoint", "Trajectory", "RunData", "load_run", "load_runs", "run_dir", "phase_summary",
            "RunState", "inspect_run", "CheckpointDamaged", "ManifestDamaged", "RunLock", "array_checksum",
-           "start_record", "start_arrays"]
+           "start_record", "start_arrays", "seal_checkpoint", "open_checkpoint",
+           "check_checkpoint_owner", "ForeignCheckpoint", "recorded_scheme"]
 
 RUN_FORMAT = "hydrotheory-run-v1"
 CHECKPOINT_FORMAT = "hydrotheory-checkpoint-v1"
@@ -216,6 +217,23 @@ def read_scheme_manifest(d, fmt: str, table: str, scheme: str) -> dict:
     return manifest
 
 
+def recorded_scheme(d) -> str:
+    """The name of the learning scheme a run folder's manifest records (``"scheme"``).  A manifest
+    that cannot be read or records no scheme is refused in one line naming the file: every run
+    folder this package writes records its scheme, so one without it is damaged or foreign."""
+    path = manifest_path(d)
+    try:
+        manifest = json.loads(path.read_text())
+    except FileNotFoundError:
+        raise HydrotheoryError(f"{path}: no manifest; not a training run directory") from None
+    except (OSError, UnicodeDecodeError, ValueError) as exc:
+        raise ManifestDamaged(f"{path}: unreadable manifest ({exc})") from None
+    name = manifest.get("scheme") if isinstance(manifest, dict) else None
+    if not isinstance(name, str) or not name:
+        raise ManifestDamaged(f"{path}: records no learning scheme ('scheme')")
+    return name
+
+
 def _param_diff(old: dict, new: dict) -> list[str]:
     """Fields whose stored and requested values differ (compared as JSON, so 4 and 4.0 differ)."""
     names = {f"{s}.{k}" for tree in (old, new) for s, sub in tree.items() if isinstance(sub, dict) for k in sub}
@@ -330,8 +348,20 @@ def write_checkpoint(d, ckpt: Checkpoint, params, plan: RunPlan) -> dict:
     for role in ROLES:
         for key in _STATE_KEYS:
             arrays[f"{role}_{key}"] = np.asarray(ckpt.states[role][key], dtype=np.float64)
-    return atomic_savez(checkpoint_path(d), format=np.array(CHECKPOINT_FORMAT),
-                        checksum=np.array(array_checksum(arrays)), **arrays)
+    return seal_checkpoint(checkpoint_path(d), CHECKPOINT_FORMAT, arrays)
+
+
+# -- the sealed checkpoint every scheme writes --------------------------------------------------
+class ForeignCheckpoint(HydrotheoryError):
+    """A readable file in a checkpoint's place that is not a checkpoint of this scheme: refused,
+    nothing touched (it may be someone's work)."""
+
+
+def seal_checkpoint(path, fmt: str, arrays: dict) -> dict:
+    """Write ``arrays`` atomically as the checkpoint ``path`` of format tag ``fmt``, sealed by the
+    SHA-256 of the arrays (:func:`hydrotheory.core.io.array_checksum`).  The one writer of the
+    commit point of every scheme's run folder; returns the file record."""
+    return atomic_savez(path, format=np.array(fmt), checksum=np.array(array_checksum(arrays)), **arrays)
 
 
 def _checkpoint_arrays(path: Path) -> dict:
@@ -342,29 +372,42 @@ def _checkpoint_arrays(path: Path) -> dict:
     except (ValueError, OSError, EOFError, KeyError, zipfile.BadZipFile) as exc:
         raise CheckpointDamaged(path, str(exc)) from None
     if not isinstance(data, np.lib.npyio.NpzFile):
-        raise HydrotheoryError(f"{path}: not a hydrotheory checkpoint (a bare .npy array)")
+        raise ForeignCheckpoint(f"{path}: not a hydrotheory checkpoint (a bare .npy array)")
     try:
         with data:
             return {k: data[k] for k in data.files}
-    except (ValueError, OSError, EOFError, KeyError, zipfile.BadZipFile) as exc:
+    except (ValueError, OSError, EOFError, KeyError, AttributeError, zipfile.BadZipFile) as exc:
         raise CheckpointDamaged(path, str(exc)) from None
+
+
+def open_checkpoint(path, fmt: str, scheme: str, keys=()) -> dict:
+    """The arrays of the checkpoint ``path`` written by :func:`seal_checkpoint` with format ``fmt``
+    (format and seal removed).  :class:`CheckpointDamaged` where it is missing, unreadable, fails
+    its seal or lacks one of ``keys`` (a run can rebuild it); :class:`ForeignCheckpoint`, naming the
+    file and ``scheme``, where it is not a checkpoint of that scheme."""
+    arrays = _checkpoint_arrays(Path(path))
+    if "format" not in arrays or str(arrays.pop("format")) != fmt:
+        raise ForeignCheckpoint(f"{path}: not a hydrotheory checkpoint of {scheme} (missing or foreign 'format')")
+    if str(arrays.pop("checksum", "")) != array_checksum(arrays) or not set(keys) <= set(arrays):
+        raise CheckpointDamaged(path, "checksum mismatch")
+    return arrays
+
+
+def check_checkpoint_owner(path, arrays: dict, want: dict) -> None:
+    """Refuse, in one line, a checkpoint whose recorded identity (``want``: key -> value; strings
+    compared as text, numbers as scalars) is another run's."""
+    for key, value in want.items():
+        got = str(arrays[key]) if isinstance(value, str) else arrays[key].item()
+        if got != value:
+            raise HydrotheoryError(f"{path}: checkpoint belongs to another run ({key} = {got!r}, expected {value!r})")
 
 
 def read_checkpoint(d, params, plan: RunPlan) -> Checkpoint:
     """Load and verify the checkpoint: :class:`CheckpointDamaged` if damaged, a plain refusal if foreign."""
     path = checkpoint_path(d)
-    arrays = _checkpoint_arrays(path)
-    if "format" not in arrays or str(arrays.pop("format")) != CHECKPOINT_FORMAT:
-        raise HydrotheoryError(f"{path}: not a hydrotheory checkpoint (missing or foreign 'format')")
-    stored = str(arrays.pop("checksum", ""))
-    if stored != array_checksum(arrays):
-        raise CheckpointDamaged(path, "checksum mismatch")
-    checks = {"params_digest": params.digest(), "seed": plan.seed, "run": plan.run,
-              "episodes_per_phase": plan.episodes_per_phase}
-    for key, want in checks.items():
-        got = arrays[key].item() if key != "params_digest" else str(arrays[key])
-        if got != want:
-            raise HydrotheoryError(f"{path}: checkpoint belongs to another run ({key} = {got!r}, expected {want!r})")
+    arrays = open_checkpoint(path, CHECKPOINT_FORMAT, "the alternating phases")
+    check_checkpoint_owner(path, arrays, {"params_digest": params.digest(), "seed": plan.seed, "run": plan.run,
+                                          "episodes_per_phase": plan.episodes_per_phase})
     done = int(arrays["done"])
     labels = arrays.get("labels")            # older checkpoints: games logged before labels existed
     if arrays["T"].shape != (done,) or arrays["captured"].shape != (done,) or (

@@ -15,7 +15,7 @@ arena_game     a phase-1 pursuer trained in the arena of the arena study   arena
 reduced        reduced-model comparison and first-passage                  reduced-model figures
                survival (:mod:`hydrotheory.figures.reduced_model`)
 exploit        best-response value gaps of run 0's policies                exploitability figure
-               (:func:`hydrotheory.learning.exploit.run_exploitability`)
+               (:func:`hydrotheory.learning.exploitability.run_exploitability`)
 tournament     cross-play of every phase learner, baseline and             census, cross-play heat map,
                targeted best response, its meta-game and census            README's meta-game
                (:func:`hydrotheory.analysis.tournament.run_tournament`)
@@ -47,7 +47,7 @@ from hydrotheory.core.io import atomic_write_text as write
 from hydrotheory.sweep.dask_sweep import run_studies
 from hydrotheory.figures.reduced_model import first_passage_data, reduced_comparison_data
 from hydrotheory.core.io import atomic_savez
-from hydrotheory.learning.exploit import run_exploitability
+from hydrotheory.learning.exploitability import run_exploitability
 from hydrotheory.learning.runs import run_dir
 from hydrotheory.analysis.tournament import BASELINES, run_tournament
 from hydrotheory.learning.population import ResponseStore, population_of_runs, run_directories
@@ -254,11 +254,11 @@ def step_reduced(ctx):
 def step_exploit(ctx):
     if "training" not in ctx.work:
         return ctx.skip("exploit", "needs the training runs")
-    if not available("hydrotheory.learning.exploit"):
-        return ctx.skip("exploit", "hydrotheory.learning.exploit is not installed")
+    if not available("hydrotheory.learning.exploitability"):
+        return ctx.skip("exploit", "hydrotheory.learning.exploitability is not installed")
     p = ctx.plan
     spec = {"training": ctx.work["training"].spec, "episodes": p.exploit_episodes, "eval": p.exploit_eval,
-            "seed": p.seed, "code": code_fingerprint("hydrotheory.learning.exploit", "hydrotheory.learning.training", *_SIM)}
+            "seed": p.seed, "code": code_fingerprint("hydrotheory.learning.exploitability", "hydrotheory.learning.training", *_SIM)}
 
     def compute(path, resume):
 
@@ -280,7 +280,7 @@ def step_tournament(ctx):
             "baselines": list(BASELINES), "seed": p.seed, "br_games": p.tournament_br_games,
             "code": code_fingerprint("hydrotheory.analysis.tournament", "hydrotheory.analysis.strategies",
                                      "hydrotheory.analysis.census", "hydrotheory.learning.population",
-                                     "hydrotheory.learning.exploit", "hydrotheory.learning.training", *_SIM)}
+                                     "hydrotheory.learning.exploitability", "hydrotheory.learning.training", *_SIM)}
 
     def compute(path, resume):  # finished pairs under path/pairs and stored best responses are reused
         store = ResponseStore(path / reproduce_runs.BEST_RESPONSES, p.tournament_br_games)
@@ -302,8 +302,8 @@ def step_schemes(ctx):
         raise HydrotheoryError(f"plan.schemes must be a hydrotheory.learning.comparison.Sizes or None, "
                                f"got {type(sizes).__name__}")
     spec = {"params": ctx.params.to_dict(), "sizes": asdict(sizes),
-            "code": code_fingerprint("hydrotheory.learning.comparison", "hydrotheory.learning.gap",
-                                     "hydrotheory.learning.psro", "hydrotheory.learning.mmd",
+            "code": code_fingerprint("hydrotheory.learning.comparison", "hydrotheory.learning.exploitability",
+                                     "hydrotheory.learning.psro", "hydrotheory.learning.mmd", "hydrotheory.learning.schemes",
                                      "hydrotheory.learning.phases", "hydrotheory.learning.training",
                                      "hydrotheory.learning.nac", "hydrotheory.analysis.tournament",
                                      "hydrotheory.analysis.strategies", "hydrotheory.analysis.census", *_SIM)}

@@ -4,6 +4,7 @@ from __future__ import annotations
 from hydrotheory.commands.parsers.common import (MAX_EPISODES, add_param_options, check_int, check_seed,
                                                  check_workers)
 from hydrotheory.core.errors import HydrotheoryError
+from hydrotheory.learning.schemes import SCHEMES
 from hydrotheory.learning.defaults import (MMD_ALPHA, MMD_ETA, MMD_MAGNET_RATE, PSRO_EPISODES, PSRO_EVAL_EPISODES,
                                            PSRO_ITERATIONS)
 
@@ -12,7 +13,6 @@ PAPER_PLAN = {"runs": 3, "phases": 6, "episodes_per_phase": 5000, "seed": 0,
               "trajectory_every": 250, "trajectory_last": 10}
 CHECKPOINT_EVERY = 250
 MAX_RUNS = 1000
-SCHEMES = ("alternating", "psro", "mmd")
 ROLES = ("pursuer", "evader")
 #: Options of the alternating and regularized schemes that a run against a fixed --opponent has no use for.
 NOT_WITH_OPPONENT = ("phases", "checkpoint_every", "trajectory_every", "trajectory_last", "workers", "mmd_eta",
@@ -37,7 +37,7 @@ def register(sub):
                     "frozen for --episodes-per-phase games, from xi = 0 or --init-policy, and keeps it as a "
                     "saved response (run<r>/ROLE.npz, ROLE_games.csv, ROLE.json; the format of exploit "
                     "--save-policy).")
-    p.add_argument("--scheme", choices=SCHEMES, default=None,
+    p.add_argument("--scheme", choices=tuple(SCHEMES), default=None,
                    help="alternating phases (default, Sec. III.B; with --resume: the stored run's scheme); mmd: magnetic mirror descent, both learners "
                         "in the same games, phases x episodes-per-phase games; psro: policy-space response "
                         "oracles (meta-Nash mixtures)")
