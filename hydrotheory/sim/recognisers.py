@@ -231,18 +231,29 @@ def straightness_rows(rows, n, window):
     """Per start row k < n - window: the chord-to-arc ratio of the evader's path from k to
     k + window, and that of its own swimming path |mean exp(i theta_e)| over rows k .. k + window - 1
     (1 on a straight line, sin(a/2)/(a/2) on an arc turning by a)."""
-    return _chord_straightness(rows, n, window), _swim_straightness(rows, n, window)
+    return (_chord_straightness(rows, n, window, np.ones(max(n - window, 0), dtype=np.bool_)),
+            _swim_straightness(rows, n, window))
 
 
 @jit
-def _chord_straightness(rows, n, window):
-    """The chord-to-arc ratios of :func:`straightness_rows`."""
+def _chord_straightness(rows, n, window, want):
+    """The chord-to-arc ratios of :func:`straightness_rows` at the start rows k where ``want[k]``
+    (0 elsewhere).  The path length is summed from the first row of each run of rows that a wanted
+    window covers, so a game whose evader swims straight only now and then takes the square
+    roots of those windows alone; with every k wanted the sum runs from row 0."""
     m = max(n - window, 0)
+    chord = np.zeros(m)
     path = np.zeros(n)
-    for i in range(1, n):
-        path[i] = path[i - 1] + math.hypot(rows[i, _XE] - rows[i - 1, _XE], rows[i, _YE] - rows[i - 1, _YE])
-    chord = np.empty(m)
+    covered = -1                        # the last row whose path length is summed
     for k in range(m):
+        if not want[k]:
+            continue
+        if k > covered:                 # a new run of covered rows starts at k
+            path[k] = 0.0
+            covered = k
+        for i in range(covered + 1, k + window + 1):
+            path[i] = path[i - 1] + math.hypot(rows[i, _XE] - rows[i - 1, _XE], rows[i, _YE] - rows[i - 1, _YE])
+        covered = max(covered, k + window)
         chord[k] = (math.hypot(rows[k + window, _XE] - rows[k, _XE], rows[k + window, _YE] - rows[k, _YE])
                     / max(path[k + window] - path[k], 1e-300))
     return chord
@@ -285,12 +296,10 @@ def _swims_straight(rows, n, window, threshold):
 @jit
 def _escape_rows(rows, n, rc):
     """Linear escape: both chord-to-arc ratios above their thresholds over >= escape_n rows.  The
-    swimming path is tested first: a game whose evader never swims straight for a window needs
-    no chord (the same spans, without the path's square roots)."""
+    swimming path is tested first: the chord is needed only where the evader swims straight."""
     w = rc.escape_window
     straight = _swims_straight(rows, n, w, rc.swim_straightness)
-    if straight.any():
-        straight &= _chord_straightness(rows, n, w) >= rc.straightness
+    straight &= _chord_straightness(rows, n, w, straight) >= rc.straightness
     spans = run_spans(straight, max(1, rc.escape_n - w), rc.gap)   # k starts span k + w rows
     out = np.empty((spans.shape[0], 3), dtype=np.int64)
     for k in range(spans.shape[0]):
@@ -303,6 +312,12 @@ def _unwrapped(rows, n):
     """theta_e unwrapped as :func:`numpy.unwrap` does (jumps of more than pi taken as 2 pi turns)."""
     out = np.empty(n)
     if n == 0:
+        return out
+    jumps = False                 # most games turn by less than pi per decision: theta itself
+    for i in range(1, n):
+        jumps = jumps or abs(rows[i, _THE] - rows[i - 1, _THE]) >= np.pi
+    if not jumps:
+        out[:] = rows[:n, _THE]
         return out
     out[0] = rows[0, _THE]
     correction = 0.0
@@ -333,6 +348,8 @@ def _twirl_rows(rows, n, rc):
     for code, sign in ((1, 1.0), (2, -1.0)):
         for span in run_spans(act == code, 2, 1):
             a, b = span[0], span[1]
+            if rc.turn * (b - a) < 2 * np.pi:      # own turns <= turn (b - a): no loop (most runs)
+                continue
             same, other = 0, 0
             for i in range(a, b):
                 same += act[i] == code
