@@ -1,7 +1,7 @@
 """Adapters between :mod:`hydrotheory.reproduce.pipeline` and the runs and baselines.
 
 * :func:`train` / :func:`check_runs`: the training runs of Fig. 2 (Sec. III.B)
-  through :func:`hydrotheory.learning.phases.train_runs`, in parallel processes;
+  through the alternating scheme of :data:`hydrotheory.learning.schemes.SCHEMES`, in parallel processes;
 * :func:`learned_phase1`: the phase-1 pursuer's <T>/Tmax over the last episodes
   of phase 1 (the red dashed line of Fig. 4, paper ~0.19);
 * :func:`fig4`, :func:`fig2a`: the figures of the baseline and learner helpers
@@ -25,8 +25,10 @@ import numpy as np
 
 from hydrotheory.core.errors import HydrotheoryError
 from hydrotheory.core.io import atomic_savez, atomic_write_text
-from hydrotheory.learning.phases import replay_games, train_runs
-from hydrotheory.learning.runs import load_runs
+from hydrotheory.learning.phases import replay_games
+from hydrotheory.learning.runs import RunPlan, load_runs
+from hydrotheory.learning.schemes import scheme_named
+from hydrotheory.learning.schemes.protocol import Job
 import pandas as pd
 from hydrotheory.figures.fig4_pure_pursuit import fig4_pure_pursuit_scan
 from hydrotheory.analysis.baseline import best_persistency
@@ -60,10 +62,15 @@ def train(ctx, path, resume):
     p = ctx.plan
     # 3 runs on 2 cores: all at once (the OS shares the cores) ends sooner than 2 + 1.
     workers = min(p.runs, 2 * ctx.workers) if ctx.workers > 1 else 1
-    train_runs(ctx.params, path, runs_=p.runs, seed=p.seed, phases=p.phases,
-               episodes_per_phase=p.episodes_per_phase, resume=resume, workers=workers,
-               progress=ctx.progress, stop=ctx.stop)
+    plan = {"runs": p.runs, "seed": p.seed, "phases": p.phases, "episodes_per_phase": p.episodes_per_phase,
+            **{k: getattr(RunPlan, k) for k in ("checkpoint_every", "trajectory_every", "trajectory_last")}}
+    scheme_named("alternating").train(Job(ctx.params, path, plan, resume=resume, workers=workers,
+                                          progress=ctx.progress, say=_quiet, stop=ctx.stop))
     check_runs(ctx, path)
+
+
+def _quiet(message: str) -> None:
+    """The pipeline's runs report through its own log and figures, not the command's summary table."""
 
 
 def check_runs(ctx, path):
