@@ -16,8 +16,9 @@ column per game), and every decision runs in three phases:
   :func:`~hydrotheory.physics.dynamics.rk4_pair_substep`, the rotational-noise kicks (D_r > 0)
   from the lane's Generator, and the capture test; a captured lane stops at that substep;
 * per lane, the end of the game (capture or Tmax): its results, its last row and its strategy
-  labels (:func:`hydrotheory.sim.recognisers.episode_labels`, from the label rows recorded by
-  :func:`~hydrotheory.sim.step.record_row`), and the lane takes the next pending
+  labels (:func:`hydrotheory.sim.recognisers.episode_labels`, from the label rows recorded at each
+  decision start with the lane's own cosines and sines of the headings,
+  :func:`~hydrotheory.sim.step.label_row_of_headings`), and the lane takes the next pending
   game, or the last lane moves into it so that the loops run over live lanes only.
 
 Every game thus performs the operations of the step kernel in the same order and consumes its
@@ -44,7 +45,8 @@ from hydrotheory.core.jit import hot_jit, jit, leaf_jit
 from hydrotheory.physics.dynamics import EVADER, FLOW, SHAPE, TEAM, V, VARPI, D, rk4_pair_series, rk4_pair_substep, rotate, turn_rate
 from hydrotheory.physics.flows import BOUNDARIES, FREE
 from hydrotheory.sim.recognisers import UNLABELLED, episode_labels
-from hydrotheory.sim.step import LABEL_WIDTH, _advance_pair, begin_decision, opponent_substeps, record_last
+from hydrotheory.sim.step import (LABEL_WIDTH, _advance_pair, begin_decision, label_row, label_row_of_headings,
+                                  opponent_substeps, record_last)
 
 __all__ = ["LANES", "ROW_BUDGET", "lanes_for", "Lanes", "Slots", "lockstep_enabled", "lockstep_supported", "generator_list",
            "run_lockstep"]
@@ -138,8 +140,9 @@ def _decide(lanes, slots, w, i, rng, table, consts, seats, needs, mu, n_min):
     st, alive = w.st, w.alive
     _to_scratch(lanes.S, i, st)
     alive[0], alive[1] = 1, 1
-    begin_decision(st, alive, table, consts, seats, needs, mu, slots.k[s], slots.F[s], w.target, slots.pstate[s],
-                   w.probs, w.actions, rng, slots.traj[s])
+    traj, k = slots.traj[s], slots.k[s]
+    begin_decision(st, alive, table, consts, seats, needs, mu, k, slots.F[s], w.target, slots.pstate[s],
+                   w.probs, w.actions, rng, traj[:0])          # the row is recorded below
     m = opponent_substeps(st, 0, 1, table, consts) if consts.adaptive != 0.0 else n_min
     w.Om[0] = turn_rate(w.actions[0], table[0, VARPI])
     w.Om[1] = turn_rate(w.actions[1], table[1, VARPI])
@@ -148,9 +151,14 @@ def _decide(lanes, slots, w, i, rng, table, consts, seats, needs, mu, n_min):
         S = lanes.S
         S[C0, i], S[S0, i] = math.cos(st[0, 2]), math.sin(st[0, 2])
         S[C1, i], S[S1, i] = math.cos(st[1, 2]), math.sin(st[1, 2])
+        if traj.shape[0] > 0:      # the label row, with the lane's own cosines and sines
+            label_row_of_headings(traj[k], k * consts.tau, st[0, 0], st[0, 1], S[C0, i], S[S0, i], st[1, 0],
+                                  st[1, 1], st[1, 2], S[C1, i], S[S1, i], w.actions[1])
         lanes.Om[0, i], lanes.Om[1, i] = w.Om[0], w.Om[1]
         lanes.act[i] = 1
         return
+    if traj.shape[0] > 0:
+        label_row(traj[k], k * consts.tau, st[0, 0], st[0, 1], st[0, 2], st[1, 0], st[1, 1], st[1, 2], w.actions[1])
     h = consts.tau / m
     noise = math.sqrt(2.0 * consts.D_r * h) if consts.D_r > 0.0 else 0.0
     lanes.cap[i] = _advance_pair(st, alive, table, w.Om, m, h, noise, consts.Rc * consts.Rc, rng)

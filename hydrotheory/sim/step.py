@@ -91,7 +91,7 @@ from hydrotheory.physics.sensing import N_FEATURES, sense
 __all__ = ["TRAJECTORY_COLUMNS", "StepConstants", "step_constants", "Seats", "seats_of", "sensing_swimmers", "REFINE", "impose_all", "advance",
            "begin_decision", "count_captures", "record_last", "choose_all", "sense_all",
            "nearest_opponents", "min_distance", "opponent_substeps", "row_width", "record_row",
-           "LABEL_COLUMNS", "LABEL_WIDTH", "label_row", "label_rows_of"]
+           "LABEL_COLUMNS", "LABEL_WIDTH", "label_row", "label_row_of_headings", "label_rows_of"]
 
 #: Columns of a trajectory row of the pair (:func:`record_row`; teams: :func:`hydrotheory.sim.game.trajectory_columns`).
 TRAJECTORY_COLUMNS = ("t", "x_p", "y_p", "theta_p", "x_e", "y_e", "theta_e", "R", "Phi_e", "Phi_p",
@@ -563,9 +563,15 @@ def label_row(out, t, x_p, y_p, theta_p, x_e, y_e, theta_e, action_e):
     and cos Sigma < -cos tol, the defense's flows read cos Phi directly, and the recognisers need
     no arctangent: a row costs four cosines and sines of the headings and one square root.
     """
+    label_row_of_headings(out, t, x_p, y_p, math.cos(theta_p), math.sin(theta_p), x_e, y_e, theta_e,
+                          math.cos(theta_e), math.sin(theta_e), action_e)
+
+
+@leaf_jit
+def label_row_of_headings(out, t, x_p, y_p, cp, sp, x_e, y_e, theta_e, ce, se, action_e):
+    """:func:`label_row` with the cosines and sines of the headings given (a loop that has them
+    already: the same bits)."""
     dx, dy = x_e - x_p, y_e - y_p
-    cp, sp = math.cos(theta_p), math.sin(theta_p)
-    ce, se = math.cos(theta_e), math.sin(theta_e)
     r2 = max(dx * dx + dy * dy, 1e-300)        # the hard core keeps R > 0; no 0 / 0 even so
     r = math.sqrt(r2)
     out[0], out[1], out[2], out[3], out[4], out[5], out[6] = t, x_e, y_e, theta_e, ce, se, r
