@@ -35,12 +35,14 @@ params = Params().with_overrides(OVERRIDES) if OVERRIDES else Params()
 print("parameter hash", params.digest())
 
 # %%
-from hydrotheory.figures.angle_sketch import legible_state
-from hydrotheory.figures.fig1_model import fig1_model, sketch_game
+from hydrotheory.analysis.model_games import model_flow, sketch_game
+from hydrotheory.figures.fig1_model import fig1_model
+from hydrotheory.physics.geometry import angle_sketch, trajectory_sketch
 
 k, res = sketch_game(params, seed=SEED)
 print(f"episode {k}: T = {res.T} decisions, T/Tmax = {res.T_over_Tmax:.3f}, captured = {res.captured}")
-fig1 = fig1_model(params, res.trajectory, label=f"seed {SEED}, episode {k}")
+sketch = trajectory_sketch(res.trajectory)
+fig1 = fig1_model(params, res.trajectory, model_flow(params), sketch, label=f"seed {SEED}, episode {k}")
 
 # %% [markdown]
 # Fig. 5: the angles in the fixed frame and the relative headings, from the same game.
@@ -48,7 +50,7 @@ fig1 = fig1_model(params, res.trajectory, label=f"seed {SEED}, episode {k}")
 # %%
 from hydrotheory.figures.fig5_angles import fig5_angles
 
-fig5 = fig5_angles(legible_state(res.trajectory))
+fig5 = fig5_angles(angle_sketch(sketch["state"]))
 
 # %% [markdown]
 # Table I: the features, generated from `hydrotheory.physics.sensing`'s definitions.

@@ -48,4 +48,4 @@ print(f"best N_p = {int(best['N_p'])}: <T>/Tmax = {best['mean_T_over_Tmax']:.3f}
 scan
 
 # %%
-fig4 = fig4_pure_pursuit_scan(scan, LEARNED)
+fig4 = fig4_pure_pursuit_scan(scan, LEARNED, best=best_persistency(scan))

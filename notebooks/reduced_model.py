@@ -37,7 +37,8 @@ params = Params().with_overrides(OVERRIDES) if OVERRIDES else Params()
 print("parameter hash", params.digest())
 
 # %%
-from hydrotheory.figures.reduced_model import fig_reduced_model, reduced_comparison_data
+from hydrotheory.analysis.reduced_model import reduced_comparison_data
+from hydrotheory.figures.reduced_model import fig_reduced_model
 from hydrotheory.theory.reduced import departure
 
 data = reduced_comparison_data(params, seed=SEED, strategy=STRATEGY)
@@ -47,7 +48,8 @@ for case in ("no_flow", "flow"):
 fig = fig_reduced_model(data)
 
 # %%
-from hydrotheory.figures.reduced_model import fig_first_passage, first_passage_data
+from hydrotheory.analysis.reduced_model import first_passage_data
+from hydrotheory.figures.reduced_model import fig_first_passage
 
 survival = first_passage_data(params, GAMES, seed=SEED, workers=WORKERS)
 fig = fig_first_passage(survival)

@@ -15,6 +15,7 @@ from hydrotheory.agents.policies import pure_pursuit_policy, random_policy, stra
 from hydrotheory.cli import main
 from hydrotheory.core.errors import HydrotheoryError
 from hydrotheory.core.params import Params
+from hydrotheory.analysis.model_games import arena_flow
 from hydrotheory.figures.arena import arena_figure, arena_summary
 from hydrotheory.physics.arena_images import arena_image_flow
 from hydrotheory.physics.wall_images import wall_image_flow
@@ -174,7 +175,7 @@ def test_arena_summary_and_figure():
     assert row["mean"] == pytest.approx(0.21) and row["sem"] == pytest.approx(0.1 / math.sqrt(3)) and row["seeds"] == 3
     p = Params().with_overrides(ROLES + ["arena.radius=2", "game.Tmax_over_T0=1"])
     traj = play_episode(p, random_policy(), random_policy(), seed=1, trajectory=True).trajectory
-    fig = arena_figure(pd.DataFrame(rows), p, traj)
+    fig = arena_figure(pd.DataFrame(rows), p, arena_flow(p), traj)
     gids = {a.get_gid() for ax in fig.axes for a in ax.patches}
     assert {"arena-rim", "hard-wall"} <= gids
     assert [ax.get_gid() for ax in fig.axes] == ["panel:a", "panel:b", "panel:c"]

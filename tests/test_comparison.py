@@ -15,7 +15,7 @@ from hydrotheory.core.params import Params
 from hydrotheory.figures.schemes import schemes_figure
 from hydrotheory.learning import comparison
 from hydrotheory.learning.schemes import alternating as alternating_scheme
-from hydrotheory.learning.comparison import SCHEMES, Sizes, main, run_comparison
+from hydrotheory.learning.comparison import GOAL, SCHEMES, Sizes, main, run_comparison
 
 SHORT = Params().with_overrides(["game.Tmax_over_T0=2"])
 TINY = Sizes(budget=12, checkpoints=2, br_episodes=2, eval_episodes=2, seeds=2, psro_iterations=2,
@@ -136,7 +136,7 @@ def test_the_figure_draws_the_numbers_of_a_doctored_table():
     cross = pd.DataFrame([{"pursuer_scheme": p, "evader_scheme": e, "mean_T_over_Tmax": v}
                           for (p, e), v in {("alternating", "alternating"): 0.9, ("alternating", "mmd"): 0.1,
                                             ("mmd", "alternating"): 0.4, ("mmd", "mmd"): 0.6}.items()])
-    fig = schemes_figure(table, cross)
+    fig = schemes_figure(table, cross, GOAL)
     gaps, heat = fig.axes[0], fig.axes[1]
     lines = [line for line in gaps.lines if line.get_label().startswith(("alternating", "mmd"))]
     assert [line.get_label() for line in lines] == ["alternating (2 seeds)", "mmd (2 seeds)"]
@@ -146,7 +146,7 @@ def test_the_figure_draws_the_numbers_of_a_doctored_table():
     assert "77" in gaps.get_title()
     np.testing.assert_allclose(heat.images[0].get_array(), [[0.9, 0.1], [0.4, 0.6]])
     with pytest.raises(ValueError, match="G"):
-        schemes_figure(table.drop(columns="G"), cross)
+        schemes_figure(table.drop(columns="G"), cross, GOAL)
 
 
 def test_the_reproduce_step_caches_draws_and_reports_the_comparison(tiny, tmp_path):

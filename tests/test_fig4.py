@@ -4,6 +4,8 @@ import pandas as pd
 import pytest
 from matplotlib.figure import Figure
 
+from hydrotheory.analysis import reduced_model as producer
+from hydrotheory.analysis.baseline import best_persistency
 from hydrotheory.figures.fig4_pure_pursuit import fig4_pure_pursuit_scan
 from hydrotheory.figures import reduced_model as rm
 
@@ -17,7 +19,7 @@ def horizontal_levels(ax):
 
 
 def test_fig4_points_error_bars_minimum_and_learned_line():
-    fig = fig4_pure_pursuit_scan(SCAN, learned=(0.16, 0.01))
+    fig = fig4_pure_pursuit_scan(SCAN, learned=(0.16, 0.01), best=best_persistency(SCAN))
     assert isinstance(fig, Figure)
     ax = fig.axes[0]
     pts = [l for l in ax.get_lines() if len(l.get_xdata()) == 4][0]
@@ -31,14 +33,14 @@ def test_fig4_points_error_bars_minimum_and_learned_line():
 
 
 def test_fig4_without_learned_and_bad_input():
-    ax = fig4_pure_pursuit_scan(SCAN).axes[0]
+    ax = fig4_pure_pursuit_scan(SCAN, best=best_persistency(SCAN)).axes[0]
     assert horizontal_levels(ax) == pytest.approx([0.39])
     with pytest.raises(ValueError, match="sem"):
-        fig4_pure_pursuit_scan(SCAN.drop(columns="sem"))
+        fig4_pure_pursuit_scan(SCAN.drop(columns="sem"), best=best_persistency(SCAN))
 
 
 def test_reduced_model_figure_draws_its_data(params):
-    data = rm.reduced_comparison_data(params, seed=1)
+    data = producer.reduced_comparison_data(params, seed=1)
     assert set(data["no_flow"].columns) >= {"t", "R_full", "R_paper", "R_dipole", "Phi_full"}
     # without flows Eqs. (6)-(7) are the full dynamics; with them they are not
     nf, fl = data["no_flow"], data["flow"]
@@ -53,7 +55,7 @@ def test_reduced_model_figure_draws_its_data(params):
 
 def test_first_passage_figure(params):
     p = params.with_overrides(["game.Tmax_over_T0=5"])
-    data = rm.first_passage_data(p, n=20, seed=0)
+    data = producer.first_passage_data(p, n=20, seed=0)
     for case in ("v_p = v_e", "paper speeds"):
         for S in data[case].values():
             assert len(S) == p.max_decisions + 1 and S[0] == 1.0 and np.all(np.diff(S) <= 1e-12)

@@ -13,9 +13,14 @@ from matplotlib.collections import LineCollection, QuadMesh
 from matplotlib.patches import Arc, Circle
 
 from hydrotheory.figures import style
-from hydrotheory.figures.fig1_model import dipole_flow_grid, fig1_model, sketch_game
+from hydrotheory.analysis.designed_games import GALLERY
+from hydrotheory.analysis.model_games import arena_flow, model_flow, sketch_game
+from hydrotheory.analysis.switching import tail_to_mirror_switch
+from hydrotheory.figures.fig1_model import fig1_model
 from hydrotheory.figures.fig2_gallery import fig2_gallery, panel_title, title_room
-from hydrotheory.figures.fig3_switching import bearing_sum_shifted, fig3_switching, tail_to_mirror_switch
+from hydrotheory.figures.fig3_switching import bearing_sum_shifted, fig3_switching
+from hydrotheory.physics.fields import dipole_flow_grid
+from hydrotheory.physics.geometry import angle_sketch, trajectory_sketch
 from hydrotheory.figures.fig5_angles import fig5_angles
 from hydrotheory.analysis.gallery_picker import EpisodeSummary
 from hydrotheory.figures.tracks import bar_length, fading_cmap
@@ -72,7 +77,7 @@ def test_flow_grid_is_eq_A5_and_pusher_pushes_out_along_axis(D):
 
 def test_fig1_panels_and_data(game):
     k, res = game
-    fig = fig1_model(SHORT, res.trajectory)
+    fig = fig1_model(SHORT, res.trajectory, model_flow(SHORT), trajectory_sketch(res.trajectory))
     a, b, c, d = (panel(fig, x) for x in "abcd")
     assert any(isinstance(m, QuadMesh) and m.get_gid() == "vorticity" for m in a.collections)
     tracks = {lc.get_gid(): lc for lc in b.collections if isinstance(lc, LineCollection)}
@@ -102,7 +107,7 @@ def test_fig1_panels_and_data(game):
 
 def test_fig5_angles_match_independent_geometry():
     state = (0.3, -0.2, 2.0, 1.1, 0.4, -1.2)
-    fig = fig5_angles(state)
+    fig = fig5_angles(angle_sketch(state))
     a, b = panel(fig, "a"), panel(fig, "b")
     xp, yp, tp, xe, ye, te = state
     phi_e = math.atan2(ye - yp, xe - xp)
@@ -147,7 +152,7 @@ def _flow_panels_have_their_colour_bar(fig, ax):
 
 def test_fig1a_flow_has_a_vorticity_colour_bar(game):
     k, res = game
-    fig = fig1_model(SHORT, res.trajectory)
+    fig = fig1_model(SHORT, res.trajectory, model_flow(SHORT), trajectory_sketch(res.trajectory))
     _flow_panels_have_their_colour_bar(fig, panel(fig, "a"))
     matplotlib.pyplot.close(fig)
 
@@ -163,7 +168,7 @@ def test_arena_flow_panel_has_a_vorticity_colour_bar():
     traj = play_episode(p, random_policy(), random_policy(), seed=1, trajectory=True).trajectory
     rows = pd.DataFrame([{"task": "random_pursuer_phase", "replicate": 0, "game.wall": "none", "T_over_Tmax": 0.5,
                           "arena.radius": 2.0}])
-    fig = arena_figure(rows, p, traj)
+    fig = arena_figure(rows, p, arena_flow(p), traj)
     _flow_panels_have_their_colour_bar(fig, panel(fig, "b"))
     matplotlib.pyplot.close(fig)
 
@@ -172,7 +177,7 @@ def test_arena_flow_panel_has_a_vorticity_colour_bar():
 def test_gallery_panels(game):
     k, res = game
     s = EpisodeSummary(1, 2, 42, True, 0.1, {"mirroring": 1.0})
-    fig = fig2_gallery({"b": (s, res.trajectory), "k": (s, res.trajectory)})
+    fig = fig2_gallery({"b": (s, res.trajectory), "k": (s, res.trajectory)}, GALLERY)
     for letter in "bcdefghijklm":
         ax = panel(fig, letter)
         texts = {t.get_gid(): t.get_text() for t in ax.texts}
@@ -196,7 +201,7 @@ def test_gallery_panels_keep_their_shape_titles_and_unit_bar_inside(game):
     small[:, [1, 2, 4, 5]] = 0.05 * small[:, [1, 2, 4, 5]]          # a track far shorter than the bar
     long = EpisodeSummary(1, 2, 42, True, 0.1, {"mirroring": 1.0}, source="evader's best response to "
                           "pure-pursuit:400, game 7")
-    fig = fig2_gallery({"b": (s, small), "i": (long, res.trajectory)})
+    fig = fig2_gallery({"b": (s, small), "i": (long, res.trajectory)}, GALLERY)
     fig.canvas.draw()
     renderer = fig.canvas.get_renderer()
     visible = [ax for ax in fig.axes if ax.get_visible()]
@@ -237,7 +242,7 @@ def test_gallery_scale_bar_is_sized_to_its_view(game):
     s = EpisodeSummary(1, 2, 42, True, 0.1, {"mirroring": 1.0})
     big = res.trajectory.copy()
     big[:, [1, 2, 4, 5]] = 20.0 * big[:, [1, 2, 4, 5]]          # a track 20 times longer: the bar follows
-    fig = fig2_gallery({"b": (s, res.trajectory), "c": (s, big)})
+    fig = fig2_gallery({"b": (s, res.trajectory), "c": (s, big)}, GALLERY)
     fig.canvas.draw()
     widths = {}
     for letter in "bc":
@@ -256,7 +261,7 @@ def test_twirling_panel_zooms_on_the_trap(game):
     traj = res.trajectory
     a, b = len(traj) // 3, len(traj) // 3 + 10
     s = EpisodeSummary(0, 2, 4, False, 1.0, {"twirling": 0.5}, spans={"twirling": (a, b)})
-    fig = fig2_gallery({"l": (s, traj), "b": (s, traj)})
+    fig = fig2_gallery({"l": (s, traj), "b": (s, traj)}, GALLERY)
     fig.canvas.draw()
     zoomed, whole = panel(fig, "l"), panel(fig, "b")
     rows = traj[max(0, a - 5):b + 6]
@@ -278,7 +283,7 @@ def test_twirling_zoom_stays_within_the_game(game):
     last = len(traj) - 1
     to_end = EpisodeSummary(0, 2, 4, False, 1.0, {"twirling": 0.5}, spans={"twirling": (last - 20, last)})
     whole = EpisodeSummary(0, 2, 4, False, 1.0, {"twirling": 0.5}, spans={"twirling": (0, last)})
-    fig = fig2_gallery({"l": (to_end, traj), "m": (whole, traj)})
+    fig = fig2_gallery({"l": (to_end, traj), "m": (whole, traj)}, GALLERY)
     fig.canvas.draw()
     caption = lambda letter: next(t for t in panel(fig, letter).texts  # noqa: E731
                                   if (t.get_gid() or "").startswith("caption")).get_text().replace("\n", " ")
@@ -291,7 +296,7 @@ def test_gallery_captions_stay_inside_their_panels(game):
     k, res = game
     long = EpisodeSummary(0, 2, 4, False, 1.0, {"linear_escape": 1.0},
                           source="evader's best response to pure-pursuit:400 against the phase-3 pursuer, game 12")
-    fig = fig2_gallery({letter: (long, res.trajectory) for letter in "bcdefghijklm"})
+    fig = fig2_gallery({letter: (long, res.trajectory) for letter in "bcdefghijklm"}, GALLERY)
     fig.canvas.draw()
     renderer = fig.canvas.get_renderer()
     for ax in fig.axes:
@@ -371,7 +376,7 @@ def test_table1_refuses_bad_mu():
 
 def test_save_is_deterministic(tmp_path, game):
     k, res = game
-    fig = fig1_model(SHORT, res.trajectory)
+    fig = fig1_model(SHORT, res.trajectory, model_flow(SHORT), trajectory_sketch(res.trajectory))
     style.save(fig, tmp_path / "a")
     style.save(fig, tmp_path / "b")
     assert (tmp_path / "a.png").read_bytes() == (tmp_path / "b.png").read_bytes()

@@ -4,6 +4,9 @@ module graph has no cycle.
 Layers, lowest first (the order of ``LAYERS``): a module may import modules of its own layer or
 of a lower one.  ``symbolic`` derives formulas and imports nothing of the rest; the compiled
 ``agents`` (policies, controllers) sit below ``sim`` because the game loop calls them.
+
+``figures`` stands apart: it draws data it is given, so it imports ``core`` and ``figures``
+alone (:func:`figure_imports`), and whatever computes a figure's data lives below it.
 """
 import ast
 from pathlib import Path
@@ -82,3 +85,26 @@ def test_the_checker_sees_a_planted_upward_import():
     graph = import_graph()
     graph["hydrotheory.core.params"] = graph["hydrotheory.core.params"] | {"hydrotheory.learning.nac"}
     assert upward_imports(graph) == ["hydrotheory.core.params -> hydrotheory.learning.nac"]
+
+
+#: What the drawing layer may import: a figure takes its data as arguments.
+FIGURES_MAY_IMPORT = ("core", "figures")
+
+
+def figure_imports(graph) -> list:
+    """Imports of a ``figures`` module of anything but ``core`` and ``figures``."""
+    return sorted(f"{m} -> {d}" for m, deps in graph.items() for d in deps
+                  if m.split(".")[1:2] == ["figures"] and d.split(".")[1:2] not in [[p] for p in FIGURES_MAY_IMPORT])
+
+
+def test_figures_import_only_core_and_figures():
+    beyond = figure_imports(import_graph())
+    assert not beyond, "figures/ computes (it may import only core and figures):\n" + "\n".join(beyond)
+
+
+def test_the_checker_sees_a_figure_that_plays_a_game():
+    """The test can fail: a figure module importing the game loop is reported, one importing core is not."""
+    graph = import_graph()
+    graph["hydrotheory.figures.fig1_model"] = graph["hydrotheory.figures.fig1_model"] | {
+        "hydrotheory.sim.game", "hydrotheory.core.params"}
+    assert figure_imports(graph) == ["hydrotheory.figures.fig1_model -> hydrotheory.sim.game"]

@@ -1,4 +1,5 @@
-"""Movies (``hydrotheory movie``, :mod:`hydrotheory.figures.movie`): frames of reference as rigid
+"""Movies (``hydrotheory movie``; data :mod:`hydrotheory.analysis.movie_frames`, drawing
+:mod:`hydrotheory.figures.movie`, files :mod:`hydrotheory.reproduce.movies`): frames of reference as rigid
 motions, the number of frames written, the evader fixed at the origin heading up in its own frame,
 refusal of bad input with nothing written."""
 import json
@@ -12,7 +13,11 @@ from PIL import Image
 from hydrotheory.cli import main
 from hydrotheory.agents.policies import save_policy
 from hydrotheory.core.params import Params
+from hydrotheory.analysis import movie_frames as frames
+from hydrotheory.core import media
 from hydrotheory.figures import movie, style
+from hydrotheory.physics.geometry import body_frame
+from hydrotheory.reproduce.movies import paper_movies
 from hydrotheory.learning import runs
 from hydrotheory.sim.game import TRAJECTORY_COLUMNS
 
@@ -50,14 +55,14 @@ def wrap(a):
 def test_body_frame_of_a_worked_example():
     # evader at (1, 2) heading east; a pursuer one unit north of it, heading north: in the evader's
     # frame (heading up) the pursuer is one unit to its left, heading left
-    x, y, th = movie.body_frame(1.0, 3.0, math.pi / 2, 1.0, 2.0, 0.0)
+    x, y, th = body_frame(1.0, 3.0, math.pi / 2, 1.0, 2.0, 0.0)
     assert (x, y) == pytest.approx((-1.0, 0.0), abs=1e-12)
     assert wrap(th - math.pi) == pytest.approx(0.0, abs=1e-12)
 
 
 def test_evader_frame_keeps_the_evader_at_the_origin_heading_up():
     traj = tiny_trajectory()
-    c = movie.frame_coordinates(traj, "evader")
+    c = frames.frame_coordinates(traj, "evader")
     assert np.allclose(c["evader"][:, :2], 0.0, atol=1e-12)
     assert np.allclose(wrap(c["evader"][:, 2] - np.pi / 2), 0.0, atol=1e-12)
     p = c["pursuer"]
@@ -70,17 +75,17 @@ def test_evader_frame_keeps_the_evader_at_the_origin_heading_up():
 
 def test_pursuer_frame_and_lab_frame():
     traj = tiny_trajectory()
-    c = movie.frame_coordinates(traj, "pursuer")
+    c = frames.frame_coordinates(traj, "pursuer")
     assert np.allclose(c["pursuer"][:, :2], 0.0, atol=1e-12)
     e = c["evader"]
     assert np.allclose(wrap(np.arctan2(e[:, 1], e[:, 0]) - (np.pi / 2 + traj[:, 8])), 0.0, atol=1e-9)
-    lab = movie.frame_coordinates(traj, "lab")
+    lab = frames.frame_coordinates(traj, "lab")
     assert np.array_equal(lab["pursuer"], traj[:, 1:4]) and np.array_equal(lab["evader"], traj[:, 4:7])
 
 
 def test_frame_indices_subsample_evenly_with_both_ends():
-    assert list(movie.frame_indices(5, 10)) == [0, 1, 2, 3, 4]
-    idx = movie.frame_indices(5001, 200)
+    assert list(frames.frame_indices(5, 10)) == [0, 1, 2, 3, 4]
+    idx = frames.frame_indices(5001, 200)
     assert len(idx) == 200 and idx[0] == 0 and idx[-1] == 5000 and np.all(np.diff(idx) > 0)
 
 
@@ -108,7 +113,7 @@ def test_short_trajectory_gives_one_frame_per_row_without_background(tmp_path):
 
 
 def test_mp4_without_ffmpeg_becomes_a_gif_and_says_so(tmp_path, capsys, monkeypatch):
-    monkeypatch.setattr(movie.animation.FFMpegWriter, "isAvailable", classmethod(lambda cls: False))
+    monkeypatch.setattr(media.animation.FFMpegWriter, "isAvailable", classmethod(lambda cls: False))
     src = write_csv(tmp_path / "t.csv", tiny_trajectory(6))
     assert main(["movie", str(src), "--field", "none", "--out", str(tmp_path / "m.mp4")]) == 0
     err = capsys.readouterr().err
@@ -116,7 +121,7 @@ def test_mp4_without_ffmpeg_becomes_a_gif_and_says_so(tmp_path, capsys, monkeypa
     assert gif_frames(tmp_path / "m.gif")[0] == 6 and not (tmp_path / "m.mp4").exists()
 
 
-@pytest.mark.skipif(not movie.animation.FFMpegWriter.isAvailable(), reason="ffmpeg not on the path")
+@pytest.mark.skipif(not media.animation.FFMpegWriter.isAvailable(), reason="ffmpeg not on the path")
 def test_mp4_with_ffmpeg(tmp_path):
     src = write_csv(tmp_path / "t.csv", tiny_trajectory(10))
     out = tmp_path / "m.mp4"
@@ -196,7 +201,7 @@ class Summary:
 def test_paper_movies_write_each_movie_and_a_still(tmp_path):
     traj = tiny_trajectory(30)
     picks = {"h": (Summary(), traj), "e": None, "f": (Summary(), traj), "k": None}
-    done = movie.paper_movies(tmp_path, picks, Params(), suffix=".gif", max_frames=5)
+    done = paper_movies(tmp_path, picks, Params(), suffix=".gif", max_frames=5)
     assert done["movie3_evader_induced_switch"] is None
     for stem in ("movie1_defense", "movie2_answer_to_defense"):
         assert done[stem]["frames"] == 5 and gif_frames(done[stem]["path"])[0] == 5
@@ -222,16 +227,17 @@ def test_evader_frame_trail_of_a_turning_evader_is_a_continuous_arc():
     traj[:, 1], traj[:, 3] = R, math.pi
     traj[:, 6] = (turn * np.arange(n) + math.pi) % (2 * math.pi) - math.pi       # stored wrapped
     traj[:, 7] = R
-    scene = movie._Scene(traj, Params(), movie.MovieSpec(frame="evader", field="none"))
+    scene = movie._Scene(frames.movie_data(traj, Params(), "evader", None), Params(),
+                         movie.MovieSpec(frame="evader", field="none"))
     try:
         scene.show(n - 1)
         trail = next(a for a in scene.ax.lines if a.get_gid() == "trail:pursuer")
         x, y = map(np.asarray, trail.get_data())
     finally:
         scene.close()
-    assert len(x) == (n - 1) * movie.TRAIL_SUBSTEPS + 1
+    assert len(x) == (n - 1) * frames.TRAIL_SUBSTEPS + 1
     np.testing.assert_allclose(np.hypot(x, y), R, rtol=1e-12)
     steps = np.abs(np.diff(np.unwrap(np.arctan2(y, x))))
-    np.testing.assert_allclose(steps, turn / movie.TRAIL_SUBSTEPS, rtol=1e-9)
-    np.testing.assert_allclose(movie.between_decisions(traj)[:: movie.TRAIL_SUBSTEPS, :6][:, [0, 1, 2, 4, 5]],
+    np.testing.assert_allclose(steps, turn / frames.TRAIL_SUBSTEPS, rtol=1e-9)
+    np.testing.assert_allclose(frames.between_decisions(traj)[:: frames.TRAIL_SUBSTEPS, :6][:, [0, 1, 2, 4, 5]],
                                traj[:, [0, 1, 2, 4, 5]])

@@ -1,4 +1,4 @@
-"""One behaviour at every entry point: ``python -m hydrotheory.figures.schemes`` meets bad
+"""One behaviour at every entry point: ``python -m hydrotheory.reproduce.schemes`` meets bad
 options, an unusable --out, a second run and Ctrl-C as the ``hydrotheory`` command does
 (:mod:`hydrotheory.core.entry`): one line, no traceback; ``train --scheme psro`` answers Ctrl-C
 with exit 130 and one line."""
@@ -15,9 +15,9 @@ from pathlib import Path
 
 import pytest
 
-from hydrotheory.figures import schemes
+from hydrotheory.reproduce import schemes
 
-PROG = "python -m hydrotheory.figures.schemes"
+PROG = "python -m hydrotheory.reproduce.schemes"
 TINY = ["--budget", "12", "--checkpoints", "1", "--br-episodes", "2", "--eval-episodes", "2", "--seeds", "1",
         "--psro-iterations", "1", "--psro-eval-episodes", "2", "--crossplay-episodes", "2",
         "--schemes", "alternating,psro", "--set", "game.Tmax_over_T0=2", "--set", "pursuer.D=0.05",
@@ -72,7 +72,7 @@ def _interrupt(cmd, delay: float) -> tuple[int, str]:
 @pytest.mark.slow
 @pytest.mark.parametrize("delay", [0.3, 2.0, 8.0])     # during the imports, the start, the work
 def test_ctrl_c_of_the_schemes_module_is_one_line(tmp_path, delay):
-    rc, err = _interrupt([sys.executable, "-m", "hydrotheory.figures.schemes", "--out", str(tmp_path / "o"),
+    rc, err = _interrupt([sys.executable, "-m", "hydrotheory.reproduce.schemes", "--out", str(tmp_path / "o"),
                           "--size", "small", "--workers", "2"], delay)
     assert rc == 130 and err.strip().splitlines() == [f"{PROG}: interrupted"], err
 

@@ -1,7 +1,7 @@
 """Ctrl-C of the module entry points while their workers compute: exit 130, one line, nothing left.
 
 ``python -m hydrotheory.reproduce.studies`` (a Dask cluster of worker processes) and
-``python -m hydrotheory.figures.schemes`` (a process pool) are started in a session of their own,
+``python -m hydrotheory.reproduce.schemes`` (a process pool) are started in a session of their own,
 and once their worker processes are up and computing, the whole process group gets SIGINT, as from
 a terminal's Ctrl-C.  The rule: exit status 130, stderr exactly ``PROG: interrupted`` (so no
 traceback and no resource tracker's leaked-semaphore warning, which would print after it), and no
@@ -25,7 +25,7 @@ ROOT = Path(__file__).resolve().parents[1]
 CASES = {
     "python -m hydrotheory.reproduce.studies": ["-m", "hydrotheory.reproduce.studies", "noise", "--workers", "2",
                                                 "--no-progress", "--out"],
-    "python -m hydrotheory.figures.schemes": ["-m", "hydrotheory.figures.schemes", "--size", "small", "--workers", "2",
+    "python -m hydrotheory.reproduce.schemes": ["-m", "hydrotheory.reproduce.schemes", "--size", "small", "--workers", "2",
                                               "--set", "game.Tmax_over_T0=2", "--out"],
 }
 

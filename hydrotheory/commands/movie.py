@@ -11,7 +11,7 @@ SOURCE is one of
   had at the end of phase P.
 
 Every input and the output location are checked before anything is drawn; the movie is written
-to a temporary name and renamed (:func:`hydrotheory.figures.movie.write_movie`).
+to a temporary name and renamed (:func:`hydrotheory.reproduce.movies.write_movie`).
 
 Its options, and the checks of their values that ``run`` relies on:
 :mod:`hydrotheory.commands.parsers.movie` (the command line runs them before importing this
@@ -34,7 +34,10 @@ from hydrotheory.commands._common import check_int, check_output_file, check_see
 from hydrotheory.core.errors import HydrotheoryError
 from hydrotheory.core.io import read_bytes
 from hydrotheory.core.params import Params
-from hydrotheory.figures.movie import MovieSpec, check_trajectory, movie_format, write_movie
+from hydrotheory.analysis.movie_frames import check_trajectory
+from hydrotheory.core.media import movie_format
+from hydrotheory.figures.movie import MovieSpec
+from hydrotheory.reproduce.movies import write_movie
 from hydrotheory.learning.runs import TRAJECTORY_FORMAT, policy_path, read_manifest, trajectory_path
 from hydrotheory.sim.game import TRAJECTORY_COLUMNS, play_episode
 

@@ -1,6 +1,6 @@
 """One behaviour at every entry point: what the ``hydrotheory`` command does with a usage mistake,
 an error a user or the machine can cause, and Ctrl-C, for any program (the command line and the
-module entry points such as ``python -m hydrotheory.figures.schemes``).
+module entry points such as ``python -m hydrotheory.reproduce.schemes``).
 
 * A usage mistake is one line ``PROG: error: ... (see PROG --help)``, exit 2 (:class:`OneLineParser`).
 * :func:`guarded` runs the work and maps what it raises: :class:`StorageError` and any

@@ -1,7 +1,8 @@
 """Drawing the geometry of the game: swimmers, headings and labelled angles (Figs. 1c-d, 5).
 
-Every angle drawn here is computed by :mod:`hydrotheory.physics.geometry` from an actual
-state ``s = (x_p, y_p, theta_p, x_e, y_e, theta_e)``, so the sketch cannot drift
+Every angle drawn here is given, computed by :mod:`hydrotheory.physics.geometry` from an actual
+state ``s = (x_p, y_p, theta_p, x_e, y_e, theta_e)``
+(:func:`~hydrotheory.physics.geometry.configuration_angles`), so the sketch cannot drift
 from the conventions the simulator uses.  Each arc is a
 :class:`matplotlib.patches.Arc` whose ``gid`` is ``"angle:<name>"`` (e.g.
 ``angle:Phi_e``) and which spans exactly the signed angle it represents, so a
@@ -15,55 +16,8 @@ import numpy as np
 from matplotlib.patches import Arc, Circle, FancyArrowPatch
 
 from hydrotheory.figures import style
-from hydrotheory.physics.geometry import bearing_angle, relative_heading, wrap_angle
 
-__all__ = ["configuration_angles", "legible_state", "draw_swimmer", "draw_angle", "draw_direction",
-           "reference_line", "agents", "frame_axes", "normalized_state"]
-
-
-def configuration_angles(state) -> dict:
-    """All angles of Figs. 1(c)-(d) and 5 for one state, wrapped to (-pi, pi].
-
-    phi_e: direction of x_e - x_p; phi_p = phi_e + pi (Fig. 5a);
-    Phi_e = phi_e - theta_p, Phi_p = phi_p - theta_e (bearings, Fig. 1d);
-    Theta_e = theta_e - theta_p, Theta_p = theta_p - theta_e (Fig. 5b).
-    """
-    xp, yp, tp, xe, ye, te = (float(v) for v in state)
-    phi_e = math.atan2(ye - yp, xe - xp)
-    return {
-        "theta_p": wrap_angle(tp), "theta_e": wrap_angle(te),
-        "phi_e": wrap_angle(phi_e), "phi_p": wrap_angle(phi_e + math.pi),
-        "Phi_e": bearing_angle(xp, yp, tp, xe, ye), "Phi_p": bearing_angle(xe, ye, te, xp, yp),
-        "Theta_e": relative_heading(tp, te), "Theta_p": relative_heading(te, tp),
-        "R": math.hypot(xe - xp, ye - yp),
-    }
-
-
-def legible_state(trajectory, lo_deg: float = 25.0, hi_deg: float = 150.0) -> np.ndarray:
-    """First recorded state whose angles are all large enough to draw clearly.
-
-    ``trajectory`` rows follow :data:`hydrotheory.sim.game.TRAJECTORY_COLUMNS`; the
-    state is columns 1-6.  Falls back to the first row when none qualifies.
-    The state is returned as :func:`normalized_state` draws it.
-    """
-    names = ("theta_p", "theta_e", "phi_e", "Phi_e", "Phi_p", "Theta_e")
-    rows = np.asarray(trajectory)
-    for row in rows:
-        ang = configuration_angles(row[1:7])
-        if all(lo_deg <= abs(math.degrees(ang[n])) <= hi_deg for n in names):
-            return normalized_state(row[1:7])
-    return normalized_state(rows[0, 1:7])
-
-
-def normalized_state(state) -> np.ndarray:
-    """The state translated to put the pursuer at the origin and scaled to R = 1.
-
-    Every angle of :func:`configuration_angles` is invariant under both, so the
-    sketch shows the true angles at a legible size.
-    """
-    s = np.array(state, dtype=float)
-    R = math.hypot(s[3] - s[0], s[4] - s[1])
-    return np.array([0.0, 0.0, s[2], (s[3] - s[0]) / R, (s[4] - s[1]) / R, s[5]])
+__all__ = ["draw_swimmer", "draw_angle", "draw_direction", "reference_line", "agents", "frame_axes"]
 
 
 def draw_direction(ax, x, y, angle, length, color, **kw):

@@ -1,9 +1,10 @@
 """The no-slip circular arena: pursuit against the arena radius, the dipole's confined flow, a game.
 
-Entry point: :func:`arena_figure` ``(table, params, trajectory) -> Figure`` with the results table
+Entry point: :func:`arena_figure` ``(table, params, flow, trajectory) -> Figure`` with the results table
 of the ``arena`` sweep (``hydrotheory/studies/arena.toml``; ``arena_small`` for ``make figures``),
-the parameters of the drawn game (``arena.radius`` set) and that game's trajectory
-(:func:`arena_game`).
+the parameters of the drawn game (``arena.radius`` set), the flow of panel (b)
+(:func:`hydrotheory.analysis.model_games.arena_flow`) and that game's trajectory
+(:func:`hydrotheory.analysis.model_games.arena_game`).  Drawing only: the flow and the game come as data.
 
 (a) <T>/Tmax of random, pure-pursuit (N_p = 400) and learned phase-1 pursuers against the random
 evader, against the arena radius (1.5-5 R0), with the unbounded plane (the paper's game) and the
@@ -12,7 +13,7 @@ no-slip plane wall as points at the right; mean over seeds, bars: the standard e
 (b) The flow of a pusher inside the arena (Eq. A5 plus its images, :mod:`hydrotheory.symbolic.arena`):
 streamlines over the vorticity, and the strain axes (the cue of Eqs. 4-5) at an observer, as in
 Fig. 1(a); the rim is no-slip.  (c) One game in the arena (a given pursuer, pure pursuit by
-default, against the random evader, :func:`arena_game`), with the boundary circle and the
+default, against the random evader, :func:`hydrotheory.analysis.model_games.arena_game`), with the boundary circle and the
 hard-wall circle Rc/2 inside it.
 Pushers are drawn to the rim by their own images (at distance h, with speed D/2h for a large
 arena, as at the plane wall) and often end pressed against it.
@@ -26,15 +27,11 @@ import pandas as pd
 from matplotlib.colors import SymLogNorm
 from matplotlib.patches import Circle
 
-from hydrotheory.agents.policies import pure_pursuit_policy, random_policy
 from hydrotheory.figures import style
 from hydrotheory.figures.collective import SERIES, cell_summary
 from hydrotheory.figures.tracks import draw_game
-from hydrotheory.physics.arena_images import arena_image_flow
-from hydrotheory.physics.dipole import dipole_flow_n, dipole_gradient_n
-from hydrotheory.sim.game import play_episode
 
-__all__ = ["arena_summary", "arena_flow_grid", "arena_game", "arena_figure"]
+__all__ = ["arena_summary", "arena_figure"]
 
 #: Where the geometries without an arena stand on the radius axis of panel (a), and their labels.
 _NO_ARENA = {"unbounded": "plane\n(no wall)", "plane wall": "plane\nwall"}
@@ -62,49 +59,6 @@ def arena_summary(table: pd.DataFrame, column: str = "T_over_Tmax") -> pd.DataFr
     return out.sort_values(["task", "radius"], na_position="last").reset_index(drop=True)
 
 
-def arena_flow_grid(D, x0, y0, theta, radius, n=121):
-    """Velocity, vorticity and gradient of a dipole at (x0, y0) with heading theta in the arena.
-
-    Free-space field (Eqs. A5, A7) plus its images (:func:`hydrotheory.physics.arena_images.arena_image_flow`)
-    on an n x n grid over the disc; outside the arena and within 0.06 radius of the dipole, NaN.
-    Returns ``(X, Y, U, V, W, G)`` with ``G[..., :]`` = (g_xx, g_xy, g_yx, g_yy).
-    """
-    xs = np.linspace(-radius, radius, n)
-    X, Y = np.meshgrid(xs, xs)
-    U, V, W = (np.full_like(X, np.nan) for _ in range(3))
-    G = np.full(X.shape + (4,), np.nan)
-    nx, ny = math.cos(theta), math.sin(theta)
-    for idx in np.ndindex(X.shape):
-        x, y = X[idx], Y[idx]
-        if math.hypot(x, y) >= radius or math.hypot(x - x0, y - y0) < 0.06 * radius:
-            continue
-        ux, uy, w = dipole_flow_n(x - x0, y - y0, nx, ny, D)
-        g = np.array(dipole_gradient_n(x - x0, y - y0, nx, ny, D))
-        iu, iv, gxx, gxy, gyx, gyy = arena_image_flow(x, y, x0, y0, nx, ny, D, radius)
-        U[idx], V[idx], W[idx] = ux + iu, uy + iv, w + gyx - gxy
-        G[idx] = g + np.array([gxx, gxy, gyx, gyy])
-    return X, Y, U, V, W, G
-
-
-def arena_game(params, pursuer=None, seed=0, candidates=20, min_fraction=0.05):
-    """A game for panel (c): ``pursuer`` (default pure pursuit, N_p = 400) against the random evader
-    in the arena of ``params``; the first of ``candidates`` episodes that ends in a capture after at
-    least ``min_fraction`` Tmax (so that the rim shows), else the best by (that long, captured,
-    duration).  Returns (episode, EpisodeResult)."""
-    if not params.arena.enabled:
-        raise ValueError("arena_game needs parameters with arena.radius set")
-    pursuer = pure_pursuit_policy(400) if pursuer is None else pursuer
-    best, best_rank = None, None
-    for k in range(candidates):
-        res = play_episode(params, pursuer, random_policy(), seed=seed, episode=k, trajectory=True)
-        rank = (res.T_over_Tmax >= min_fraction, bool(res.captured), res.T)
-        if rank[0] and rank[1]:
-            return k, res
-        if best is None or rank > best_rank:
-            best, best_rank = (k, res), rank
-    return best
-
-
 def _panel_radius(ax, summary):
     ticks = sorted(summary["radius"].dropna().unique())
     right = (max(ticks) if ticks else 1.0) + 1.2
@@ -128,12 +82,6 @@ def _panel_radius(ax, summary):
     ax.legend(frameon=False, fontsize=6)
 
 
-def _strain_axis(g):
-    e = np.array([[g[0], 0.5 * (g[1] + g[2])], [0.5 * (g[1] + g[2]), g[3]]])
-    _, v = np.linalg.eigh(e)
-    return math.atan2(v[1, 1], v[0, 1])
-
-
 def _rim(ax, params, hard_wall=True):
     a = params.arena.radius
     ax.add_patch(Circle((0, 0), a, fill=False, color="k", lw=1.0, gid="arena-rim"))
@@ -141,11 +89,10 @@ def _rim(ax, params, hard_wall=True):
         ax.add_patch(Circle((0, 0), a - 0.5 * params.Rc, fill=False, color="0.5", lw=0.4, ls=":", gid="hard-wall"))
 
 
-def _panel_flow(ax, params):
+def _panel_flow(ax, params, flow):
     a = params.arena.radius
-    D = params.pursuer.D if params.pursuer.D != 0 else 0.03
-    x0, y0, th = 0.35 * a, -0.2 * a, 0.6
-    X, Y, U, V, W, G = arena_flow_grid(D, x0, y0, th, a)
+    x0, y0, th = flow["source"]
+    X, Y, U, V, W = flow["grid"]
     lim = np.nanmax(np.abs(W))
     mesh = ax.pcolormesh(X, Y, W, cmap="PuOr", norm=SymLogNorm(lim / 300, vmin=-lim, vmax=lim), shading="auto",
                          gid="vorticity", rasterized=True)
@@ -155,9 +102,8 @@ def _panel_flow(ax, params):
     ax.annotate("", (x0 + 0.2 * a * math.cos(th), y0 + 0.2 * a * math.sin(th)), (x0, y0),
                 arrowprops={"arrowstyle": "->", "color": style.PURSUER, "lw": 1.0})
     ax.plot([x0], [y0], "o", color=style.PURSUER, ms=3)
-    i, j = np.unravel_index(np.nanargmin(np.abs(X - (-0.4 * a)) + np.abs(Y - 0.3 * a)), X.shape)
-    xo, yo = X[i, j], Y[i, j]
-    ang = _strain_axis(G[i, j])
+    xo, yo = flow["observer"]
+    ang = flow["strain_axis"]
     for phi, ls in ((ang, "-"), (ang + math.pi / 2, "--")):
         ax.plot([xo - 0.1 * a * math.cos(phi), xo + 0.1 * a * math.cos(phi)],
                 [yo - 0.1 * a * math.sin(phi), yo + 0.1 * a * math.sin(phi)], color="k", lw=0.7, ls=ls,
@@ -180,16 +126,17 @@ def _panel_game(ax, params, trajectory):
     ax.set_axis_off()
 
 
-def arena_figure(table: pd.DataFrame, params, trajectory, label: str = ""):
-    """Three panels: (a) <T>/Tmax against the arena radius, (b) the confined dipole flow, (c) a game
-    (``label``: what played it, written under the arena)."""
+def arena_figure(table: pd.DataFrame, params, flow, trajectory, label: str = ""):
+    """Three panels: (a) <T>/Tmax against the arena radius, (b) the confined dipole flow ``flow``
+    (:func:`hydrotheory.analysis.model_games.arena_flow`), (c) a game (``label``: what played it, written
+    under the arena)."""
     if not params.arena.enabled:
         raise ValueError("arena_figure needs parameters with arena.radius set (panels b and c)")
     fig = style.figure("two", aspect=0.33)
     with style.apply_style():
         axes = fig.subplots(1, 3, gridspec_kw={"width_ratios": [1.4, 1, 1]})
         _panel_radius(axes[0], arena_summary(table))
-        _panel_flow(axes[1], params)
+        _panel_flow(axes[1], params, flow)
         _panel_game(axes[2], params, np.asarray(trajectory))
         axes[2].text(0.5, -0.02, f"$R_a = {params.arena.radius:g}\\,R_0$" + (f"\n{label}" if label else ""),
                      transform=axes[2].transAxes, fontsize=5.5, ha="center", va="top")

@@ -1,5 +1,7 @@
 """Fig. 1: the model -- dipole flow and cue, a game, and the angles of the geometry.
 
+Drawing only: the flow, the game and the angles come as data (:mod:`hydrotheory.analysis.model_games`,
+:mod:`hydrotheory.physics.geometry`).
 (a) The force-dipole flow of a pusher (Eq. A5) from :mod:`hydrotheory.physics.dipole`:
 streamlines over its vorticity (Eq. A7), with the strain axes the opponent
 senses at its position (Eqs. 4-5) and its three actions {0, +, -} (Sec. III).
@@ -12,67 +14,19 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from matplotlib.colors import SymLogNorm
 from matplotlib.patches import Circle
 
-from hydrotheory.physics.dipole import dipole_gradient, dipole_velocity, dipole_vorticity
 from hydrotheory.figures import style
-from hydrotheory.figures.angle_sketch import (agents, configuration_angles, draw_angle, draw_direction,
-                                              draw_swimmer, frame_axes, legible_state, reference_line)
+from hydrotheory.figures.angle_sketch import (agents, draw_angle, draw_direction, draw_swimmer, frame_axes,
+                                              reference_line)
 from hydrotheory.figures.tracks import draw_game
-from hydrotheory.sim.game import play_episode
-from hydrotheory.agents.policies import pure_pursuit_policy, random_policy
-from matplotlib.colors import SymLogNorm
 
-__all__ = ["dipole_flow_grid", "sketch_game", "fig1_model"]
+__all__ = ["fig1_model"]
 
 
-def dipole_flow_grid(D, theta=0.0, half_width=1.0, n=61, r_min=0.12):
-    """Velocity (Eq. A5) and vorticity (Eq. A7) of a dipole at the origin on an n x n grid.
-
-    Returns ``(X, Y, U, V, W)``; points closer than ``r_min`` (where the far-field
-    dipole diverges) are NaN.
-    """
-    xs = np.linspace(-half_width, half_width, n)
-    X, Y = np.meshgrid(xs, xs)
-    U, V, W = (np.full_like(X, np.nan) for _ in range(3))
-    for idx in np.ndindex(X.shape):
-        dx, dy = X[idx], Y[idx]
-        if math.hypot(dx, dy) >= r_min:
-            U[idx], V[idx] = dipole_velocity(dx, dy, theta, D)
-            W[idx] = dipole_vorticity(dx, dy, theta, D)
-    return X, Y, U, V, W
-
-
-def sketch_game(params, seed=0, candidates=40, min_fraction=0.04, max_fraction=0.15):
-    """A real game for panel (b): the first captured in ``min_fraction <= T/Tmax <= max_fraction``.
-
-    Pursuer: randomized pure pursuit with N_p = 400 (Sec. IV.A.1); evader: uniform
-    random.  Falls back to the shortest of the ``candidates`` episodes.
-    """
-
-    best = None
-    for k in range(candidates):
-        res = play_episode(params, pure_pursuit_policy(400), random_policy(), seed=seed, episode=k,
-                           trajectory=True)
-        if res.captured and min_fraction <= res.T_over_Tmax <= max_fraction:
-            return k, res
-        if best is None or res.T < best[1].T:
-            best = (k, res)
-    return best
-
-
-def _principal_strain(dx, dy, theta, D):
-    """Extensional axis angle of the strain (symmetric part of the gradient)."""
-    gxx, gxy, gyx, gyy = dipole_gradient(dx, dy, theta, D)
-    e = np.array([[gxx, 0.5 * (gxy + gyx)], [0.5 * (gxy + gyx), gyy]])
-    w, v = np.linalg.eigh(e)
-    return math.atan2(v[1, 1], v[0, 1])
-
-
-def _panel_flow(ax, params):
-
-    D = params.evader.D if params.evader.D != 0 else 0.03
-    X, Y, U, V, W = dipole_flow_grid(D, n=121, r_min=0.08)
+def _panel_flow(ax, flow):
+    X, Y, U, V, W = flow["grid"]
     lim = np.nanmax(np.abs(W))
     mesh = ax.pcolormesh(X, Y, W, cmap="PuOr", norm=SymLogNorm(lim / 30, vmin=-lim, vmax=lim), shading="auto",
                          gid="vorticity", rasterized=True)
@@ -82,7 +36,7 @@ def _panel_flow(ax, params):
     draw_swimmer(ax, 0.0, 0.0, 0.0, style.EVADER, "e", arrow=0.35)
     ax.text(0.2, 0.06, r"$v_e$", color=style.EVADER, fontsize=7)
     ax.text(0.97, 0.03, r"$\omega^{(e)}$", transform=ax.transAxes, fontsize=7, ha="right")
-    xp, yp, tp = -0.5, 0.55, -0.45
+    xp, yp, tp = flow["observer"]
     draw_swimmer(ax, xp, yp, tp, style.PURSUER, "p", arrow=0.3)
     for sign, code in ((0, "0"), (+1, "+"), (-1, "\u2212")):  # actions: Omega = 0, +varpi, -varpi
         a = tp + 0.8 * sign
@@ -90,7 +44,7 @@ def _panel_flow(ax, params):
             draw_direction(ax, xp, yp, a, 0.24, style.PURSUER, lw=0.6, ls=":")
         ax.text(xp + 0.36 * math.cos(a), yp + 0.36 * math.sin(a), code, color=style.PURSUER, fontsize=6,
                 ha="center", va="center")
-    a = _principal_strain(xp, yp, 0.0, D)
+    a = flow["strain_axis"]
     for ang, ls in ((a, "-"), (a + math.pi / 2, "--")):
         ax.plot([xp - 0.14 * math.cos(ang), xp + 0.14 * math.cos(ang)],
                 [yp - 0.14 * math.sin(ang), yp + 0.14 * math.sin(ang)], color="k", lw=0.7, ls=ls,
@@ -117,8 +71,7 @@ def _panel_game(ax, params, traj):
     ax.set_yticks([])
 
 
-def _panel_headings(ax, s):
-    ang = configuration_angles(s)
+def _panel_headings(ax, s, ang):
     agents(ax, s)
     for who, (x, y), color in (("p", s[:2], style.PURSUER), ("e", s[3:5], style.EVADER)):
         reference_line(ax, x, y, 0.0, 0.35)
@@ -132,26 +85,25 @@ def _panel_headings(ax, s):
     ax.text(0.05, 0.27, "$y$", transform=ax.transAxes, fontsize=7, ha="center")
 
 
-def _panel_bearings(ax, s):
-    ang = configuration_angles(s)
+def _panel_bearings(ax, s, ang):
     agents(ax, s)
     draw_angle(ax, s[0], s[1], s[2], ang["Phi_e"], 0.2, "Phi_e", r"$\Phi_e$", style.PURSUER)
     draw_angle(ax, s[3], s[4], s[5], ang["Phi_p"], 0.2, "Phi_p", r"$\Phi_p$", style.EVADER)
     frame_axes(ax, s)
 
 
-def fig1_model(params, trajectory, label=""):
-    """Fig. 1 from the parameters and a game trajectory (rows of ``TRAJECTORY_COLUMNS``).
-
-    Panels (c)-(d) use the first legible state of the trajectory.
+def fig1_model(params, trajectory, flow, sketch, label=""):
+    """Fig. 1 from the parameters, a game trajectory (rows of ``TRAJECTORY_COLUMNS``), the flow of panel
+    (a) (:func:`hydrotheory.analysis.model_games.model_flow`) and the state drawn in panels (c)-(d)
+    (:func:`hydrotheory.physics.geometry.trajectory_sketch` of the trajectory: its first legible state).
     """
     fig = style.figure("one", aspect=1.0)
     axes = fig.subplots(2, 2)
-    s = legible_state(trajectory)
-    _panel_flow(axes[0, 0], params)
+    s, ang = sketch["state"], sketch["angles"]
+    _panel_flow(axes[0, 0], flow)
     _panel_game(axes[0, 1], params, np.asarray(trajectory))
-    _panel_headings(axes[1, 0], s)
-    _panel_bearings(axes[1, 1], s)
+    _panel_headings(axes[1, 0], s, ang)
+    _panel_bearings(axes[1, 1], s, ang)
     for ax, letter in zip(axes.flat, "abcd"):
         ax.set_title(f"({letter})", loc="left", fontsize=8)
         ax.set_gid(f"panel:{letter}")

@@ -24,14 +24,12 @@ import numpy as np
 from matplotlib.text import Text
 
 from hydrotheory.figures import style
-from hydrotheory.analysis.designed_games import DESIGNED
-from hydrotheory.analysis.gallery_picker import PANELS, TWIRL as TWIRLING
 from hydrotheory.figures.tracks import bar_length, draw_game, unit_bar
 
 __all__ = ["fig2_gallery", "panel_title", "title_room"]
 
 
-def _panel(ax, rule, pick, unit):
+def _panel(ax, rule, pick, unit, layout):
     ax.set_gid(f"panel:{rule.letter}")
     ax.set_xticks([])
     ax.set_yticks([])
@@ -46,10 +44,10 @@ def _panel(ax, rule, pick, unit):
     summary, traj = pick
     draw_game(ax, traj, lw=0.7)
     caption = summary.caption()
-    designed = caption.startswith(DESIGNED)
+    designed = caption.startswith(layout["designed_prefix"])
     if designed:      # a designed-controller game, not a learned one: said on the panel, in colour
         caption = caption.replace(": ", ":\n", 1).replace(" vs ", "\nvs ")
-    zoom = _zoom_rows(rule, summary, len(traj) - 1)
+    zoom = _zoom_rows(rule, summary, len(traj) - 1, layout["zoom_label"])
     if zoom is not None:
         _zoom(ax, traj, *zoom)
         caption += f"\n(zoom: decisions {zoom[0]}-{zoom[1]})"
@@ -71,12 +69,12 @@ _MIN_SPAN = 1.6
 _ZOOM_PAD = 5
 
 
-def _zoom_rows(rule, summary, last_row: int):
+def _zoom_rows(rule, summary, last_row: int, trap: str):
     """(first, last) decision of the longest recognised segment of the panel's trap (twirling), padded
     and within the game's rows 0..``last_row``; None where there is none or it spans the whole game."""
-    if TWIRLING not in rule.requires or TWIRLING not in getattr(summary, "spans", {}):
+    if trap not in rule.requires or trap not in getattr(summary, "spans", {}):
         return None
-    a, b = summary.spans[TWIRLING]
+    a, b = summary.spans[trap]
     first, last = max(0, a - _ZOOM_PAD), min(b + _ZOOM_PAD, last_row)
     return None if (first, last) == (0, last_row) else (first, last)
 
@@ -167,18 +165,22 @@ def _fit_captions(fig) -> None:
                 _fit_caption(text, ax, renderer)
 
 
-def fig2_gallery(picks, unit=None, panels=PANELS):
+def fig2_gallery(picks, layout, unit=None):
     """Fig. 2(b)-(m) from ``picks``: panel letter -> ``(EpisodeSummary, trajectory)`` or ``None``.
+
+    ``layout``: ``{"panels": the panel rules, "zoom_label": the trap a panel zooms on, "designed_prefix":
+    how a designed game's caption begins}``, as :data:`hydrotheory.analysis.designed_games.GALLERY`.
 
     ``unit`` is the length of the scale bar (R0 in the paper's units); by default each panel's bar is
     sized to its view (:func:`hydrotheory.figures.tracks.bar_length`), its length written beside it.
     """
+    panels = layout["panels"]
     n = len(panels)
     cols = (n + 1) // 2
     fig = style.figure("two", aspect=0.42)
     axes = fig.subplots(2, cols, squeeze=False)
     for ax, rule in zip(axes.flat, panels):
-        _panel(ax, rule, picks.get(rule.letter), unit)
+        _panel(ax, rule, picks.get(rule.letter), unit, layout)
     for ax in list(axes.flat)[n:]:
         ax.set_visible(False)
     # room above each row for a title of two lines (titles are left out of the layout)

@@ -2,8 +2,8 @@ r"""Fig. 3: a pursuer switching from tailgating to mirroring.
 
 (a) The bearing sum :math:`\Phi_e + \Phi_p` against :math:`t/T_{max}`: it sits
 near :math:`\pi` while the pursuer tailgates and near 0 while it mirrors
-(Eq. C1); the switch found by :func:`hydrotheory.analysis.strategies.find_switch` is
-marked.  (b) Inset: the trajectory, time from lighter to darker colour, the
+(Eq. C1); the switch, found by :func:`hydrotheory.analysis.switching.tail_to_mirror_switch` and
+given to the figure, is marked.  (b) Inset: the trajectory, time from lighter to darker colour, the
 position at the switch marked.  The sum is wrapped to
 :math:`(-\pi/2, 3\pi/2]` so that both 0 and :math:`\pi` lie away from the cut.
 """
@@ -15,9 +15,8 @@ import numpy as np
 
 from hydrotheory.figures import style
 from hydrotheory.figures.tracks import draw_game
-from hydrotheory.analysis.strategies import find_switch
 
-__all__ = ["bearing_sum_shifted", "tail_to_mirror_switch", "fig3_switching"]
+__all__ = ["bearing_sum_shifted", "fig3_switching"]
 
 _T, _XP, _YP, _XE, _YE, _PHI_E, _PHI_P = 0, 1, 2, 4, 5, 8, 9
 
@@ -29,17 +28,9 @@ def bearing_sum_shifted(traj) -> np.ndarray:
     return 1.5 * math.pi - np.mod(1.5 * math.pi - s, 2.0 * math.pi)
 
 
-def tail_to_mirror_switch(traj, params):
-    """The first tailgating -> mirroring switch of the trajectory, or ``None``."""
-
-    for sw in find_switch(np.asarray(traj, dtype=float), params):
-        if sw.before == "tailgating" and sw.after == "mirroring":
-            return sw
-    return None
-
-
 def fig3_switching(traj, params, switch=None, label=""):
-    """Fig. 3 from one trajectory (rows of ``TRAJECTORY_COLUMNS``); ``switch`` from find_switch."""
+    """Fig. 3 from one trajectory (rows of ``TRAJECTORY_COLUMNS``); ``switch``: its
+    :func:`hydrotheory.analysis.switching.tail_to_mirror_switch` (None: none marked)."""
     arr = np.asarray(traj, dtype=float)
     t = arr[:, _T] / params.Tmax
     fig = style.figure("one", aspect=0.62)

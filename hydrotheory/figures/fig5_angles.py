@@ -5,29 +5,24 @@ measured at the pursuer, and phi_p = phi_e + pi, measured at the evader.
 (b) Relative headings Theta_e = theta_e - theta_p (at the evader, from a copy of
 the pursuer's heading) and Theta_p = theta_p - theta_e (at the pursuer); with
 the bearings of Fig. 1(d) they fix the gradients of Eqs. (3)-(5).
-All values come from :func:`hydrotheory.figures.angle_sketch.configuration_angles`.
+All values come as data, from :func:`hydrotheory.physics.geometry.angle_sketch`.
 """
 from __future__ import annotations
 
-import numpy as np
-
 from hydrotheory.figures import style
-from hydrotheory.figures.angle_sketch import (agents, configuration_angles, draw_angle, frame_axes,
-                                              normalized_state, reference_line)
+from hydrotheory.figures.angle_sketch import agents, draw_angle, frame_axes, reference_line
 
 __all__ = ["fig5_angles"]
 
 
-def _panel_positions(ax, s):
-    ang = configuration_angles(s)
+def _panel_positions(ax, s, ang):
     agents(ax, s)
     for who, (x, y), color in (("e", s[:2], style.PURSUER), ("p", s[3:5], style.EVADER)):
         reference_line(ax, x, y, 0.0, 0.4)
         draw_angle(ax, x, y, 0.0, ang[f"phi_{who}"], 0.22, f"phi_{who}", rf"$\phi_{who}$", color)
 
 
-def _panel_headings(ax, s):
-    ang = configuration_angles(s)
+def _panel_headings(ax, s, ang):
     agents(ax, s)
     # Theta_e at the evader, measured from the pursuer's heading; Theta_p the converse.
     reference_line(ax, s[3], s[4], s[2], 0.35)
@@ -36,13 +31,13 @@ def _panel_headings(ax, s):
     draw_angle(ax, s[0], s[1], s[5], ang["Theta_p"], 0.2, "Theta_p", r"$\Theta_p$", style.PURSUER)
 
 
-def fig5_angles(state):
-    """Fig. 5 for ``state = (x_p, y_p, theta_p, x_e, y_e, theta_e)`` (drawn at R = 1)."""
-    s = normalized_state(np.asarray(state, dtype=float))
+def fig5_angles(sketch):
+    """Fig. 5 for ``sketch`` = :func:`hydrotheory.physics.geometry.angle_sketch` of a state (drawn at R = 1)."""
+    s, ang = sketch["state"], sketch["angles"]
     fig = style.figure("one", aspect=0.5)
     axes = fig.subplots(1, 2)
-    _panel_positions(axes[0], s)
-    _panel_headings(axes[1], s)
+    _panel_positions(axes[0], s, ang)
+    _panel_headings(axes[1], s, ang)
     for ax, letter in zip(axes, "ab"):
         frame_axes(ax, s)
         ax.set_title(f"({letter})", loc="left", fontsize=8)

@@ -1,14 +1,14 @@
 r"""Reduced model of mirroring/tailgating (Eqs. 6-7, Appendix C) against the full simulator.
 
-Two figures, each computed from a small data object so that ``reproduce`` can
-cache the data and redraw:
+Two figures, each drawn from a small data object that :mod:`hydrotheory.analysis.reduced_model`
+computes (``reproduce`` caches the data and redraws; drawing only here):
 
-* :func:`fig_reduced_model` (data of :func:`reduced_comparison_data`): R(t) and
+* :func:`fig_reduced_model` (data of :func:`~hydrotheory.analysis.reduced_model.reduced_comparison_data`): R(t) and
   Phi_e(t) of the full-information pursuer in the full simulator (solid),
   Eqs. (6)-(7) (dashed) and Eqs. (6)-(7) plus the exact dipole terms (dotted),
   without hydrodynamics (left, D = 0: all three coincide) and with the paper's
   dipoles (right), the evader playing the same turning sequence.
-* :func:`fig_first_passage` (data of :func:`first_passage_data`): survival
+* :func:`fig_first_passage` (data of :func:`~hydrotheory.analysis.reduced_model.first_passage_data`): survival
   P(T > t) of mirroring against the uniform-random evader, for v_p = v_e and
   for the paper's speeds: reduced Monte Carlo, full simulation with and
   without flows, and the Fokker-Planck / diffusion estimates.
@@ -18,31 +18,8 @@ from __future__ import annotations
 import numpy as np
 
 from hydrotheory.figures import style
-from hydrotheory.sim.game import episode_rng, random_start
-from hydrotheory.theory.reduced import compare_full_reduced
-from hydrotheory.theory import first_passage as fp
 
-__all__ = ["reduced_comparison_data", "fig_reduced_model", "first_passage_data", "fig_first_passage"]
-
-NO_FLOW = ["pursuer.D=0", "evader.D=0"]
-
-
-def reduced_comparison_data(params, seed: int = 0, strategy: str = "mirroring", episode: int = 0) -> dict:
-    """{'no_flow': frame, 'flow': frame} of :func:`hydrotheory.theory.reduced.compare_full_reduced` (about 1 s).
-
-    The start is :func:`hydrotheory.sim.game.random_start` of ``episode_rng(seed, episode)``;
-    the evader's actions are ``default_rng(seed).integers(0, 3, max_decisions)``,
-    the same in both runs.
-    """
-
-    acts = np.random.default_rng(seed).integers(0, 3, params.max_decisions)
-    init = random_start(params, episode_rng(seed, episode))
-    out = {}
-    for key, p in (("no_flow", params.with_overrides(NO_FLOW)), ("flow", params)):
-        out[key] = compare_full_reduced(p, strategy, acts, init)
-    out["T0"] = params.T0
-    out["strategy"] = strategy
-    return out
+__all__ = ["fig_reduced_model", "fig_first_passage"]
 
 
 def fig_reduced_model(data):
@@ -67,37 +44,6 @@ def fig_reduced_model(data):
         axes[0, 0].legend(frameon=False, loc="best")
         fig.tight_layout()
     return fig
-
-
-def first_passage_data(params, n: int = 300, seed: int = 0, *, workers: int = 1,
-                       fokker_planck: bool = False) -> dict:
-    """Survival curves of mirroring vs the random evader (a few seconds for n = 300).
-
-    Returns {'t': times, 'T0': T0, case: {curve label: S(t)}} for the cases
-    'v_p = v_e' and 'paper speeds'.  ``fokker_planck`` adds the Fokker-Planck
-    estimate of :func:`hydrotheory.theory.first_passage.fokker_planck_survival`
-    (10-30 s per case); the diffusion estimate is added for v_p = v_e.
-    """
-
-    t = np.arange(params.max_decisions + 1) * params.tau
-    out = {"t": t, "T0": params.T0}
-    cases = {"v_p = v_e": params.with_overrides([f"pursuer.v={params.evader.v!r}"]), "paper speeds": params}
-    for case, p in cases.items():
-        q = p.with_overrides(NO_FLOW)
-        curves = {
-            "reduced Eqs. (6)-(7), MC": fp.survival_from_samples(
-                *fp.reduced_capture_times(q, "mirroring", n, seed=seed), q, t),
-            "full simulation, $D=0$": fp.survival_from_samples(
-                *fp.full_capture_times(q, "mirroring", n, seed=seed, workers=workers), q, t),
-            "full simulation, dipoles": fp.survival_from_samples(
-                *fp.full_capture_times(p, "mirroring", n, seed=seed, workers=workers), p, t),
-        }
-        if fokker_planck:
-            curves["Fokker-Planck"] = fp.fokker_planck_survival(q, "mirroring")[1]
-        if case == "v_p = v_e":
-            curves["diffusion estimate"] = fp.diffusion_survival(q, t)
-        out[case] = curves
-    return out
 
 
 _STYLES = {"reduced Eqs. (6)-(7), MC": dict(color=style.PURSUER, ls="--", zorder=3),

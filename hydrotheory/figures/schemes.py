@@ -11,28 +11,17 @@ The right panel shows <T>/Tmax of every scheme's final pursuer (rows) against ev
 final evader (columns), each side the uniform mixture of its seeds' final policies, as a heat map.
 
 Drawing only: :func:`schemes_figure` takes the tables of
-:func:`hydrotheory.learning.comparison.run_comparison`.  Run as a module, this draws them too::
-
-    python -m hydrotheory.figures.schemes --out DIR --size large
+:func:`hydrotheory.learning.comparison.run_comparison` and its goal; the command that runs the
+comparison and draws it is ``python -m hydrotheory.reproduce.schemes --out DIR --size large``.
 """
 from __future__ import annotations
-
-import sys
-
-from hydrotheory.core.entry import quiet_interrupts_while_importing
-
-if __name__ == "__main__":       # Ctrl-C during the imports below: one line, exit 130
-    quiet_interrupts_while_importing("python -m hydrotheory.figures.schemes")
-
-import matplotlib.pyplot as plt  # noqa: E402
 
 import numpy as np
 
 from hydrotheory.figures import style
 from hydrotheory.figures.bands import CONFIDENCE, bootstrap_band
-from hydrotheory.learning.comparison import GOAL, main as comparison_main
 
-__all__ = ["schemes_figure", "save_schemes_figure", "main"]
+__all__ = ["schemes_figure"]
 
 _NEED_GAPS = {"scheme", "seed", "checkpoint", "training_episodes", "G", "br_episodes", "eval_episodes"}
 _NEED_CROSS = {"pursuer_scheme", "evader_scheme", "mean_T_over_Tmax"}
@@ -44,14 +33,14 @@ def _check(frame, need: set, what: str) -> None:
         raise ValueError(f"{what} needs rows with columns {sorted(need)}; missing {sorted(missing)}")
 
 
-def _gap_panel(ax, table) -> None:
+def _gap_panel(ax, table, goal) -> None:
     for scheme, g in table.groupby("scheme", sort=False):
         seeds = g.pivot_table(index="seed", columns="checkpoint", values="G").dropna(axis=1)
         x = g.groupby("checkpoint")["training_episodes"].mean().loc[seeds.columns]
         mean, lo, hi = bootstrap_band(seeds.to_numpy())
         line, = ax.plot(x, mean, marker="o", ms=3, label=f"{scheme} ({len(seeds)} seeds)")
         ax.fill_between(x, lo, hi, color=line.get_color(), alpha=0.2, lw=0)
-    ax.axhline(GOAL, color="0.4", ls="--", lw=0.8, label=f"goal G = {GOAL}")
+    ax.axhline(goal, color="0.4", ls="--", lw=0.8, label=f"goal G = {goal}")
     b, last = table.iloc[0], int(table[table.checkpoint == table.checkpoint.max()].br_episodes.iloc[0])
     br = f"{int(b.br_episodes)}" + ("" if last == int(b.br_episodes) else f" ({last} last)")
     ax.set_xlabel("training games per run")
@@ -78,8 +67,9 @@ def _crossplay_panel(fig, ax, crossplay) -> None:
     fig.colorbar(im, ax=ax, label="<T>/Tmax", shrink=0.8)
 
 
-def schemes_figure(table, crossplay):
-    """Both panels of the module docstring.
+def schemes_figure(table, crossplay, goal):
+    """Both panels of the module docstring; ``goal``: the dashed line, in units of Tmax
+    (:data:`hydrotheory.learning.comparison.GOAL`).
 
     ``table``: ``schemes.csv`` (at least scheme, seed, checkpoint, training_episodes, G,
     br_episodes, eval_episodes); ``crossplay``: ``crossplay.csv`` (pursuer_scheme, evader_scheme,
@@ -90,24 +80,7 @@ def schemes_figure(table, crossplay):
     fig = style.figure("two", aspect=0.42)
     with style.apply_style():
         left, right = fig.subplots(1, 2, gridspec_kw={"width_ratios": [1.5, 1.0]})
-        _gap_panel(left, table)
+        _gap_panel(left, table, goal)
         _crossplay_panel(fig, right, crossplay)
         fig.tight_layout()
     return fig
-
-
-def save_schemes_figure(out, table, crossplay) -> list[str]:
-    """Draw :func:`schemes_figure` as ``out/schemes.png`` and ``.pdf``; returns the file names."""
-    fig = schemes_figure(table, crossplay)
-    style.save(fig, f"{out}/schemes")
-    plt.close(fig)
-    return ["schemes.png", "schemes.pdf"]
-
-
-def main(argv=None) -> int:
-    """The comparison's command line (:func:`hydrotheory.learning.comparison.main`), drawing the figure."""
-    return comparison_main(argv, figure=save_schemes_figure, prog="python -m hydrotheory.figures.schemes")
-
-
-if __name__ == "__main__":
-    sys.exit(main())

@@ -15,15 +15,18 @@ from hydrotheory.core.io import atomic_write_text
 from hydrotheory.reproduce.steps import available
 import matplotlib.pyplot as plt
 from hydrotheory.figures import style
-from hydrotheory.figures.angle_sketch import legible_state
-from hydrotheory.figures.fig1_model import fig1_model, sketch_game
+from hydrotheory.analysis.model_games import model_flow, sketch_game
+from hydrotheory.physics.geometry import angle_sketch, trajectory_sketch
+from hydrotheory.figures.fig1_model import fig1_model
 from hydrotheory.figures.fig5_angles import fig5_angles
 from hydrotheory.analysis.tables import table1_latex, table1_markdown
 from hydrotheory.reproduce import runs as reproduce_runs
 from hydrotheory.figures.fig2_gallery import fig2_gallery
 import json
 import numpy as np
-from hydrotheory.figures.fig3_switching import fig3_switching, tail_to_mirror_switch
+from hydrotheory.figures.fig3_switching import fig3_switching
+from hydrotheory.analysis.switching import tail_to_mirror_switch
+from hydrotheory.analysis.designed_games import GALLERY
 from hydrotheory.figures.reduced_model import fig_first_passage, fig_reduced_model
 from hydrotheory.reproduce.steps import unflatten
 import pandas as pd
@@ -34,7 +37,7 @@ from hydrotheory.analysis.baseline import best_persistency
 from hydrotheory.analysis.census import census_text, training_census, training_census_text
 from hydrotheory.analysis.tournament import crossplay_matrix
 from hydrotheory.figures.census import census_bars, crossplay_heatmap, training_census_bars
-from hydrotheory.figures.movie import paper_movies
+from hydrotheory.reproduce.movies import paper_movies
 from hydrotheory.reproduce.studies import (arena_game_label, figure_groups, full_size_command, load_arena_game,
                                            spec_title, study_figure, study_kind, task_seconds)
 from hydrotheory.core.markdown import markdown_escape
@@ -42,7 +45,8 @@ from hydrotheory.reproduce.study_tables import spec_size, study_tables
 from hydrotheory.figures.schemes import schemes_figure
 from hydrotheory.figures.bands import CONFIDENCE, RESAMPLES
 from hydrotheory.figures.fig2_coevolution import fig2a_bands
-from hydrotheory.learning.comparison import summary_lines
+from hydrotheory.learning.comparison import GOAL, summary_lines
+from hydrotheory.reproduce.schemes import PROG as SCHEMES_PROG
 
 __all__ = ["RENDERERS"]
 
@@ -63,10 +67,11 @@ def render_model(ctx):
     k, res = sketch_game(ctx.params, seed=ctx.plan.seed)
     note = f"game: pure-pursuit:400 vs random, seed {ctx.plan.seed}, episode {k}, T = {res.T} decisions"
     seeds = {"game_seed": ctx.plan.seed, "episode": k}
-    _save(ctx, fig1_model(ctx.params, res.trajectory, label=f"seed {ctx.plan.seed}, episode {k}"),
-          "fig1_model", [], seeds, t0, note)
+    sketch = trajectory_sketch(res.trajectory)
+    _save(ctx, fig1_model(ctx.params, res.trajectory, model_flow(ctx.params), sketch,
+                          label=f"seed {ctx.plan.seed}, episode {k}"), "fig1_model", [], seeds, t0, note)
     t0 = time.perf_counter()
-    _save(ctx, fig5_angles(legible_state(res.trajectory)), "fig5_angles", [], seeds, t0, note)
+    _save(ctx, fig5_angles(angle_sketch(sketch["state"])), "fig5_angles", [], seeds, t0, note)
 
 
 def render_table1(ctx):
@@ -148,7 +153,7 @@ def render_gallery(ctx):
     if empty:
         ctx.log(f"[fig2_strategies] {note}")
     sources_used = ["training"] + (["tournament"] if "tournament" in ctx.work else [])
-    _save(ctx, fig2_gallery(picks), "fig2_strategies", sources_used,
+    _save(ctx, fig2_gallery(picks, GALLERY), "fig2_strategies", sources_used,
           {"seed": ctx.plan.seed}, t0, note, size=_training_size(ctx))
 
 
@@ -307,12 +312,12 @@ def render_schemes(ctx):
         return ctx.skip("schemes", "no comparison of the training schemes")
     t0 = time.perf_counter()
     table, crossplay, _ = _schemes_tables(ctx)
-    _save(ctx, schemes_figure(table, crossplay), "schemes", ["schemes"], {"gap_seed": ctx.plan.schemes.gap_seed},
+    _save(ctx, schemes_figure(table, crossplay, GOAL), "schemes", ["schemes"], {"gap_seed": ctx.plan.schemes.gap_seed},
           t0, f"sizes: {ctx.plan.schemes.text()}", size=f"size: {ctx.plan.schemes.text()}")
 
 
 #: The committed larger comparisons (each README states its command and sizes).
-SCHEMES_STUDIES = {size: (f"studies/{folder}", f"python -m hydrotheory.figures.schemes --out paper_figures/studies/"
+SCHEMES_STUDIES = {size: (f"studies/{folder}", f"{SCHEMES_PROG} --out paper_figures/studies/"
                           f"{folder} --size {size}" + (" --workers 2" if size == "paper" else ""))
                    for size, folder in (("large", "schemes"), ("paper", "schemes-paper"))}
 

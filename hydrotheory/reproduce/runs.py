@@ -37,7 +37,7 @@ from hydrotheory.analysis.designed_games import designed_games
 from hydrotheory.analysis.gallery_picker import describe_episode, fill_gallery, logged_candidates, pick_in_order
 from hydrotheory.learning.population import stored_response_games
 from hydrotheory.analysis.strategies import MIRRORING, TAILGATING, find_switch, label_segments
-from hydrotheory.figures.fig3_switching import tail_to_mirror_switch
+from hydrotheory.analysis.switching import tail_to_mirror_switch
 from tqdm.auto import tqdm
 from hydrotheory.sim.game import play_episode
 from hydrotheory.core.stats import mean_sem
@@ -126,7 +126,8 @@ def fig4(ctx):
     learned = None
     if "training" in ctx.work:
         learned = learned_phase1(episodes_table(ctx), ctx.plan.episodes_per_phase)
-    return fig4_pure_pursuit_scan(scan_table(ctx), learned, label_learned="phase-1 pursuer")
+    scan = scan_table(ctx)
+    return fig4_pure_pursuit_scan(scan, learned, best=best_persistency(scan), label_learned="phase-1 pursuer")
 
 
 def fig2a(ctx):

@@ -13,7 +13,7 @@ supplementary  :func:`hydrotheory.sweep.dask_sweep.run_studies` on the     suppl
 arena_game     a phase-1 pursuer trained in the arena of the arena study   arena figure, panel (c)
                and a game of it (:mod:`hydrotheory.reproduce.studies`)
 reduced        reduced-model comparison and first-passage                  reduced-model figures
-               survival (:mod:`hydrotheory.figures.reduced_model`)
+               survival (:mod:`hydrotheory.analysis.reduced_model`)
 exploit        best-response value gaps of run 0's policies                exploitability figure
                (:func:`hydrotheory.learning.exploitability.run_exploitability`)
 tournament     cross-play of every phase learner, baseline and             census, cross-play heat map,
@@ -25,7 +25,9 @@ schemes        duality gap of alternating, PSRO and MMD on equal budgets,  schem
 =============  ==========================================================  ==============================
 
 Each spec holds the parameters, the sizes and seeds of the plan, and a
-fingerprint of the code it runs, so any change recomputes.  A step whose
+fingerprint of the code it runs, so any change recomputes.  That code is the
+data's producers alone, never a module of :mod:`hydrotheory.figures`: the
+figures only draw, so restyling one redraws it and recomputes nothing.  A step whose
 module is not installed (a building block still missing) is skipped with a
 message; later steps that need it are skipped too.
 """
@@ -45,7 +47,7 @@ from hydrotheory.symbolic.audit import as_records, render_markdown, run_audit
 from hydrotheory.analysis.baseline import pure_pursuit_scan
 from hydrotheory.core.io import atomic_write_text as write
 from hydrotheory.sweep.dask_sweep import run_studies
-from hydrotheory.figures.reduced_model import first_passage_data, reduced_comparison_data
+from hydrotheory.analysis.reduced_model import first_passage_data, reduced_comparison_data
 from hydrotheory.core.io import atomic_savez
 from hydrotheory.learning.exploitability import run_exploitability
 from hydrotheory.learning.runs import run_dir
@@ -146,7 +148,7 @@ def step_switching(ctx):
     if "training" not in ctx.work:
         return ctx.skip("switching", "needs the training runs")
     spec = {"training": ctx.work["training"].spec, "search": ctx.plan.switch_search,
-            "code": code_fingerprint("hydrotheory.analysis.strategies", "hydrotheory.figures.fig3_switching",
+            "code": code_fingerprint("hydrotheory.analysis.strategies", "hydrotheory.analysis.switching",
                                      "hydrotheory.reproduce.runs", *_SIM)}
     _run(ctx, "switching", spec, lambda path, resume: reproduce_runs.find_switching(ctx, path))
 
@@ -191,7 +193,7 @@ def step_arena_game(ctx):
         return ctx.skip("arena_game", "no arena study in plan.studies")
     game = ArenaGame(float(ctx.plan.arena_game_radius), ctx.plan.arena_game_episodes)
     key = {"base": spec.base.to_dict(), "game": asdict(game), "seed": ctx.plan.seed,
-           "code": code_fingerprint("hydrotheory.reproduce.studies", "hydrotheory.figures.arena",
+           "code": code_fingerprint("hydrotheory.reproduce.studies", "hydrotheory.analysis.model_games",
                                     "hydrotheory.learning.training", "hydrotheory.learning.nac", *_SIM)}
     _run(ctx, "arena_game", key,
          lambda path, resume: save_arena_game(path, learned_arena_game(spec.base, game, ctx.plan.seed)))
@@ -235,10 +237,10 @@ def unflatten(z) -> dict:
 
 
 def step_reduced(ctx):
-    if not available("hydrotheory.figures.reduced_model"):
-        return ctx.skip("reduced", "hydrotheory.figures.reduced_model is not installed")
+    if not available("hydrotheory.analysis.reduced_model"):
+        return ctx.skip("reduced", "hydrotheory.analysis.reduced_model is not installed")
     spec = {"params": ctx.params.to_dict(), "seed": ctx.plan.seed, "n": ctx.plan.first_passage,
-            "code": code_fingerprint("hydrotheory.figures.reduced_model", "hydrotheory.theory.reduced",
+            "code": code_fingerprint("hydrotheory.analysis.reduced_model", "hydrotheory.theory.reduced",
                                      "hydrotheory.theory.first_passage", "hydrotheory.sim.kinematic", *_SIM)}
 
     def compute(path, resume):

@@ -55,6 +55,7 @@ import numpy as np
 import pandas as pd
 
 from hydrotheory.agents.policies import random_policy
+from hydrotheory.analysis.model_games import arena_flow, arena_game
 from hydrotheory.core.errors import HydrotheoryError
 from hydrotheory.core.io import atomic_savez, atomic_write_text
 from hydrotheory.core.markdown import markdown_escape
@@ -62,7 +63,7 @@ from hydrotheory.core.params import Params
 from hydrotheory.core.seeding import child_seed
 from hydrotheory.figures import style
 from hydrotheory.figures.ablation import ablation_figure
-from hydrotheory.figures.arena import arena_figure, arena_game
+from hydrotheory.figures.arena import arena_figure
 from hydrotheory.figures.collective import collective_figure
 from hydrotheory.figures.supplementary import STUDIES, supplementary_figure
 from hydrotheory.learning.training import train_learner
@@ -177,7 +178,7 @@ def study_figure(tables: dict, game: dict | None = None):
         if game is None:
             raise ValueError("the arena figure needs its learned game (panel c)")
         params = Params.from_dict(game["info"]["params"])
-        return arena_figure(table, params, game["trajectory"], arena_game_label(game["info"]))
+        return arena_figure(table, params, arena_flow(params), game["trajectory"], arena_game_label(game["info"]))
     return supplementary_figure(name, table)
 
 

@@ -5,7 +5,7 @@ import math
 
 from hydrotheory.commands.parsers.common import add_param_options, check_int
 from hydrotheory.core.errors import HydrotheoryError
-from hydrotheory.figures.movie_options import FIELDS, FPS, FRAMES, MAX_FRAMES
+from hydrotheory.core.movie_options import FIELDS, FPS, FRAMES, MAX_FRAMES
 
 MAX_MOVIE_FRAMES = 10_000
 

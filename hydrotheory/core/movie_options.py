@@ -1,7 +1,8 @@
 """What a movie can be asked for: frames of reference, background flows, frame count and speed.
 
 Plain constants (no matplotlib), so that the command line shows them in its help without loading
-the drawing code; :mod:`hydrotheory.figures.movie` uses them.
+the drawing code; the movie's data (:mod:`hydrotheory.analysis.movie_frames`) and its drawing
+(:mod:`hydrotheory.figures.movie`) both use them.
 """
 
 #: Frames of reference a movie can be drawn in.
