@@ -7,7 +7,9 @@ the exploitability of run 1), each cached under ``data/`` by
 :func:`hydrotheory.reproduce.cache.cached` with a key derived from the paper's
 parameters, the sizes of the :class:`Plan`, the seeds and the code -- so a second
 call reuses finished work and a changed parameter recomputes it, never mixing.
-Then :mod:`hydrotheory.reproduce.render` draws every figure as PDF and PNG,
+:mod:`hydrotheory.reproduce.render` draws every figure as PDF and PNG, each as soon as the
+steps it reads are done (:class:`_Drawing`: while the training runs go on, the figures that do
+not read them are drawn, and only those that do wait for the end),
 writes Table I, the audit, ``README.md`` (the paper's numbers next to ours,
 computed from the data) and ``MANIFEST.json`` (for each file: the command, the
 parameter hash, seeds, the data it came from and the wall time).
@@ -247,9 +249,10 @@ def reproduce(out_dir, params=None, plan: Plan = PAPER, data_dir="data", force=F
     t0 = time.perf_counter()
     bar = _bar(len(reproduce_steps.STEPS) + len(reproduce_render.RENDERERS), progress)
     try:
-        _run_steps(ctx, reproduce_steps.STEPS, bar)
         render_dir.mkdir()
-        _run_steps(ctx, reproduce_render.RENDERERS, bar)
+        drawing = _Drawing(ctx, reproduce_render.RENDERERS, reproduce_render.READS, bar)
+        _run_steps(ctx, reproduce_steps.STEPS, bar, drawing.ready)
+        drawing.rest()
         _write_manifest(ctx, time.perf_counter() - t0)
         _keep_users_files(final, render_dir)
         swap_dirs(render_dir, final)
@@ -259,7 +262,8 @@ def reproduce(out_dir, params=None, plan: Plan = PAPER, data_dir="data", force=F
     finally:
         bar.close()
     ctx.out_dir = out_dir
-    log(f"reproduce: {len(ctx.files)} files in {out_dir} in {time.perf_counter() - t0:.1f} s"
+    log(f"reproduce: {len(ctx.files)} files in {out_dir} in {time.perf_counter() - t0:.1f} s "
+        f"(drawing after the last step: {drawing.rest_s:.1f} s)"
         + (f"; skipped: {', '.join(sorted(ctx.skipped))}" if ctx.skipped else ""))
     return ctx
 
@@ -268,19 +272,25 @@ def reproduce(out_dir, params=None, plan: Plan = PAPER, data_dir="data", force=F
 _BESIDE = "training"
 
 
-def _run_steps(ctx: Context, steps, bar) -> None:
-    """Each step in order.  With several cores and runs, the training runs go on in a thread
-    (:class:`_Beside`) while the steps that do not read them (:data:`~hydrotheory.reproduce.steps.NEEDS`)
-    run here, quietly (no progress bars under the runs'); a step that reads them waits for them.
-    The cores are then busy through the steps that alone would leave one idle (the audit, the
-    tails of the studies' and the scan's batches), and no result depends on the overlap (each
-    step draws from its own seeds)."""
-    beside = None
+def _run_steps(ctx: Context, steps, bar, done=lambda finished: None) -> None:
+    """Each step in order, calling ``done`` with the names of the steps finished so far after each one.
+    With several cores and runs, the training runs go on in a thread (:class:`_Beside`) while the
+    steps that do not read them (:data:`~hydrotheory.reproduce.steps.NEEDS`) run here, quietly (no
+    progress bars under the runs'); a step that reads them waits for them.  The cores are then busy
+    through the steps that alone would leave one idle (the audit, the tails of the studies' and the
+    scan's batches), and no result depends on the overlap (each step draws from its own seeds)."""
+    beside, finished = None, set()
+
+    def finish_beside():
+        beside.finish()
+        bar.update(1)
+        finished.add(beside.name)
+        done(finished)
+
     try:
         for name, step in steps:
             if beside is not None and beside.name in reproduce_steps.NEEDS.get(name, ()):
-                beside.finish()
-                bar.update(1)
+                finish_beside()
                 beside = None
             bar.set_description(name)
             if name == _BESIDE and ctx.workers > 1 and ctx.plan.runs > 1:
@@ -288,15 +298,47 @@ def _run_steps(ctx: Context, steps, bar) -> None:
                 continue
             step(ctx if beside is None else replace(ctx, progress=False))
             bar.update(1)
+            finished.add(name)
+            done(finished)
             if beside is not None:
                 beside.check()
         if beside is not None:
-            beside.finish()
-            bar.update(1)
+            finish_beside()
     except BaseException:
         if beside is not None:
             beside.stop()
         raise
+
+
+class _Drawing:
+    """The renderers, each drawn as soon as the data steps it reads (``reads``:
+    :data:`~hydrotheory.reproduce.render.READS`) are done -- while the training runs may still go on
+    beside -- and the rest, in their order, by :meth:`rest` after the last step.  A figure's bytes do
+    not depend on when it is drawn (each is drawn from its cached data into a figure of its own, in
+    the main thread); only the ones that read the training wait for it."""
+
+    def __init__(self, ctx: Context, renderers, reads: dict, bar):
+        self.ctx, self.todo, self.reads, self.bar = ctx, list(renderers), reads, bar
+        self.rest_s = 0.0
+
+    def ready(self, finished: set) -> None:
+        """Draw every renderer whose data steps are all in ``finished``."""
+        for name, render in list(self.todo):
+            if name in self.reads and set(self.reads[name]) <= finished:
+                self._draw(name, render)
+
+    def rest(self) -> None:
+        """Draw what is left, in order (the README last), timing it."""
+        t0 = time.perf_counter()
+        for name, render in list(self.todo):
+            self._draw(name, render)
+        self.rest_s = time.perf_counter() - t0
+
+    def _draw(self, name, render) -> None:
+        self.todo.remove((name, render))
+        self.bar.set_description(name)
+        render(self.ctx)
+        self.bar.update(1)
 
 
 class _Beside:

@@ -601,6 +601,15 @@ def render_readme(ctx):
                time.perf_counter() - t0, "generated from the data and MANIFEST entries")
 
 
+#: The data steps each renderer reads (:data:`hydrotheory.reproduce.steps.STEPS`): the pipeline draws it as
+#: soon as they are done, while the training runs may still go on beside; a renderer not listed here
+#: (the README, which lists every file) is drawn after the last step.
+READS = {"fig1+fig5": (), "table1": (), "audit.md": ("audit",), "fig4": ("scan", "training"),
+         "fig2a": ("training", "scan"), "fig2 gallery": ("training", "tournament"), "fig3": ("switching", "training"),
+         "reduced model": ("reduced",), "supplementary": ("supplementary", "arena_game"),
+         "exploitability": ("exploit",), "census": ("tournament", "training"), "training census": ("training",),
+         "schemes": ("schemes",), "movies": ("training", "tournament")}
+
 RENDERERS = [("fig1+fig5", render_model), ("table1", render_table1), ("audit.md", render_audit),
              ("fig4", render_fig4), ("fig2a", render_fig2a), ("fig2 gallery", render_gallery),
              ("fig3", render_fig3), ("reduced model", render_reduced), ("supplementary", render_supplementary),
