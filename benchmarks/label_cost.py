@@ -44,7 +44,7 @@ def _player(params: Params, role: str, opponent: str):
     def play(way: str, episodes: int, seed: int):
         state = LearnerState.uniform(13)
         sides = one_side(me, state.xi, state.v, state.w)
-        decisions, t0 = 0, time.perf_counter()
+        decisions, t0 = 0, time.process_time()
         for k in range(episodes):
             rng = episode_rng(seed, k)
             T, _ = learn_episode(team_start(params, 1, 1, rng), game.table, game.consts, game.seats, needs,
@@ -52,7 +52,7 @@ def _player(params: Params, role: str, opponent: str):
             if way == "rows + labels":
                 episode_labels(full, T + 1, game.recognise)
             decisions += T
-        return decisions, time.perf_counter() - t0
+        return decisions, time.process_time() - t0
 
     return play
 

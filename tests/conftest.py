@@ -86,7 +86,7 @@ def pair_stepper(p: Params):
         alive = np.ones(2, dtype=np.int64)
         actions = np.array([a_p, a_e], dtype=np.int64)
         return advance(s.reshape(2, 3), alive, actions, game.table, game.consts, game.seats, 0, target, work,
-                       rng) > 0
+                       rng, np.zeros((0, 12))) > 0
     return step
 
 

@@ -146,8 +146,8 @@ def _learn_loop(st, table, consts, seats, needs, mu, max_decisions, lr, sides, r
     n = st.shape[0]
     for k in range(max_decisions):
         begin_decision(st, sc.alive, table, consts, seats, needs, mu, k, sc.F, sc.target, sc.pstate, sc.probs,
-                       sc.actions, rng, traj)
-        advance(st, sc.alive, sc.actions, table, consts, seats, k, sc.target, sc.work, rng)
+                       sc.actions, rng)
+        advance(st, sc.alive, sc.actions, table, consts, seats, k, sc.target, sc.work, rng, traj)
         over = count_captures(table, sc.alive, sc.capture_k, k) == 0
         _learn_decision(st, sc, table, consts, mu, seats, over, lr, sides, tr)
         if over:

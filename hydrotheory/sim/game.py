@@ -168,8 +168,8 @@ def run_episode(st, table, consts, seats, needs, mu, max_decisions, rng, traj, c
     work = np.zeros((WORK_COLUMNS, n))
     nearest_opponents(st, alive, table, target)
     for k in range(max_decisions):
-        begin_decision(st, alive, table, consts, seats, needs, mu, k, F, target, pstate, probs, actions, rng, traj)
-        if advance(st, alive, actions, table, consts, seats, k, target, work, rng) > 0:
+        begin_decision(st, alive, table, consts, seats, needs, mu, k, F, target, pstate, probs, actions, rng)
+        if advance(st, alive, actions, table, consts, seats, k, target, work, rng, traj) > 0:
             if count_captures(table, alive, capture_k, k) == 0:
                 record_last(traj, k + 1, st, alive, table, consts.tau, actions, target)
                 return k + 1, True

@@ -6,7 +6,7 @@ are *lanes* of a structure of arrays (:data:`Lanes`: one row of ``S`` per state 
 column per game), and every decision runs in three phases:
 
 * per lane, the step kernel's own :func:`~hydrotheory.sim.step.begin_decision` (features, actions
-  drawn from the game's own Generator in swimmer order, the label row) and its substep count
+  drawn from the game's own Generator in swimmer order), its label row and its substep count
   (:func:`~hydrotheory.sim.step.opponent_substeps`).  A lane refined near contact (more than
   the configured minimum of substeps) is integrated right there by the step kernel's
   :func:`~hydrotheory.sim.step._advance_pair`;
@@ -45,7 +45,7 @@ from hydrotheory.core.jit import hot_jit, jit, leaf_jit
 from hydrotheory.physics.dynamics import EVADER, FLOW, SHAPE, TEAM, V, VARPI, D, rk4_pair_series, rk4_pair_substep, rotate, turn_rate
 from hydrotheory.physics.flows import BOUNDARIES, FREE
 from hydrotheory.sim.recognisers import UNLABELLED, episode_labels
-from hydrotheory.sim.step import (LABEL_WIDTH, _advance_pair, begin_decision, label_row, label_row_of_headings,
+from hydrotheory.sim.step import (LABEL_WIDTH, _advance_pair, begin_decision, label_row_of_headings,
                                   opponent_substeps, record_last)
 
 __all__ = ["LANES", "ROW_BUDGET", "lanes_for", "Lanes", "Slots", "lockstep_enabled", "lockstep_supported", "generator_list",
@@ -142,26 +142,24 @@ def _decide(lanes, slots, w, i, rng, table, consts, seats, needs, mu, n_min):
     alive[0], alive[1] = 1, 1
     traj, k = slots.traj[s], slots.k[s]
     begin_decision(st, alive, table, consts, seats, needs, mu, k, slots.F[s], w.target, slots.pstate[s],
-                   w.probs, w.actions, rng, traj[:0])          # the row is recorded below
+                   w.probs, w.actions, rng)
     m = opponent_substeps(st, 0, 1, table, consts) if consts.adaptive != 0.0 else n_min
     w.Om[0] = turn_rate(w.actions[0], table[0, VARPI])
     w.Om[1] = turn_rate(w.actions[1], table[1, VARPI])
     lanes.cap[i] = 0
+    heads = (math.cos(st[0, 2]), math.sin(st[0, 2]), math.cos(st[1, 2]), math.sin(st[1, 2]))
+    if traj.shape[0] > 0:          # the label row, with the cosines and sines the substeps use
+        label_row_of_headings(traj[k], k * consts.tau, st[0, 0], st[0, 1], heads[0], heads[1], st[1, 0], st[1, 1],
+                              st[1, 2], heads[2], heads[3], w.actions[1])
     if m == n_min:
         S = lanes.S
-        S[C0, i], S[S0, i] = math.cos(st[0, 2]), math.sin(st[0, 2])
-        S[C1, i], S[S1, i] = math.cos(st[1, 2]), math.sin(st[1, 2])
-        if traj.shape[0] > 0:      # the label row, with the lane's own cosines and sines
-            label_row_of_headings(traj[k], k * consts.tau, st[0, 0], st[0, 1], S[C0, i], S[S0, i], st[1, 0],
-                                  st[1, 1], st[1, 2], S[C1, i], S[S1, i], w.actions[1])
+        S[C0, i], S[S0, i], S[C1, i], S[S1, i] = heads
         lanes.Om[0, i], lanes.Om[1, i] = w.Om[0], w.Om[1]
         lanes.act[i] = 1
         return
-    if traj.shape[0] > 0:
-        label_row(traj[k], k * consts.tau, st[0, 0], st[0, 1], st[0, 2], st[1, 0], st[1, 1], st[1, 2], w.actions[1])
     h = consts.tau / m
     noise = math.sqrt(2.0 * consts.D_r * h) if consts.D_r > 0.0 else 0.0
-    lanes.cap[i] = _advance_pair(st, alive, table, w.Om, m, h, noise, consts.Rc * consts.Rc, rng)
+    lanes.cap[i] = _advance_pair(st, alive, table, w.Om, m, h, noise, consts.Rc * consts.Rc, rng, heads)
     lanes.act[i] = 0
     _from_scratch(lanes.S, i, st)
 

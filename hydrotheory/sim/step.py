@@ -306,13 +306,16 @@ def impose_all(st, alive, seats, k, target):
 
 
 @hot_jit
-def advance(st, alive, actions, table, consts, seats, k, target, work, rng):
-    """Evolve all swimmers over one decision time; returns the number of evaders captured.
+def advance(st, alive, actions, table, consts, seats, k, target, work, rng, traj):
+    """Record decision k's row if ``traj`` records, then evolve all swimmers over one decision
+    time; returns the number of evaders captured.
 
     ``actions`` (N,) from :func:`choose_all`; ``k`` the decision (it selects each controller's
     Gamma); ``target`` (N,) the nearest opponents (:func:`nearest_opponents`), chased by the
     controllers; ``work`` scratch of :func:`hydrotheory.physics.dynamics.new_work`.
-    ``rng`` (a numpy Generator) is used only if D_r > 0.
+    ``rng`` (a numpy Generator) is used only if D_r > 0.  The row is recorded here, not at the
+    decision's start, because the cosines and sines of the headings computed here for the
+    substeps are those a label row needs (four trigonometric calls were 90% of its cost).
     """
     n = st.shape[0]
     Om, Gamma = work[OM], work[GAMMA_LAW]
@@ -322,10 +325,11 @@ def advance(st, alive, actions, table, consts, seats, k, target, work, rng):
         Gamma[i] = seats.Gammas[i, min(k, seats.n_Gammas[i] - 1)]
         controlled = controlled or seats.laws[i] != NO_LAW
     pair = n == 2 and not controlled and consts.boundary == FREE and _free_pair(alive, table)
-    if not pair:
-        for i in range(n):
-            work[C0, i] = math.cos(st[i, 2])
-            work[S0, i] = math.sin(st[i, 2])
+    for i in range(n):
+        work[C0, i] = math.cos(st[i, 2])
+        work[S0, i] = math.sin(st[i, 2])
+    if traj.shape[0] > 0:
+        _record_decision(traj, k, st, alive, table, consts.tau, actions, target, work)
     m = _substeps(st, alive, table, consts, work[C0], work[S0])
     if consts.boundary != FREE and consts.adaptive != 0.0:    # a wall or the arena: mind the images
         m = max(m, _image_substeps(st, alive, table, consts.boundary, consts.tau, consts.Rc))
@@ -335,7 +339,8 @@ def advance(st, alive, actions, table, consts, seats, k, target, work, rng):
     noise = math.sqrt(2.0 * consts.D_r * h) if consts.D_r > 0.0 else 0.0
     rc2 = consts.Rc * consts.Rc
     if pair:
-        return _advance_pair(st, alive, table, Om, m, h, noise, rc2, rng)
+        heads = (work[C0, 0], work[S0, 0], work[C0, 1], work[S0, 1])
+        return _advance_pair(st, alive, table, Om, m, h, noise, rc2, rng, heads)
     caught = 0
     for _ in range(m):
         rk4_substep(st, alive, table, Om, seats.laws, Gamma, target, consts.boundary, h, work, controlled)
@@ -430,14 +435,14 @@ def _free_pair(alive, table):
 
 
 @leaf_jit
-def _advance_pair(st, alive, table, Om, m, h, noise, rc2, rng):
+def _advance_pair(st, alive, table, Om, m, h, noise, rc2, rng, heads):
     """The substeps of :func:`advance` for the paper's pair in free space, with the state in
     registers (:func:`hydrotheory.physics.dynamics.rk4_pair_substep`): the same operations, noise
-    draws and capture test in the same order as the general loop, hence the same bits."""
+    draws and capture test in the same order as the general loop, hence the same bits.
+    ``heads``: (cos theta_0, sin theta_0, cos theta_1, sin theta_1) of the state ``st``."""
     e = 1 if table[1, TEAM] == EVADER else 0
     sw = (table[0, V], table[0, D], int(table[0, FLOW]), table[1, V], table[1, D], int(table[1, FLOW]))
-    q = (st[0, 0], st[0, 1], st[0, 2], math.cos(st[0, 2]), math.sin(st[0, 2]),
-         st[1, 0], st[1, 1], st[1, 2], math.cos(st[1, 2]), math.sin(st[1, 2]))
+    q = (st[0, 0], st[0, 1], st[0, 2], heads[0], heads[1], st[1, 0], st[1, 1], st[1, 2], heads[2], heads[3])
     caught = 0
     for _ in range(m):
         q = rk4_pair_substep(q, sw, Om[0], Om[1], h)
@@ -485,14 +490,12 @@ def sense_all(F, st, alive, table, needs, mu, first, boundary):
 
 
 @hot_jit
-def begin_decision(st, alive, table, consts, seats, needs, mu, k, F, target, pstate, probs, actions, rng, traj):
+def begin_decision(st, alive, table, consts, seats, needs, mu, k, F, target, pstate, probs, actions, rng):
     """Decision k up to the integration: headings of controllers imposed, features sensed,
-    actions chosen (in swimmer order), the row recorded if ``traj`` records."""
+    actions chosen (in swimmer order); :func:`advance` records the row and integrates."""
     impose_all(st, alive, seats, k, target)
     sense_all(F, st, alive, table, needs, mu, k == 0, consts.boundary)
     choose_all(st, alive, table, seats, k, F, target, pstate, probs, consts, actions, rng)
-    if traj.shape[0] > 0:
-        record_row(traj, k, st, alive, table, consts.tau, actions, target)
 
 
 @leaf_jit
@@ -505,6 +508,17 @@ def count_captures(table, alive, capture_k, k):
                 capture_k[j] = k + 1
             left += alive[j]
     return left
+
+
+@leaf_jit
+def _record_decision(traj, k, st, alive, table, tau, actions, target, work):
+    """Row k at the decision's start: a label row from the headings' cosines and sines in
+    ``work`` (:func:`label_row_of_headings`), else :func:`record_row`."""
+    if traj.shape[1] == LABEL_WIDTH:
+        label_row_of_headings(traj[k], k * tau, st[0, 0], st[0, 1], work[C0, 0], work[S0, 0], st[1, 0], st[1, 1],
+                              st[1, 2], work[C0, 1], work[S0, 1], actions[1])
+    else:
+        record_row(traj, k, st, alive, table, tau, actions, target)
 
 
 @jit

@@ -44,7 +44,7 @@ from hydrotheory.physics.geometry import bearing_angle
 from hydrotheory.physics.sensing import EXTENDED_FEATURES, N_FEATURES, extended_bounds, feature_width, total_cues
 from hydrotheory.sim.game import game_of, team_start
 from hydrotheory.sim.starts import check_start
-from hydrotheory.sim.step import advance, count_captures, min_distance, nearest_opponents, sense_all
+from hydrotheory.sim.step import advance, count_captures, min_distance, nearest_opponents, row_width, sense_all
 
 __all__ = ["Swimmers", "SwimmerPair", "OBSERVATION_NAMES", "AGENTS", "REWARD", "agent_names", "observation_names"]
 
@@ -95,6 +95,7 @@ class Swimmers:
         self.target = np.zeros(n, dtype=np.int64)
         self.capture_k = np.full(n, -1, dtype=np.int64)
         self.work = np.zeros((WORK_COLUMNS, n))
+        self._no_rows = np.zeros((0, row_width(n)))      # the environment records no rows
         self.k = 0
         self.F = np.zeros((n, feature_width(self.params.features.set)))
         self._probs = np.zeros(N_ACTIONS)
@@ -183,7 +184,7 @@ class Swimmers:
         acts = np.array([int(a) for a in actions], dtype=np.int64)
         before = self.alive.copy()
         advance(self.st, self.alive, acts, self.game.table, self.game.consts, self.game.seats, self.k, self.target,
-                self.work, self.rng)
+                self.work, self.rng, self._no_rows)
         count_captures(self.game.table, self.alive, self.capture_k, self.k)
         self.k += 1
         done = self.captured
