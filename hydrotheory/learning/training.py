@@ -103,7 +103,7 @@ _Scratch = namedtuple("_Scratch", "alive F probs pstate actions target work capt
 
 
 # learn_episode calls kernels of nac.py, policies.py, step.py; hydrotheory.core.jit keys the
-# on-disk cache on every package source, so an edit to any of them recompiles it.
+# on-disk cache on every kernel source and its imports, so an edit to any of them recompiles it.
 @jit
 def learn_episode(st, table, consts, seats, needs, mu, max_decisions, lr, sides, rng, traj):
     """Play one game from ``st`` (N, 3) while the learners ``lr`` (:data:`Learners`) update their
