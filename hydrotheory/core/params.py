@@ -56,6 +56,11 @@ MAX_TMAX_OVER_T0 = 1e6
 MAX_DIFFUSION = 1e6
 MAX_TEAM = 64
 WALLS = ("none", "plane")
+#: Flow models a swimmer can stir with (``pursuer.flow``, ``evader.flow``): the paper's force
+#: dipole and the source dipole of a squirmer (:mod:`hydrotheory.physics.flows` gives each its kind).
+FLOW_MODEL_NAMES = ("dipole", "source_dipole")
+#: Flow models with images for a wall and the arena (the others are refused there).
+FLOWS_WITH_IMAGES = ("dipole",)
 
 
 def _check(name: str, value, lo=None, hi=None, lo_open=False, hi_open=False, integer=False):
@@ -79,17 +84,21 @@ def _check(name: str, value, lo=None, hi=None, lo_open=False, hi_open=False, int
 
 @dataclass(frozen=True)
 class SwimmerParams:
-    """One microswimmer (Eqs. 1-2): speed ``v``, turning rate ``varpi``, dipole ``D``, shape ``B``.
+    """One microswimmer (Eqs. 1-2): speed ``v``, turning rate ``varpi``, dipole ``D``, shape ``B``,
+    flow model ``flow``.
 
     ``D > 0`` is a pusher, ``D < 0`` a puller, ``D = 0`` switches its flow off.  ``B`` in [-1, 1]
     is Jeffery's shape factor of an elongated swimmer, rotated by the strain rate as well as by
     the vorticity (:mod:`hydrotheory.physics.dynamics`); ``B = 0`` is the paper's disc-like swimmer.
+    ``flow`` is one of :data:`FLOW_MODEL_NAMES`: the paper's force dipole of strength ``D``
+    (Eq. A5), or ``source_dipole``, whose strength is then ``D`` too (u = D/r^2 [2 (n.x) x/r^2 - n]).
     """
 
     v: float = 0.1
     varpi: float = 3.0
     D: float = 0.03
     B: float = 0.0
+    flow: str = "dipole"
 
     def validate(self, section: str) -> None:
         # bounds keep every intermediate of a game finite (no overflow to inf or NaN)
@@ -100,6 +109,8 @@ class SwimmerParams:
         _check(f"{section}.varpi", self.varpi, lo=0.0, hi=MAX_TURNING_RATE)
         _check(f"{section}.D", self.D, lo=-10.0, hi=10.0)
         _check(f"{section}.B", self.B, lo=-1.0, hi=1.0)
+        if self.flow not in FLOW_MODEL_NAMES:
+            raise ParameterError(f"{section}.flow must be one of {', '.join(FLOW_MODEL_NAMES)}, got {self.flow!r}")
 
 
 @dataclass(frozen=True)
@@ -310,6 +321,16 @@ class Params:
             getattr(self, name).validate(name)
         self._validate_arena()
         self._validate_team_start()
+        self._validate_images()
+
+    def _validate_images(self) -> None:
+        """A wall or the arena needs the images of every swimmer's flow model."""
+        boundary = "arena" if self.arena.radius != 0 else self.game.wall
+        for name in ("pursuer", "evader"):
+            flow = getattr(self, name).flow
+            if boundary != "none" and flow not in FLOWS_WITH_IMAGES:
+                raise ParameterError(f"{name}.flow = {flow} has no images for the {boundary}; allowed there: "
+                                     f"{', '.join(FLOWS_WITH_IMAGES)}")
 
     def _validate_team_start(self) -> None:
         """The random start's pursuers (a circle of radius R0/2, :func:`hydrotheory.sim.game.team_start`)
@@ -365,6 +386,9 @@ class Params:
     def to_dict(self) -> dict:
         """Nested dicts of every section; optional sections only when they differ from their defaults."""
         data = dataclasses.asdict(self)
+        for name in ("pursuer", "evader"):          # the paper's flow is left out, so that digests
+            if data[name]["flow"] == "dipole":      # made before swimmers had a flow model hold
+                del data[name]["flow"]
         for name in _OPTIONAL:
             section = getattr(self, name)
             if section == type(section)():

@@ -22,9 +22,10 @@ term of the opponent.  The flow of swimmer j is its flow model
 (:mod:`hydrotheory.physics.flows`) plus the images its boundary makes.
 
 State: an (N, 3) array of rows (x, y, theta); for N = 2 its flat view is the paper's
-``(x_p, y_p, theta_p, x_e, y_e, theta_e)``.  Swimmer parameters: an (N, 5) table with columns
+``(x_p, y_p, theta_p, x_e, y_e, theta_e)``.  Swimmer parameters: an (N, 7) table with columns
 ``V``, ``VARPI``, ``D``, ``TEAM`` (``PURSUER`` or ``EVADER``), ``FLOW`` (the flow model's
-kind) and ``SHAPE`` (Jeffery's B), built by :func:`swimmer_table`.  A swimmer whose ``alive`` flag is 0 (a captured evader)
+kind), ``SHAPE`` (Jeffery's B) and ``SCALE`` (the flow's strength for the adaptive substeps,
+:func:`hydrotheory.physics.flows.flow_scale`), built by :func:`swimmer_table`.  A swimmer whose ``alive`` flag is 0 (a captured evader)
 neither moves nor stirs the fluid.
 
 During a decision time the controls Omega are constant; the interval is split into substeps of
@@ -40,13 +41,13 @@ import numpy as np
 
 from hydrotheory.physics.constraints import NO_LAW, imposed_heading
 from hydrotheory.core.jit import jit, leaf_jit
-from hydrotheory.physics.flows import FLOW_MODELS, FREE, flow, flow_gradient_n, image_flow, image_gradient
+from hydrotheory.physics.flows import FLOW_MODELS, FREE, flow, flow_gradient_n, flow_scale, image_flow, image_gradient
 
-__all__ = ["V", "VARPI", "D", "TEAM", "FLOW", "SHAPE", "PURSUER", "EVADER", "swimmer_table", "turn_rate", "rates",
+__all__ = ["V", "VARPI", "D", "TEAM", "FLOW", "SHAPE", "SCALE", "PURSUER", "EVADER", "swimmer_table", "turn_rate", "rates",
            "rotate", "rotate_series", "rk4_substep", "pair_rates", "rk4_pair_substep", "rk4_pair_series", "substeps_for", "new_work", "COURANT", "C0", "S0", "OM", "GAMMA_LAW"]
 
-V, VARPI, D, TEAM, FLOW, SHAPE = range(6)
-N_COLUMNS = 6
+V, VARPI, D, TEAM, FLOW, SHAPE, SCALE = range(7)
+N_COLUMNS = 7
 PURSUER, EVADER = 0.0, 1.0
 #: Fraction of the local time scale covered by one adaptive substep.
 COURANT = 0.04
@@ -58,8 +59,8 @@ WORK_COLUMNS = 21
 
 
 def swimmer_table(params, n_pursuers: int = 1, n_evaders: int = 1) -> np.ndarray:
-    """The (N, 5) parameter table: pursuers first (all with ``params.pursuer``), then evaders."""
-    rows = [(a.v, a.varpi, a.D, team, FLOW_MODELS["dipole"], a.B)
+    """The (N, 7) parameter table: pursuers first (all with ``params.pursuer``), then evaders."""
+    rows = [(a.v, a.varpi, a.D, team, FLOW_MODELS[a.flow], a.B, flow_scale(FLOW_MODELS[a.flow], a.D, params.Rc))
             for a, team, n in ((params.pursuer, PURSUER, n_pursuers), (params.evader, EVADER, n_evaders))
             for _ in range(n)]
     return np.array(rows, dtype=np.float64).reshape(-1, N_COLUMNS)

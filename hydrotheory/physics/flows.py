@@ -9,15 +9,25 @@ is a small set of compiled kernels, selected per swimmer by an integer kind:
 * ``flow_gradient(kind, dx, dy, theta, strength) -> (g_xx, g_xy, g_yx, g_yy)``, with
   ``g_ij = d u_i / d x_j``, which the agents sense (Eqs. 3-5).
 
-Models today:
+Models today (the names of :data:`hydrotheory.core.params.FLOW_MODEL_NAMES`, in kind order):
 
 ``DIPOLE`` (0)
     the two-dimensional point force dipole of Appendix A, Eqs. (A5) and (A7): ``strength``
-    is ``D`` (> 0 pusher, < 0 puller); kernels in :mod:`hydrotheory.physics.dipole`.
+    is ``D`` (> 0 pusher, < 0 puller); kernels in :mod:`hydrotheory.physics.dipole`; images for
+    the plane wall and the arena.
+``SOURCE_DIPOLE`` (1)
+    the source dipole of a squirmer's far field, irrotational, decaying as 1/r^2; kernels in
+    :mod:`hydrotheory.physics.source_dipole`; no images yet (a wall or an arena with it is refused
+    by :class:`~hydrotheory.core.params.Params`).
 
-Adding a model: give it the next kind, a branch in :func:`flow` and :func:`flow_gradient`,
-a sympy derivation in :mod:`hydrotheory.symbolic` and a lambdify-vs-kernel test; the game
-loop never changes.  The *boundary hooks* :func:`image_flow` and :func:`image_gradient` add the
+Each model also gives :func:`flow_scale`: the strength of a force dipole whose speed bound
+|D|/r is at least the model's own at every r >= Rc/2, which the adaptive substeps
+(:func:`hydrotheory.physics.dynamics.substeps_for`) read from the swimmer table.
+
+Adding a model: a kernel module, its name in ``FLOW_MODEL_NAMES``, a branch in :func:`flow`,
+:func:`flow_gradient`, :func:`flow_gradient_n` and :func:`flow_scale`, its images or their
+refusal (``FLOWS_WITH_IMAGES``), and an entry in ``tests/test_flow_models.py``, which holds every
+registered model to its sympy field; the game loop never changes.  The *boundary hooks* :func:`image_flow` and :func:`image_gradient` add the
 field of the images that a wall makes of a source -- including a swimmer's own images, which
 move and turn it; ``FREE`` (the paper's unbounded plane) has none, and the step kernel does
 not call the hooks for it.
@@ -29,16 +39,18 @@ radius R_a centred at the origin (:mod:`hydrotheory.physics.arena_images`) the n
 boundary (dynamics, sensing, the learner) without another argument.
 """
 from hydrotheory.core.jit import leaf_jit
+from hydrotheory.core.params import FLOW_MODEL_NAMES
 from hydrotheory.physics.dipole import dipole_flow_n, dipole_gradient, dipole_gradient_n
 from hydrotheory.physics.arena_images import arena_image_flow
+from hydrotheory.physics.source_dipole import source_dipole_flow_n, source_dipole_gradient, source_dipole_gradient_n
 from hydrotheory.physics.wall_images import wall_image_flow
 
-__all__ = ["DIPOLE", "FLOW_MODELS", "FREE", "BOUNDARIES", "flow", "flow_gradient", "flow_gradient_n", "image_flow", "image_gradient", "PLANE",
-           "ARENA", "boundary_code"]
+__all__ = ["DIPOLE", "SOURCE_DIPOLE", "FLOW_MODELS", "FREE", "BOUNDARIES", "flow", "flow_gradient", "flow_gradient_n",
+           "flow_scale", "image_flow", "image_gradient", "PLANE", "ARENA", "boundary_code"]
 
-DIPOLE = 0
 #: Kind of each flow model by name (the ``flow`` of a swimmer's parameters).
-FLOW_MODELS = {"dipole": DIPOLE}
+FLOW_MODELS = {name: kind for kind, name in enumerate(FLOW_MODEL_NAMES)}
+DIPOLE, SOURCE_DIPOLE = FLOW_MODELS["dipole"], FLOW_MODELS["source_dipole"]
 FREE, PLANE, ARENA = 0, 1, 2
 #: Kind of each boundary by name (``game.wall``): the paper's unbounded plane, or a no-slip wall
 #: y = 0 with the fluid above it (images of :mod:`hydrotheory.physics.wall_images`).
@@ -54,21 +66,36 @@ def boundary_code(kind: int, arena_radius: float = 0.0) -> float:
     return float(kind)
 
 
+def flow_scale(kind: int, strength: float, Rc: float) -> float:
+    """The strength of a force dipole whose speed bound |D|/r bounds the flow of model ``kind`` at
+    every r >= Rc/2 (the closest two swimmers come): |D| for the dipole, whose speed is
+    |D cos 2(phi - theta)|/r; 2|D|/Rc for the source dipole, whose speed is |D|/r^2."""
+    if kind == SOURCE_DIPOLE:
+        return 2.0 * abs(strength) / Rc
+    return abs(strength)
+
+
 @leaf_jit
 def flow(kind, dx, dy, nx, ny, strength):
     """(u_x, u_y, omega) of the source's flow at displacement (dx, dy)."""
+    if kind == SOURCE_DIPOLE:
+        return source_dipole_flow_n(dx, dy, nx, ny, strength)
     return dipole_flow_n(dx, dy, nx, ny, strength)
 
 
 @leaf_jit
 def flow_gradient(kind, dx, dy, theta, strength):
     """Velocity gradient (g_xx, g_xy, g_yx, g_yy) of the source's flow at displacement (dx, dy)."""
+    if kind == SOURCE_DIPOLE:
+        return source_dipole_gradient(dx, dy, theta, strength)
     return dipole_gradient(dx, dy, theta, strength)
 
 
 @leaf_jit
 def flow_gradient_n(kind, dx, dy, nx, ny, strength):
     """:func:`flow_gradient` for a source heading vector (nx, ny) (the integrator's form)."""
+    if kind == SOURCE_DIPOLE:
+        return source_dipole_gradient_n(dx, dy, nx, ny, strength)
     return dipole_gradient_n(dx, dy, nx, ny, strength)
 
 

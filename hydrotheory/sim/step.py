@@ -41,7 +41,7 @@ Glossary of the names every kernel of the game loop takes (one place for all of 
 ``alive``
     (N,) 1 for a swimmer still in the game, 0 for a captured evader (its flow removed).
 ``table``
-    the swimmers' parameters, (N, columns) rows v, varpi, D, team, flow model, shape B
+    the swimmers' parameters, (N, columns) rows v, varpi, D, team, flow model, shape B, flow scale
     (:func:`hydrotheory.physics.dynamics.swimmer_table`; column indices ``V``, ``VARPI``, ``D``, ...).
 ``consts``
     :data:`StepConstants`: Rc, tau, D_r, the minimum substeps, adaptive refinement, boundary code.
@@ -82,7 +82,7 @@ import numpy as np
 from hydrotheory.physics.constraints import NO_LAW, imposed_heading
 from hydrotheory.agents.policies import CONTROLLER, N_ACTIONS, PURE_PURSUIT, choose_action, needs_features
 from hydrotheory.core.jit import hot_jit, jit, leaf_jit
-from hydrotheory.physics.dynamics import (C0, COURANT, D, EVADER, FLOW, GAMMA_LAW, OM, S0, SHAPE, TEAM, V, VARPI,
+from hydrotheory.physics.dynamics import (C0, COURANT, D, EVADER, FLOW, GAMMA_LAW, OM, S0, SCALE, SHAPE, TEAM, V, VARPI,
                                           rk4_pair_substep, rk4_substep, rotate, substeps_for, turn_rate)
 from hydrotheory.physics.flows import ARENA, BOUNDARIES, FREE, PLANE, boundary_code
 from hydrotheory.physics.geometry import bearing_angle, wrap_angle
@@ -273,12 +273,12 @@ def _image_substeps(st, alive, table, boundary, tau, Rc):
     and the image's flow turns and moves it on the time scales of a pair at that separation
     (s^2/|D| and s/(v + |D|/s)), while an RK stage that crossed the wall would meet the image's
     singularity.  The pair rule of :func:`hydrotheory.physics.dynamics.substeps_for` is applied with
-    the smallest image separation reachable within tau, bounded below by Rc, and the summed |D| of
-    the live swimmers (any of whose images may lie that close)."""
+    the smallest image separation reachable within tau, bounded below by Rc, and the summed flow
+    scales (the |D| of a dipole) of the live swimmers (any of whose images may lie that close)."""
     d = 0.0
     for i in range(st.shape[0]):
         if alive[i] != 0:
-            d += abs(table[i, D])
+            d += table[i, SCALE]
     need = 1
     for i in range(st.shape[0]):
         if alive[i] == 0:
@@ -398,7 +398,7 @@ def _substeps(st, alive, table, consts, c, s):
                 closing = -((table[j, V] * c[j] - table[i, V] * c[i]) * dx
                             + (table[j, V] * s[j] - table[i, V] * s[i]) * dy) / r
                 need = _teammate_substeps(r, max(closing, 0.0), table[i, V] + table[j, V],
-                                          abs(table[i, D]) + abs(table[j, D]), consts.tau, consts.Rc)
+                                          table[i, SCALE] + table[j, SCALE], consts.tau, consts.Rc)
             m = max(m, need)
     return m
 
@@ -409,7 +409,7 @@ def opponent_substeps(st, i, j, table, consts):
     :func:`hydrotheory.physics.dynamics.substeps_for` at their separation, with their own speeds
     and dipoles."""
     r = math.hypot(st[j, 0] - st[i, 0], st[j, 1] - st[i, 1])
-    return substeps_for(r, table[i, V] + table[j, V], abs(table[i, D]) + abs(table[j, D]), consts.tau, consts.Rc,
+    return substeps_for(r, table[i, V] + table[j, V], table[i, SCALE] + table[j, SCALE], consts.tau, consts.Rc,
                         consts.substeps, True)
 
 

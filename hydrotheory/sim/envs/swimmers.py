@@ -79,6 +79,10 @@ class Swimmers:
         (a controller's heading law); a learner's seat is any policy that sets none (the default:
         uniform random for every swimmer)."""
         self.params = params or Params()
+        for side in ("pursuer", "evader"):     # observation_bounds are the force dipole's
+            if getattr(self.params, side).flow != "dipole":
+                raise HydrotheoryError(f"{side}.flow = {getattr(self.params, side).flow}: the environments' "
+                                       "observation bounds are derived for the force dipole; allowed: dipole")
         self.n_pursuers, self.n_evaders = n_pursuers, n_evaders
         n = n_pursuers + n_evaders
         self.agents = agent_names(n_pursuers, n_evaders)
