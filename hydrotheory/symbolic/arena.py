@@ -61,7 +61,7 @@ from functools import lru_cache
 import mpmath
 import sympy as sp
 
-from hydrotheory.symbolic import wall
+from hydrotheory.symbolic import emitter, wall
 from hydrotheory.symbolic.dipole import D, dipole_velocity, heading
 from hydrotheory.symbolic.flow import X, Y
 
@@ -146,33 +146,26 @@ def kernel_expressions():
 
 
 def kernel_source() -> str:
-    """Source of :mod:`hydrotheory.physics.arena_images`, generated from :func:`kernel_expressions`."""
-    exprs, args = kernel_expressions()
-    reps, reduced = sp.cse(exprs, symbols=sp.numbered_symbols("t"))
-    body = ["    z, zb = complex(x, y), complex(x, -y)",
-            "    z0, zb0 = complex(x_0, y_0), complex(x_0, -y_0)",
-            "    n, nb = complex(nx, ny), complex(nx, -ny)"]
-    body += [f"    {sym} = {sp.pycode(val, fully_qualified_modules=False)}" for sym, val in reps]
-    body += [f"    {name} = {sp.pycode(e, fully_qualified_modules=False)}" for name, e in zip(("U", "Ux", "Uy"), reduced)]
-    body.append("    return U.real, U.imag, Ux.real, Uy.real, Ux.imag, Uy.imag")
-    return ('''"""Flow of the images of a force dipole inside the no-slip circle |x| = a: generated, do not edit.
+    """Source of :mod:`hydrotheory.physics.arena_images`, generated from :func:`kernel_expressions`
+    by the one emitter (:mod:`hydrotheory.symbolic.emitter`), in complex arithmetic."""
+    exprs, _ = kernel_expressions()
+    return emitter.kernel_source(emitter.KernelSpec(
+        doc="""Flow of the images of a force dipole inside the no-slip circle |x| = a: generated, do not edit.
 
 Written by :func:`hydrotheory.symbolic.arena.kernel_source` from the sympy derivation of
 :mod:`hydrotheory.symbolic.arena` (complex Goursat functions, evaluated in complex arithmetic);
 ``tests/test_arena.py`` checks that this file is what the derivation generates and compares the
 kernel with the lambdified expressions.
-"""
-from cmath import log  # noqa: F401  (used by the generated code, if at all)
-
-from hydrotheory.core.jit import jit
-
-__all__ = ["arena_image_flow"]
-
-
-@jit
-def arena_image_flow(x, y, x_0, y_0, nx, ny, D, a):
-    """(u_x, u_y, g_xx, g_xy, g_yx, g_yy) at (x, y) of the images of the dipole (x0, y0, nx, ny, D) in the arena a."""
-''' + "\n".join(body) + "\n")
+""",
+        imports="from cmath import log  # noqa: F401  (used by the generated code, if at all)",
+        name="arena_image_flow", signature="x, y, x_0, y_0, nx, ny, D, a",
+        summary="(u_x, u_y, g_xx, g_xy, g_yx, g_yy) at (x, y) of the images of the dipole (x0, y0, nx, ny, D) "
+                "in the arena a.",
+        exprs=exprs,
+        preamble=("    z, zb = complex(x, y), complex(x, -y)",
+                  "    z0, zb0 = complex(x_0, y_0), complex(x_0, -y_0)",
+                  "    n, nb = complex(nx, ny), complex(nx, -ny)"),
+        outputs=("U", "Ux", "Uy"), returns="    return U.real, U.imag, Ux.real, Uy.real, Ux.imag, Uy.imag"))
 
 
 @lru_cache(maxsize=None)

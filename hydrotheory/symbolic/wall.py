@@ -28,6 +28,7 @@ from functools import lru_cache
 
 import sympy as sp
 
+from hydrotheory.symbolic import emitter
 from hydrotheory.symbolic.dipole import D, dipole_velocity, heading
 from hydrotheory.symbolic.flow import X, Y, divergence, laplacian, vorticity
 
@@ -138,29 +139,20 @@ def kernel_expressions():
 
 
 def kernel_source() -> str:
-    """Source of :mod:`hydrotheory.physics.wall_images`, generated from :func:`kernel_expressions`."""
+    """Source of :mod:`hydrotheory.physics.wall_images`, generated from :func:`kernel_expressions`
+    by the one emitter (:mod:`hydrotheory.symbolic.emitter`)."""
     exprs, args = kernel_expressions()
-    reps, reduced = sp.cse(exprs, symbols=sp.numbered_symbols("t"))
-    names = ", ".join(str(a) for a in args)
-    body = [f"    {sym} = {sp.pycode(val, fully_qualified_modules=False)}" for sym, val in reps]
-    body.append("    return (" + ", ".join(sp.pycode(e, fully_qualified_modules=False) for e in reduced) + ")")
-    return ('''"""Flow of the images of a force dipole above the no-slip wall y = 0: generated, do not edit.
+    return emitter.kernel_source(emitter.KernelSpec(
+        doc="""Flow of the images of a force dipole above the no-slip wall y = 0: generated, do not edit.
 
 Written by :func:`hydrotheory.symbolic.wall.kernel_source` from the sympy derivation of
 :mod:`hydrotheory.symbolic.wall`; ``tests/test_wall.py`` checks that this file is what the
 derivation generates and compares the kernel with the lambdified expressions.
-"""
-from math import log, sqrt  # noqa: F401  (used by the generated code, if at all)
-
-from hydrotheory.core.jit import jit
-
-__all__ = ["wall_image_flow"]
-
-
-@jit
-def wall_image_flow(''' + names + '''):
-    """(u_x, u_y, g_xx, g_xy, g_yx, g_yy) at (x, y) of the images of the dipole (x0, h, nx, ny, D)."""
-''' + "\n".join(body) + "\n")
+""",
+        imports="from math import log, sqrt  # noqa: F401  (used by the generated code, if at all)",
+        name="wall_image_flow", signature=", ".join(str(a) for a in args),
+        summary="(u_x, u_y, g_xx, g_xy, g_yx, g_yy) at (x, y) of the images of the dipole (x0, h, nx, ny, D).",
+        exprs=exprs))
 
 
 def checks(samples=200, seed=3):
