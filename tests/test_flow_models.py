@@ -1,12 +1,15 @@
 """Every registered flow model (:data:`hydrotheory.physics.flows.FLOW_MODELS`) against its sympy
-field, its speed bound for the adaptive substeps, and a game stirred by it against DOP853.
+field, its speed bound for the adaptive substeps, and a game stirred by it against DOP853; the
+source dipole's wall images (the force dipole's are in ``tests/test_wall.py``).
 
 The sympy fields come from :mod:`hydrotheory.symbolic.swimmers` (the force dipole of Eq. A5
 from the Stokeslet, the source dipole from its stream function), lambdified; the kernels are the
 game loop's own.  A new model is one entry of ``FIELDS``.
 """
 import math
+from pathlib import Path
 
+import mpmath
 import numpy as np
 import pytest
 import sympy as sp
@@ -19,7 +22,11 @@ from hydrotheory.core.errors import HydrotheoryError, ParameterError
 from hydrotheory.core.params import FLOW_MODEL_NAMES, Params
 from hydrotheory.physics.dynamics import SCALE, swimmer_table
 from hydrotheory.physics.flows import FLOW_MODELS, flow, flow_gradient, flow_gradient_n, flow_scale
-from hydrotheory.symbolic.flow import X, Y
+import hydrotheory.physics.wall_source_images as generated
+from hydrotheory.agents.policies import straight_policy
+from hydrotheory.sim.game import play_episode
+from hydrotheory.symbolic import wall
+from hydrotheory.symbolic.flow import X, Y, vorticity
 from hydrotheory.symbolic.swimmers import force_dipole, source_dipole
 
 STRENGTH, THETA = sp.Symbol("s", real=True), sp.Symbol("theta", real=True)
@@ -118,9 +125,9 @@ def test_a_game_stirred_by_each_model_matches_solve_ivp(pursuer, evader):
 
 
 def test_the_source_dipole_is_refused_where_it_has_no_images():
-    for where in (["game.wall=plane"], ["arena.radius=3.0"]):
-        with pytest.raises(ParameterError, match="evader.flow = source_dipole has no images"):
-            Params().with_overrides(["evader.flow=source_dipole"] + where)
+    with pytest.raises(ParameterError, match="evader.flow = source_dipole has no images for the arena"):
+        Params().with_overrides(["evader.flow=source_dipole", "arena.radius=3.0"])
+    assert Params().with_overrides(["evader.flow=source_dipole", "game.wall=plane"]).evader.flow == "source_dipole"
     with pytest.raises(ParameterError, match="pursuer.flow must be one of dipole, source_dipole"):
         Params().with_overrides(["pursuer.flow=squirmer"])
     from hydrotheory.sim.envs.swimmers import Swimmers
@@ -134,3 +141,51 @@ def test_the_paper_flow_leaves_the_digest_unchanged():
     assert "flow" not in p.to_dict()["pursuer"]
     assert p.with_overrides(["evader.flow=source_dipole"]).digest() != p.digest()
     assert p.with_overrides(["evader.flow=dipole"]).digest() == p.digest()
+
+
+def test_the_source_dipoles_wall_kernel_is_what_the_derivation_writes():
+    assert Path(generated.__file__).read_text() == wall.source_kernel_source()
+
+
+def test_the_source_dipoles_wall_kernel_matches_the_lambdified_derivation():
+    exprs, args = wall.source_kernel_expressions()
+    f = sp.lambdify(args, exprs, "math")
+    rng = np.random.default_rng(1)
+    worst = 0.0
+    for _ in range(500):
+        x0, h = rng.uniform(-2, 2), rng.uniform(0.05, 2)
+        x, y, th, Dv = rng.uniform(-3, 3), rng.uniform(0.0, 3), rng.uniform(-np.pi, np.pi), rng.uniform(-0.1, 0.1)
+        ref = np.array(f(x, y, x0, h, math.cos(th), math.sin(th), Dv))
+        got = np.array(generated.wall_source_image_flow(x, y, x0, h, math.cos(th), math.sin(th), Dv))
+        worst = max(worst, np.abs(got - ref).max() / max(np.abs(ref).max(), 1e-300))
+    assert worst < 1e-11, worst
+
+
+def test_the_source_dipole_with_its_images_has_no_slip_and_solves_stokes():
+    mpmath.mp.dps = 30
+    res = wall.checks(samples=15, source=True)
+    assert res["no slip on y = 0"] < 1e-12 and res["incompressible"] < 1e-12
+    assert res["harmonic vorticity"] < 1e-10 and res["images fade as 1/h^2"] < 1e-3
+    free = wall.source_dipole_with_images() - wall.source_image_part()
+    want = source_dipole(wall.D)(wall.THETA0).subs({X: X - wall.X0, Y: Y - wall.H}, simultaneous=True)
+    assert sp.simplify(free - want) == sp.zeros(2, 1)
+
+
+def test_a_lone_source_dipole_moves_and_turns_as_its_images_predict():
+    """A motionless source dipole at height h is carried by its images at u(x0, h) and turned at
+    omega/2 there; the simulator, the other swimmer far away and silent, agrees."""
+    u = wall.source_image_part()
+    at = {X: wall.X0, Y: wall.H}
+    for D_val in (0.03, -0.02):
+        h0, th0 = 0.5, 0.7
+        vals = {wall.X0: 0.0, wall.H: h0, wall.THETA0: th0, wall.D: D_val}
+        uy = float(u[1].subs(at).subs(vals))
+        rot = float((vorticity(u) / 2).subs(at).subs(vals))
+        assert abs(uy) > 1e-3 and abs(rot) > 1e-4                # the images do act on it
+        p = Params().with_overrides(["game.wall=plane", "pursuer.v=0", f"pursuer.D={D_val}", "evader.D=0",
+                                     "evader.v=0", "game.Tmax_over_T0=0.1", "pursuer.flow=source_dipole"])
+        tr = play_episode(p, straight_policy(), straight_policy(), init=[0, h0, th0, 50, 50, 0],
+                          trajectory=True).trajectory
+        dt = tr[1, 0]
+        assert (tr[1, 2] - tr[0, 2]) / dt == pytest.approx(uy, rel=0.02)
+        assert (tr[1, 3] - tr[0, 3]) / dt == pytest.approx(rot, rel=0.02)

@@ -59,8 +59,8 @@ WALLS = ("none", "plane")
 #: Flow models a swimmer can stir with (``pursuer.flow``, ``evader.flow``): the paper's force
 #: dipole and the source dipole of a squirmer (:mod:`hydrotheory.physics.flows` gives each its kind).
 FLOW_MODEL_NAMES = ("dipole", "source_dipole")
-#: Flow models with images for a wall and the arena (the others are refused there).
-FLOWS_WITH_IMAGES = ("dipole",)
+#: The flow models whose images each boundary has (the others are refused there).
+FLOWS_WITH_IMAGES = {"plane": ("dipole", "source_dipole"), "arena": ("dipole",)}
 
 
 def _check(name: str, value, lo=None, hi=None, lo_open=False, hi_open=False, integer=False):
@@ -328,9 +328,9 @@ class Params:
         boundary = "arena" if self.arena.radius != 0 else self.game.wall
         for name in ("pursuer", "evader"):
             flow = getattr(self, name).flow
-            if boundary != "none" and flow not in FLOWS_WITH_IMAGES:
+            if boundary != "none" and flow not in FLOWS_WITH_IMAGES[boundary]:
                 raise ParameterError(f"{name}.flow = {flow} has no images for the {boundary}; allowed there: "
-                                     f"{', '.join(FLOWS_WITH_IMAGES)}")
+                                     f"{', '.join(FLOWS_WITH_IMAGES[boundary])}")
 
     def _validate_team_start(self) -> None:
         """The random start's pursuers (a circle of radius R0/2, :func:`hydrotheory.sim.game.team_start`)

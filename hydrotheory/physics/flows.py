@@ -17,8 +17,10 @@ Models today (the names of :data:`hydrotheory.core.params.FLOW_MODEL_NAMES`, in 
     the plane wall and the arena.
 ``SOURCE_DIPOLE`` (1)
     the source dipole of a squirmer's far field, irrotational, decaying as 1/r^2; kernels in
-    :mod:`hydrotheory.physics.source_dipole`; no images yet (a wall or an arena with it is refused
-    by :class:`~hydrotheory.core.params.Params`).
+    :mod:`hydrotheory.physics.source_dipole`; images for the plane wall
+    (:mod:`hydrotheory.physics.wall_source_images`, generated from
+    :func:`hydrotheory.symbolic.wall.source_dipole_with_images`), none yet for the arena (refused
+    there by :class:`~hydrotheory.core.params.Params`).
 
 Each model also gives :func:`flow_scale`: the strength of a force dipole whose speed bound
 |D|/r is at least the model's own at every r >= Rc/2, which the adaptive substeps
@@ -26,7 +28,7 @@ Each model also gives :func:`flow_scale`: the strength of a force dipole whose s
 
 Adding a model: a kernel module, its name in ``FLOW_MODEL_NAMES``, a branch in :func:`flow`,
 :func:`flow_gradient`, :func:`flow_gradient_n` and :func:`flow_scale`, its images or their
-refusal (``FLOWS_WITH_IMAGES``), and an entry in ``tests/test_flow_models.py``, which holds every
+refusal (``FLOWS_WITH_IMAGES`` of :mod:`hydrotheory.core.params`), and an entry in ``tests/test_flow_models.py``, which holds every
 registered model to its sympy field; the game loop never changes.  The *boundary hooks* :func:`image_flow` and :func:`image_gradient` add the
 field of the images that a wall makes of a source -- including a swimmer's own images, which
 move and turn it; ``FREE`` (the paper's unbounded plane) has none, and the step kernel does
@@ -44,6 +46,7 @@ from hydrotheory.physics.dipole import dipole_flow_n, dipole_gradient, dipole_gr
 from hydrotheory.physics.arena_images import arena_image_flow
 from hydrotheory.physics.source_dipole import source_dipole_flow_n, source_dipole_gradient, source_dipole_gradient_n
 from hydrotheory.physics.wall_images import wall_image_flow
+from hydrotheory.physics.wall_source_images import wall_source_image_flow
 
 __all__ = ["DIPOLE", "SOURCE_DIPOLE", "FLOW_MODELS", "FREE", "BOUNDARIES", "flow", "flow_gradient", "flow_gradient_n",
            "flow_scale", "image_flow", "image_gradient", "PLANE", "ARENA", "boundary_code"]
@@ -100,10 +103,18 @@ def flow_gradient_n(kind, dx, dy, nx, ny, strength):
 
 
 @leaf_jit
+def _wall_images(x, y, xs, ys, nx, ny, kind, strength):
+    """(u, g) of the plane wall's images of a source of model ``kind``."""
+    if kind == SOURCE_DIPOLE:
+        return wall_source_image_flow(x, y, xs, ys, nx, ny, strength)
+    return wall_image_flow(x, y, xs, ys, nx, ny, strength)
+
+
+@leaf_jit
 def image_flow(boundary, x, y, xs, ys, nx, ny, kind, strength):
     """Flow (u_x, u_y, omega) at (x, y) of the images of a source at (xs, ys); none in free space."""
     if boundary == PLANE:
-        ux, uy, gxx, gxy, gyx, gyy = wall_image_flow(x, y, xs, ys, nx, ny, strength)
+        ux, uy, gxx, gxy, gyx, gyy = _wall_images(x, y, xs, ys, nx, ny, kind, strength)
         return ux, uy, gyx - gxy
     if boundary < 0.0:
         ux, uy, gxx, gxy, gyx, gyy = arena_image_flow(x, y, xs, ys, nx, ny, strength, -boundary)
@@ -115,7 +126,7 @@ def image_flow(boundary, x, y, xs, ys, nx, ny, kind, strength):
 def image_gradient(boundary, x, y, xs, ys, nx, ny, kind, strength):
     """Velocity gradient (g_xx, g_xy, g_yx, g_yy) at (x, y) of the images of a source at (xs, ys)."""
     if boundary == PLANE:
-        _, _, gxx, gxy, gyx, gyy = wall_image_flow(x, y, xs, ys, nx, ny, strength)
+        _, _, gxx, gxy, gyx, gyy = _wall_images(x, y, xs, ys, nx, ny, kind, strength)
         return gxx, gxy, gyx, gyy
     if boundary < 0.0:
         _, _, gxx, gxy, gyx, gyy = arena_image_flow(x, y, xs, ys, nx, ny, strength, -boundary)

@@ -19,7 +19,11 @@ gives a linear system for the unknown strengths of the candidate singularities a
 
 The force dipole of Appendix A is the derivative of this field along the swimmer's axis with
 respect to the source position (Eq. A4 with the images): :func:`dipole_with_images`, normalised
-so that its free-space part is Eq. (A5).  Checks (:func:`checks`, listed by ``hydrotheory
+so that its free-space part is Eq. (A5).  The source dipole of a squirmer
+(:func:`hydrotheory.symbolic.swimmers.source_dipole`) is the Laplacian, with respect to the
+source position, of the Stokeslet along the swimmer's axis (times -D/2); the Laplacian in x_0
+keeps the velocity zero on the wall for every x_0 and Stokes' equations in x, so the same
+operator on the wall Stokeslet gives its image system: :func:`source_dipole_with_images`.  Checks (:func:`checks`, listed by ``hydrotheory
 verify``): the velocity vanishes on the wall, the flow is incompressible and its vorticity
 harmonic in the fluid (so Stokes' equations hold with a pressure), and far from the wall the
 images fade.
@@ -31,9 +35,11 @@ import sympy as sp
 from hydrotheory.symbolic import emitter
 from hydrotheory.symbolic.dipole import D, dipole_velocity, heading
 from hydrotheory.symbolic.flow import X, Y, divergence, laplacian, vorticity
+from hydrotheory.symbolic.swimmers import source_dipole
 
 __all__ = ["H", "X0", "THETA0", "stokeslet", "image_basis", "solve_image_coefficients", "wall_stokeslet",
-           "dipole_with_images", "image_part", "checks"]
+           "dipole_with_images", "image_part", "source_dipole_with_images", "source_image_part",
+           "source_kernel_expressions", "source_kernel_source", "checks"]
 
 H = sp.Symbol("h", positive=True)
 X0 = sp.Symbol("x_0", real=True)
@@ -155,31 +161,86 @@ derivation generates and compares the kernel with the lambdified expressions.
         exprs=exprs))
 
 
-def checks(samples=200, seed=3):
+def _laplacian_normalisation():
+    """kappa with kappa Lap_x0 G(x - x0) n = the source dipole of strength D at x0."""
+    n = heading(THETA0)
+    free = stokeslet(X - X0, Y - H) * n
+    lap = free.diff(X0, 2) + free.diff(H, 2)
+    target = source_dipole(D)(THETA0).subs({X: X - X0, Y: Y - H}, simultaneous=True)
+    point = {X: sp.Rational(7, 5), Y: sp.Rational(2, 3), X0: sp.Rational(1, 4), H: sp.Rational(1, 2),
+             THETA0: sp.Rational(1, 3)}
+    return sp.nsimplify(sp.simplify(target[0].subs(point) / lap[0].subs(point)) / D) * D
+
+
+def source_dipole_with_images(x0=X0, h=H, theta=THETA0, strength=D, images_only=False):
+    """Velocity of the source dipole at (x0, h) with heading theta above the wall (free part: the
+    field of :func:`hydrotheory.symbolic.swimmers.source_dipole`)."""
+    n = heading(THETA0)
+    u = wall_stokeslet(n[0], n[1], X0, H, images_only)
+    lap = u.diff(X0, 2) + u.diff(H, 2)
+    kappa = _laplacian_normalisation().subs(D, strength)
+    return (kappa * lap).subs({X0: x0, H: h, THETA0: theta}, simultaneous=True)
+
+
+def source_image_part(x0=X0, h=H, theta=THETA0, strength=D):
+    """The source dipole's wall-induced flow, from the image singularities alone."""
+    return source_dipole_with_images(x0, h, theta, strength, images_only=True)
+
+
+def source_kernel_expressions():
+    """:func:`kernel_expressions` for the source dipole's images (:func:`source_image_part`)."""
+    nx, ny = sp.symbols("nx ny", real=True)
+    u = sp.expand_trig(source_image_part()).subs({sp.cos(THETA0): nx, sp.sin(THETA0): ny})
+    exprs = [u[0], u[1], u[0].diff(X), u[0].diff(Y), u[1].diff(X), u[1].diff(Y)]
+    return exprs, (X, Y, X0, H, nx, ny, D)
+
+
+def source_kernel_source() -> str:
+    """Source of :mod:`hydrotheory.physics.wall_source_images`, generated from
+    :func:`source_kernel_expressions` by the one emitter."""
+    exprs, args = source_kernel_expressions()
+    return emitter.kernel_source(emitter.KernelSpec(
+        doc="""Flow of the images of a source dipole above the no-slip wall y = 0: generated, do not edit.
+
+Written by :func:`hydrotheory.symbolic.wall.source_kernel_source` from the sympy derivation of
+:mod:`hydrotheory.symbolic.wall`; ``tests/test_flow_models.py`` checks that this file is what the
+derivation generates and compares the kernel with the lambdified expressions.
+""",
+        imports="from math import log, sqrt  # noqa: F401  (used by the generated code, if at all)",
+        name="wall_source_image_flow", signature=", ".join(str(a) for a in args),
+        summary="(u_x, u_y, g_xx, g_xy, g_yx, g_yy) at (x, y) of the images of the source dipole (x0, h, nx, ny, D).",
+        exprs=exprs))
+
+
+def checks(samples=200, seed=3, source=False):
     """Numerical checks at random points: no slip on the wall, div u = 0 and a harmonic vorticity
-    in the fluid, the image flow fading away from the wall as 1/h.  Returns {name: worst
-    residual relative to the free-space dipole's size D/r}."""
+    in the fluid, the image flow fading away from the wall as 1/h (the force dipole's images;
+    the source dipole's, with ``source``, fade as 1/h^2).  Returns {name: worst residual relative
+    to the free-space field's size, D/r for the force dipole and D/r^2 for the source dipole}."""
     import random
 
     rnd = random.Random(seed)
-    u = dipole_with_images()
+    u = source_dipole_with_images() if source else dipole_with_images()
     args = (X, Y, X0, H, THETA0, D)
     f_u = sp.lambdify(args, list(u), "mpmath")
     f_div = sp.lambdify(args, divergence(u), "mpmath")
     f_lap = sp.lambdify(args, laplacian(vorticity(u)), "mpmath")
-    f_img = sp.lambdify(args, list(image_part()), "mpmath")
-    worst = dict.fromkeys(("no slip on y = 0", "incompressible", "harmonic vorticity", "images fade as 1/h"), 0.0)
+    f_img = sp.lambdify(args, list(source_image_part() if source else image_part()), "mpmath")
+    power, fade = (2, 4.0) if source else (1, 2.0)
+    fades = "images fade as 1/h^2" if source else "images fade as 1/h"
+    worst = dict.fromkeys(("no slip on y = 0", "incompressible", "harmonic vorticity", fades), 0.0)
     for _ in range(samples):
         x0, h, th = rnd.uniform(-1, 1), rnd.uniform(0.2, 1.5), rnd.uniform(-3, 3)
         xw = rnd.uniform(-3, 3)
-        scale = 1 / abs(complex(xw - x0, h))
+        scale = 1 / abs(complex(xw - x0, h)) ** power
         worst["no slip on y = 0"] = max(worst["no slip on y = 0"], *(abs(c) / scale for c in f_u(xw, 0, x0, h, th, 1)))
         xi, yi = rnd.uniform(-3, 3), rnd.uniform(0.05, 3)
         r = abs(complex(xi - x0, yi - h))
         if r < 0.05:
             continue
-        worst["incompressible"] = max(worst["incompressible"], abs(f_div(xi, yi, x0, h, th, 1)) * r**2)
-        worst["harmonic vorticity"] = max(worst["harmonic vorticity"], abs(f_lap(xi, yi, x0, h, th, 1)) * r**4)
+        worst["incompressible"] = max(worst["incompressible"], abs(f_div(xi, yi, x0, h, th, 1)) * r**(1 + power))
+        worst["harmonic vorticity"] = max(worst["harmonic vorticity"],
+                                          abs(f_lap(xi, yi, x0, h, th, 1)) * r**(3 + power))
         near, far = (max(abs(c) for c in f_img(x0 + 0.3, hh + 0.2, x0, hh, th, 1)) for hh in (1e4, 2e4))
-        worst["images fade as 1/h"] = max(worst["images fade as 1/h"], abs(float(near / far) - 2.0))
+        worst[fades] = max(worst[fades], abs(float(near / far) - fade))
     return {k: float(v) for k, v in worst.items()}
