@@ -43,7 +43,6 @@ from __future__ import annotations
 
 import fcntl
 
-import hashlib
 import io
 import json
 import platform
