@@ -82,7 +82,7 @@ fig2a = fig2a_coevolution(episodes, episodes_per_phase=EPISODES_PER_PHASE,
 # Fig. 2(b)-(m): one stored episode per strategy, chosen by recognition (empty panels: none found).
 
 # %%
-from hydrotheory.analysis.designed_games import GALLERY
+from hydrotheory.analysis.designed_games import GALLERY_LAYOUT
 from hydrotheory.figures.fig2_gallery import fig2_gallery
 from hydrotheory.reproduce.runs import gallery_from_runs
 
@@ -90,7 +90,7 @@ picks, n = gallery_from_runs(runs, params)
 print(f"{n} stored trajectories labelled")
 for letter, pick in sorted(picks.items()):
     print(letter, "-" if pick is None else pick[0].caption())
-fig2 = fig2_gallery(picks, GALLERY, unit=params.game.R0)
+fig2 = fig2_gallery(picks, GALLERY_LAYOUT, unit=params.game.R0)
 
 # %% [markdown]
 # Fig. 3: $\Phi_e + \Phi_p$ of an episode switching from tailgating ($\pi$) to mirroring (0).
@@ -98,7 +98,7 @@ fig2 = fig2_gallery(picks, GALLERY, unit=params.game.R0)
 # %%
 from hydrotheory.analysis.switching import tail_to_mirror_switch
 from hydrotheory.figures.fig3_switching import fig3_switching
-from hydrotheory.reproduce.runs import switching_episode
+from hydrotheory.analysis.switching import switching_episode
 
 traj, label, info = switching_episode(runs, params, search=SWITCH_SEARCH, seed=SEED, progress=True)
 print(info)

@@ -6,7 +6,7 @@ import pytest
 
 from hydrotheory.agents.controllers import LAW_CONSTRAINT
 from hydrotheory.agents.policies import controller_policy, softmax_probs, straight_policy
-from hydrotheory.analysis.designed_games import (COUNTER_GAMMA, DESIGNED, DESIGNED_PAIRS, GALLERY, TURN_RADIUS, designed_games,
+from hydrotheory.analysis.designed_games import (COUNTER_GAMMA, DESIGNED, DESIGNED_PAIRS, GALLERY_LAYOUT, TURN_RADIUS, designed_games,
                                                  turn_when_close)
 from hydrotheory.analysis.gallery_picker import (CLOSE_FACTOR, PANELS, EpisodeSummary, describe_episode, fill_gallery,
                                                  pick_gallery)
@@ -86,7 +86,7 @@ def test_gallery_without_learned_games_is_designed_and_the_figure_says_so(params
     assert n == 0
     filled = {k for k, v in picks.items() if v is not None}
     assert set("dehijlm") <= filled and "turning when close" in picks["i"][0].source
-    fig = fig2_gallery(picks, GALLERY)
+    fig = fig2_gallery(picks, GALLERY_LAYOUT)
     gids = [t.get_gid() for ax in fig.axes for t in ax.texts]
     assert gids.count("caption designed") == len(filled) and "caption" not in gids
     assert gallery_from_runs([], params, designed=0)[0] == {r.letter: None for r in PANELS}
@@ -95,7 +95,7 @@ def test_gallery_without_learned_games_is_designed_and_the_figure_says_so(params
 def test_every_caption_ends_inside_its_panel(params):
     """The long captions of the designed countermove (panels e, f) are wrapped to the panel's width."""
     picks, _ = gallery_from_runs([], params, seed=PLAN_SEED)
-    fig = fig2_gallery(picks, GALLERY)
+    fig = fig2_gallery(picks, GALLERY_LAYOUT)
     renderer = fig.canvas.get_renderer()
     captions = [(ax, t) for ax in fig.axes for t in ax.texts if (t.get_gid() or "").startswith("caption")]
     assert any("tailgate" in t.get_text() for _, t in captions)

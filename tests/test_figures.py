@@ -13,7 +13,7 @@ from matplotlib.collections import LineCollection, QuadMesh
 from matplotlib.patches import Arc, Circle
 
 from hydrotheory.figures import style
-from hydrotheory.analysis.designed_games import GALLERY
+from hydrotheory.analysis.designed_games import GALLERY_LAYOUT
 from hydrotheory.analysis.model_games import arena_flow, model_flow, sketch_game
 from hydrotheory.analysis.switching import tail_to_mirror_switch
 from hydrotheory.figures.fig1_model import fig1_model
@@ -177,7 +177,7 @@ def test_arena_flow_panel_has_a_vorticity_colour_bar():
 def test_gallery_panels(game):
     k, res = game
     s = EpisodeSummary(1, 2, 42, True, 0.1, {"mirroring": 1.0})
-    fig = fig2_gallery({"b": (s, res.trajectory), "k": (s, res.trajectory)}, GALLERY)
+    fig = fig2_gallery({"b": (s, res.trajectory), "k": (s, res.trajectory)}, GALLERY_LAYOUT)
     for letter in "bcdefghijklm":
         ax = panel(fig, letter)
         texts = {t.get_gid(): t.get_text() for t in ax.texts}
@@ -201,7 +201,7 @@ def test_gallery_panels_keep_their_shape_titles_and_unit_bar_inside(game):
     small[:, [1, 2, 4, 5]] = 0.05 * small[:, [1, 2, 4, 5]]          # a track far shorter than the bar
     long = EpisodeSummary(1, 2, 42, True, 0.1, {"mirroring": 1.0}, source="evader's best response to "
                           "pure-pursuit:400, game 7")
-    fig = fig2_gallery({"b": (s, small), "i": (long, res.trajectory)}, GALLERY)
+    fig = fig2_gallery({"b": (s, small), "i": (long, res.trajectory)}, GALLERY_LAYOUT)
     fig.canvas.draw()
     renderer = fig.canvas.get_renderer()
     visible = [ax for ax in fig.axes if ax.get_visible()]
@@ -242,7 +242,7 @@ def test_gallery_scale_bar_is_sized_to_its_view(game):
     s = EpisodeSummary(1, 2, 42, True, 0.1, {"mirroring": 1.0})
     big = res.trajectory.copy()
     big[:, [1, 2, 4, 5]] = 20.0 * big[:, [1, 2, 4, 5]]          # a track 20 times longer: the bar follows
-    fig = fig2_gallery({"b": (s, res.trajectory), "c": (s, big)}, GALLERY)
+    fig = fig2_gallery({"b": (s, res.trajectory), "c": (s, big)}, GALLERY_LAYOUT)
     fig.canvas.draw()
     widths = {}
     for letter in "bc":
@@ -261,7 +261,7 @@ def test_twirling_panel_zooms_on_the_trap(game):
     traj = res.trajectory
     a, b = len(traj) // 3, len(traj) // 3 + 10
     s = EpisodeSummary(0, 2, 4, False, 1.0, {"twirling": 0.5}, spans={"twirling": (a, b)})
-    fig = fig2_gallery({"l": (s, traj), "b": (s, traj)}, GALLERY)
+    fig = fig2_gallery({"l": (s, traj), "b": (s, traj)}, GALLERY_LAYOUT)
     fig.canvas.draw()
     zoomed, whole = panel(fig, "l"), panel(fig, "b")
     rows = traj[max(0, a - 5):b + 6]
@@ -283,7 +283,7 @@ def test_twirling_zoom_stays_within_the_game(game):
     last = len(traj) - 1
     to_end = EpisodeSummary(0, 2, 4, False, 1.0, {"twirling": 0.5}, spans={"twirling": (last - 20, last)})
     whole = EpisodeSummary(0, 2, 4, False, 1.0, {"twirling": 0.5}, spans={"twirling": (0, last)})
-    fig = fig2_gallery({"l": (to_end, traj), "m": (whole, traj)}, GALLERY)
+    fig = fig2_gallery({"l": (to_end, traj), "m": (whole, traj)}, GALLERY_LAYOUT)
     fig.canvas.draw()
     caption = lambda letter: next(t for t in panel(fig, letter).texts  # noqa: E731
                                   if (t.get_gid() or "").startswith("caption")).get_text().replace("\n", " ")
@@ -296,7 +296,7 @@ def test_gallery_captions_stay_inside_their_panels(game):
     k, res = game
     long = EpisodeSummary(0, 2, 4, False, 1.0, {"linear_escape": 1.0},
                           source="evader's best response to pure-pursuit:400 against the phase-3 pursuer, game 12")
-    fig = fig2_gallery({letter: (long, res.trajectory) for letter in "bcdefghijklm"}, GALLERY)
+    fig = fig2_gallery({letter: (long, res.trajectory) for letter in "bcdefghijklm"}, GALLERY_LAYOUT)
     fig.canvas.draw()
     renderer = fig.canvas.get_renderer()
     for ax in fig.axes:

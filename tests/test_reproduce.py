@@ -285,7 +285,7 @@ def test_switching_episode_prefers_a_captured_stored_switch_and_skips_non_switch
     import numpy as np
 
     from hydrotheory.core.params import Params
-    from hydrotheory.reproduce.runs import switching_episode
+    from hydrotheory.analysis.switching import switching_episode
     from hydrotheory.learning.runs import RunData, Trajectory
 
     params = Params()

@@ -50,14 +50,14 @@ from hydrotheory.sim.game import play_episode
 from hydrotheory.physics.sensing import feature_width
 from hydrotheory.sim.kinematic import controller
 
-__all__ = ["DESIGNED", "GALLERY", "DesignedPair", "DESIGNED_PAIRS", "designed_games", "COUNTER_GAMMA", "COUNTER_STALL_T0",
+__all__ = ["DESIGNED", "GALLERY_LAYOUT", "DesignedPair", "DESIGNED_PAIRS", "designed_games", "COUNTER_GAMMA", "COUNTER_STALL_T0",
            "TURN_RADIUS", "TURN_LOGIT", "turn_when_close"]
 
 #: How the caption of a designed game begins.
 DESIGNED = "designed:"
 #: What the drawing of Fig. 2(b)-(m) knows of the picks (:func:`hydrotheory.figures.fig2_gallery.fig2_gallery`):
 #: the panel rules, the trap a panel zooms on, and how a designed game's caption begins.
-GALLERY = {"panels": PANELS, "zoom_label": TWIRL, "designed_prefix": DESIGNED}
+GALLERY_LAYOUT = {"panels": PANELS, "zoom_label": TWIRL, "designed_prefix": DESIGNED}
 #: The countermove to the defense: tailgate for COUNTER_STALL_T0, then hold Sigma at COUNTER_GAMMA.
 COUNTER_GAMMA = 2.0
 COUNTER_STALL_T0 = 4.0

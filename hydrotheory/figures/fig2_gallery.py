@@ -169,7 +169,7 @@ def fig2_gallery(picks, layout, unit=None):
     """Fig. 2(b)-(m) from ``picks``: panel letter -> ``(EpisodeSummary, trajectory)`` or ``None``.
 
     ``layout``: ``{"panels": the panel rules, "zoom_label": the trap a panel zooms on, "designed_prefix":
-    how a designed game's caption begins}``, as :data:`hydrotheory.analysis.designed_games.GALLERY`.
+    how a designed game's caption begins}``, as :data:`hydrotheory.analysis.designed_games.GALLERY_LAYOUT`.
 
     ``unit`` is the length of the scale bar (R0 in the paper's units); by default each panel's bar is
     sized to its view (:func:`hydrotheory.figures.tracks.bar_length`), its length written beside it.

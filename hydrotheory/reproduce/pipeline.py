@@ -319,17 +319,18 @@ class _Drawing:
 
     def __init__(self, ctx: Context, renderers, reads: dict, bar):
         self.ctx, self.todo, self.reads, self.bar = ctx, list(renderers), reads, bar
-        self.rest_s = 0.0
+        self.rest_s, self._last_step = 0.0, None
 
     def ready(self, finished: set) -> None:
         """Draw every renderer whose data steps are all in ``finished``."""
+        self._last_step = time.perf_counter()
         for name, render in list(self.todo):
             if name in self.reads and set(self.reads[name]) <= finished:
                 self._draw(name, render)
 
     def rest(self) -> None:
-        """Draw what is left, in order (the README last), timing it."""
-        t0 = time.perf_counter()
+        """Draw what is left, in order (the README last); ``rest_s``: the drawing since the last step ended."""
+        t0 = time.perf_counter() if self._last_step is None else self._last_step
         for name, render in list(self.todo):
             self._draw(name, render)
         self.rest_s = time.perf_counter() - t0

@@ -26,7 +26,7 @@ import json
 import numpy as np
 from hydrotheory.figures.fig3_switching import fig3_switching
 from hydrotheory.analysis.switching import tail_to_mirror_switch
-from hydrotheory.analysis.designed_games import GALLERY
+from hydrotheory.analysis.designed_games import GALLERY_LAYOUT
 from hydrotheory.figures.reduced_model import fig_first_passage, fig_reduced_model
 from hydrotheory.reproduce.steps import unflatten
 import pandas as pd
@@ -153,7 +153,7 @@ def render_gallery(ctx):
     if empty:
         ctx.log(f"[fig2_strategies] {note}")
     sources_used = ["training"] + (["tournament"] if "tournament" in ctx.work else [])
-    _save(ctx, fig2_gallery(picks, GALLERY), "fig2_strategies", sources_used,
+    _save(ctx, fig2_gallery(picks, GALLERY_LAYOUT), "fig2_strategies", sources_used,
           {"seed": ctx.plan.seed}, t0, note, size=_training_size(ctx))
 
 

@@ -11,8 +11,8 @@
   panel, replayed), then from the recorded games of the tournament's targeted best responses
   against their frozen targets, panels still empty from designed controllers (each game not of a
   training run named on its panel);
-* :func:`find_switching`: a tailgating -> mirroring episode for Fig. 3, from the
-  stored trajectories or else from fresh games of a phase-1 pursuer.
+* :func:`find_switching`: the tailgating -> mirroring episode of Fig. 3
+  (:func:`hydrotheory.analysis.switching.switching_episode`), written into the cache.
 """
 from __future__ import annotations
 
@@ -36,14 +36,11 @@ from hydrotheory.figures.fig2_coevolution import fig2a_coevolution
 from hydrotheory.analysis.designed_games import designed_games
 from hydrotheory.analysis.gallery_picker import describe_episode, fill_gallery, logged_candidates, pick_in_order
 from hydrotheory.learning.population import stored_response_games
-from hydrotheory.analysis.strategies import MIRRORING, TAILGATING, find_switch, label_segments
-from hydrotheory.analysis.switching import tail_to_mirror_switch
-from tqdm.auto import tqdm
-from hydrotheory.sim.game import play_episode
+from hydrotheory.analysis.switching import switching_episode
 from hydrotheory.core.stats import mean_sem
 
 __all__ = ["train", "check_runs", "load", "learned_phase1", "scan_table", "fig4", "fig2a",
-           "gallery_from_runs", "gallery_picks", "response_summaries", "switching_episode", "find_switching", "LAST",
+           "gallery_from_runs", "gallery_picks", "response_summaries", "find_switching", "LAST",
            "BEST_RESPONSES"]
 
 #: Episodes at the end of a phase averaged for its performance (Fig. 2a plateaus, Fig. 4 red line).
@@ -221,84 +218,6 @@ def gallery_picks(ctx):
 
 
 # -- Fig. 3: an episode switching tailgating -> mirroring ---------------------------------------
-def _switch_score(traj, params, sw, captured):
-    """Rank switching episodes like Fig. 3's: captured, one clean switch away from the ends.
-
-    Key, best largest: captured; switch in the middle 80 % of the game; fewest
-    switches; share of the game labelled mirroring or tailgating; switch nearest
-    the middle.
-    """
-
-    n = max(len(traj), 1)
-    frac = sw.index / max(n - 1, 1)
-    held = sum(s.end - s.start for s in label_segments(traj, params) if s.label in (MIRRORING, TAILGATING))
-    return (bool(captured), 0.1 <= frac <= 0.9, -len(find_switch(traj, params)), round(held / n, 2),
-            -abs(frac - 0.5))
-
-
-def _clean(score) -> bool:
-    return score[0] and score[1] and score[2] == -1
-
-
-def _stored_switch(runs, params):
-
-    best = None
-    for r in runs:
-        for t in r.trajectories:
-            sw = tail_to_mirror_switch(t.data, params)
-            if sw is None:
-                continue
-            score = _switch_score(t.data, params, sw, t.captured)
-            if best is None or score > best[0]:
-                best = (score, t.data, f"run{t.run} phase {t.phase} episode {t.episode}, stored")
-    return best
-
-
-def _fresh_switch(run, params, search, seed, progress):
-    """Fresh games of ``run``'s phase-1 pursuer against the (still uniform) phase-1 evader."""
-
-
-    pursuer, evader = run.policies.get((1, "pursuer")), run.policies.get((1, "evader"))
-    if pursuer is None or evader is None:
-        return None
-    best = None
-    for k in tqdm(range(search), desc="fig3: searching a switch", unit="game", disable=not progress, leave=False):
-        res = play_episode(params, pursuer, evader, seed=seed, episode=k, trajectory=True)
-        sw = tail_to_mirror_switch(res.trajectory, params)
-        if sw is None:
-            continue
-        score = _switch_score(res.trajectory, params, sw, res.captured)
-        if best is None or score > best[0]:
-            best = (score, res.trajectory,
-                    f"run{run.run} phase-1 pursuer vs phase-1 evader, seed {seed}, game {k}")
-        if _clean(score):
-            break
-    return best
-
-
-def switching_episode(runs, params, search=400, seed=0, progress=False):
-    """A tailgating -> mirroring episode for Fig. 3: ``(trajectory, label, info)``, trajectory None if none.
-
-    The stored trajectories are searched first (ranked by :func:`_switch_score`);
-    unless one is a captured game with a single switch away from its ends,
-    ``search`` fresh games of the first run's phase-1 pursuer are played
-    (``seed``, episodes 0, 1, ...), stopping at the first such game.
-    """
-
-    best = _stored_switch(runs, params)
-    if best is None or not _clean(best[0]):
-        fresh = _fresh_switch(runs[0], params, search, seed, progress)
-        if fresh is not None and (best is None or fresh[0] > best[0]):
-            best = fresh
-    if best is None:
-        return None, "", {"found": False, "reason": f"no tailgating -> mirroring switch in the stored "
-                                                    f"trajectories nor in {search} fresh phase-1 games"}
-    _, traj, label = best
-    sw = tail_to_mirror_switch(traj, params)
-    return traj, label, {"found": True, "label": label, "switch_t_over_Tmax": float(sw.t / params.Tmax),
-                         "switch_index": int(sw.index), "captured": bool(best[0][0])}
-
-
 def find_switching(ctx, path):
     """Write ``episode.json`` (found, label, switch) and ``trajectory.npz`` into ``path``."""
     traj, _, info = switching_episode(load(ctx), ctx.params, ctx.plan.switch_search, ctx.plan.seed,
