@@ -98,5 +98,5 @@ def pair_rates(y, Om_p, Om_e, p: Params):
     y = np.asarray(y, dtype=float).reshape(2, 3)
     out = np.zeros((3, 2))
     rates(y[:, 0].copy(), y[:, 1].copy(), np.cos(y[:, 2]), np.sin(y[:, 2]), np.ones(2, dtype=np.int64),
-          swimmer_table(p), np.array([Om_p, Om_e]), FREE, out, 0)
+          swimmer_table(p), np.array([Om_p, Om_e]), (float(FREE), 0.0), out, 0)
     return out.T.reshape(6)

@@ -115,13 +115,13 @@ def test_swimmers_never_leave_the_arena_and_start_inside():
     speed = np.hypot(np.diff(tr[:, [1, 4]], axis=0), np.diff(tr[:, [2, 5]], axis=0)) / p.tau
     bound = max(p.pursuer.v, p.evader.v) + 2 * (abs(p.pursuer.D) + abs(p.evader.D)) / p.Rc
     assert speed.max() < bound and np.abs(np.diff(tr[:, [3, 6]], axis=0)).max() < 1.0
-    assert step_constants(p).boundary == -2.0
+    assert step_constants(p).boundary == (2.0, 2.0)
 
 
 def test_without_an_arena_nothing_changes():
     base, zero = Params().with_overrides(ROLES), Params().with_overrides(ROLES + ["arena.radius=0"])
     assert "arena" not in base.to_dict() and base.to_toml() == zero.to_toml() and base.digest() == zero.digest()
-    assert step_constants(base) == step_constants(zero) and step_constants(base).boundary == 0.0
+    assert step_constants(base) == step_constants(zero) and step_constants(base).boundary == (0.0, 0.0)
     games = [play_episode(q, random_policy(), straight_policy(), seed=5, init=[0, 0, 0.3, 0.6, 0.2, 2.0],
                           trajectory=True).trajectory for q in (base, zero)]
     assert games[0].tobytes() == games[1].tobytes()

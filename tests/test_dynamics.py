@@ -155,7 +155,7 @@ def test_pair_substep_equals_the_general_substep_bit_for_bit(x, y, theta, om, h,
     q = (st[0, 0], st[0, 1], st[0, 2], work[C0, 0], work[S0, 0], st[1, 0], st[1, 1], st[1, 2], work[C0, 1], work[S0, 1])
     sw = (table[0, V_COL], table[0, D_COL], int(table[0, FLOW]), table[1, V_COL], table[1, D_COL], int(table[1, FLOW]))
     for _ in range(substeps):
-        rk4_substep(st, alive, table, Om, laws, zeros, np.zeros(2, dtype=np.int64), float(FREE), h, work, False)
+        rk4_substep(st, alive, table, Om, laws, zeros, np.zeros(2, dtype=np.int64), (float(FREE), 0.0), h, work, False)
         q = rk4_pair_substep(q, sw, Om[0], Om[1], h)
     general = np.array([st[0, 0], st[0, 1], st[0, 2], work[C0, 0], work[S0, 0],
                         st[1, 0], st[1, 1], st[1, 2], work[C0, 1], work[S0, 1]])

@@ -331,9 +331,9 @@ def test_the_background_is_the_speed_of_the_superposed_dipole_flow():
         amp = Dk / r * np.cos(2 * phi - 2 * st[i, 2])
         return amp * np.cos(phi), amp * np.sin(phi)
 
-    one = flow_speed(st, np.array([1, 0]), sw.game.table, 0.0, window, n=16)
+    one = flow_speed(st, np.array([1, 0]), sw.game.table, (0.0, 0.0), window, n=16)
     assert np.allclose(one, np.hypot(*dipole_u(0, UNEQUAL.pursuer.D)), rtol=1e-12, atol=0)
-    both = flow_speed(st, np.array([1, 1]), sw.game.table, 0.0, window, n=16)
+    both = flow_speed(st, np.array([1, 1]), sw.game.table, (0.0, 0.0), window, n=16)
     (u0, v0), (u1, v1) = dipole_u(0, UNEQUAL.pursuer.D), dipole_u(1, UNEQUAL.evader.D)
     assert np.allclose(both, np.hypot(u0 + u1, v0 + v1), rtol=1e-12, atol=0)
 

@@ -27,7 +27,7 @@ def test_total_cues_are_the_sum_of_the_derived_cues_of_each_source(rows):
     alive = np.ones(3, dtype=np.int64)
     for i in range(3):
         ref = sum(np.array(codegen.frame_cues(*st[i], *st[j], D[j]), dtype=float) for j in range(3) if j != i)
-        got = np.array(total_cues(st, alive, TABLE, i, 0))
+        got = np.array(total_cues(st, alive, TABLE, i, (0.0, 0.0)))
         assert np.allclose(got, ref, rtol=1e-10, atol=1e-10 * np.abs(ref).max())
 
 
@@ -36,7 +36,7 @@ def test_in_the_pair_each_swimmer_feels_the_other_ones_strength():
     R = 0.7
     st = np.array([[0.0, 0.0, 0.4], [R * math.cos(1.0), R * math.sin(1.0), -2.0]])
     F = np.zeros((2, N_FEATURES))
-    sense_all(F, st, np.ones(2, dtype=np.int64), TABLE[:2], np.ones(2, dtype=np.bool_), 0.1, True, 0)
+    sense_all(F, st, np.ones(2, dtype=np.int64), TABLE[:2], np.ones(2, dtype=np.bool_), 0.1, True, (0.0, 0.0))
     rhat = (F[0, 0], F[1, 0])
     assert math.isclose(rhat[0], abs(D[1]) / R**2, rel_tol=1e-12)
     assert math.isclose(rhat[1], abs(D[0]) / R**2, rel_tol=1e-12)
@@ -45,5 +45,5 @@ def test_in_the_pair_each_swimmer_feels_the_other_ones_strength():
 def test_a_captured_swimmer_no_longer_stirs_the_fluid():
     st = np.array([[0.0, 0.0, 0.4], [0.5, 0.1, -2.0], [-0.3, 0.6, 1.0]])
     alive = np.array([1, 1, 0])
-    pair = total_cues(st[:2], np.ones(2, dtype=np.int64), TABLE[:2], 0, 0)
-    assert np.allclose(total_cues(st, alive, TABLE, 0, 0), pair, rtol=0, atol=0)
+    pair = total_cues(st[:2], np.ones(2, dtype=np.int64), TABLE[:2], 0, (0.0, 0.0))
+    assert np.allclose(total_cues(st, alive, TABLE, 0, (0.0, 0.0)), pair, rtol=0, atol=0)

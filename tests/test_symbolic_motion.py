@@ -35,7 +35,7 @@ def test_compiled_rates_match_the_derivation(n):
         Om = rng.uniform(-5, 5, n)
         out = np.zeros((3, n))
         rates(st[:, 0].copy(), st[:, 1].copy(), np.cos(st[:, 2]), np.sin(st[:, 2]), np.ones(n, dtype=np.int64),
-              table, Om, FREE, out, 0)
+              table, Om, (float(FREE), 0.0), out, 0)
         out = out.T
         args = [a for i in range(n) for a in (st[i, 0], st[i, 1], st[i, 2], table[i, 0], table[i, 2], Om[i],
                                               table[i, 5])]

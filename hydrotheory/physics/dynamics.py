@@ -118,7 +118,7 @@ def rates(x, y, c, s, alive, table, Om, boundary, out, col):
             out[col + 2, i] += B * strain_along(gxx, gxy, gyx, gyy, c[i], s[i])
     # The images stay out of the free-space loop (a called kernel, not inlined: no call inside the
     # paper's pair loop, which would cost more than the dipole formula).
-    if boundary != FREE:
+    if boundary[0] != FREE:
         _add_images(x, y, c, s, alive, table, boundary, out, col)
 
 

@@ -34,11 +34,11 @@ field of the images that a wall makes of a source -- including a swimmer's own i
 move and turn it; ``FREE`` (the paper's unbounded plane) has none, and the step kernel does
 not call the hooks for it.
 
-The boundary reaches the compiled code as one float, the *boundary code*
-(:func:`boundary_code`): ``FREE`` (0), ``PLANE`` (1), or for the no-slip circular arena of
-radius R_a centred at the origin (:mod:`hydrotheory.physics.arena_images`) the negative number
-``-R_a``, so that the arena's radius travels with the code through every kernel that takes a
-boundary (dynamics, sensing, the learner) without another argument.
+The boundary reaches the compiled code as one pair of floats, its kind and its size
+(:func:`boundary_of`): ``(FREE, 0)``, ``(PLANE, 0)`` for the no-slip wall y = 0, or
+``(ARENA, R_a)`` for the no-slip circular arena of radius R_a centred at the origin
+(:mod:`hydrotheory.physics.arena_images`), so that the arena's radius travels with its kind
+through every kernel that takes a boundary (dynamics, sensing, the learner) as one argument.
 """
 from hydrotheory.core.jit import leaf_jit
 from hydrotheory.core.params import FLOW_MODEL_NAMES
@@ -49,7 +49,7 @@ from hydrotheory.physics.wall_images import wall_image_flow
 from hydrotheory.physics.wall_source_images import wall_source_image_flow
 
 __all__ = ["DIPOLE", "SOURCE_DIPOLE", "FLOW_MODELS", "FREE", "BOUNDARIES", "flow", "flow_gradient", "flow_gradient_n",
-           "flow_scale", "image_flow", "image_gradient", "PLANE", "ARENA", "boundary_code"]
+           "flow_scale", "image_flow", "image_gradient", "PLANE", "ARENA", "boundary_of"]
 
 #: Kind of each flow model by name (the ``flow`` of a swimmer's parameters).
 FLOW_MODELS = {name: kind for kind, name in enumerate(FLOW_MODEL_NAMES)}
@@ -60,13 +60,13 @@ FREE, PLANE, ARENA = 0, 1, 2
 BOUNDARIES = {"none": FREE, "plane": PLANE}
 
 
-def boundary_code(kind: int, arena_radius: float = 0.0) -> float:
-    """The float the kernels receive: ``FREE`` or ``PLANE`` as they are, ``-R_a`` for the ``ARENA``."""
+def boundary_of(kind: int, arena_radius: float = 0.0) -> tuple:
+    """The (kind, size) pair the kernels receive: the arena's radius for the ``ARENA``, else 0."""
     if kind == ARENA:
         if not arena_radius > 0.0:
             raise ValueError(f"an arena needs a positive radius, got {arena_radius!r}")
-        return -float(arena_radius)
-    return float(kind)
+        return float(ARENA), float(arena_radius)
+    return float(kind), 0.0
 
 
 def flow_scale(kind: int, strength: float, Rc: float) -> float:
@@ -113,11 +113,11 @@ def _wall_images(x, y, xs, ys, nx, ny, kind, strength):
 @leaf_jit
 def image_flow(boundary, x, y, xs, ys, nx, ny, kind, strength):
     """Flow (u_x, u_y, omega) at (x, y) of the images of a source at (xs, ys); none in free space."""
-    if boundary == PLANE:
+    if boundary[0] == PLANE:
         ux, uy, gxx, gxy, gyx, gyy = _wall_images(x, y, xs, ys, nx, ny, kind, strength)
         return ux, uy, gyx - gxy
-    if boundary < 0.0:
-        ux, uy, gxx, gxy, gyx, gyy = arena_image_flow(x, y, xs, ys, nx, ny, strength, -boundary)
+    if boundary[0] == ARENA:
+        ux, uy, gxx, gxy, gyx, gyy = arena_image_flow(x, y, xs, ys, nx, ny, strength, boundary[1])
         return ux, uy, gyx - gxy
     return 0.0, 0.0, 0.0
 
@@ -125,10 +125,10 @@ def image_flow(boundary, x, y, xs, ys, nx, ny, kind, strength):
 @leaf_jit
 def image_gradient(boundary, x, y, xs, ys, nx, ny, kind, strength):
     """Velocity gradient (g_xx, g_xy, g_yx, g_yy) at (x, y) of the images of a source at (xs, ys)."""
-    if boundary == PLANE:
+    if boundary[0] == PLANE:
         _, _, gxx, gxy, gyx, gyy = _wall_images(x, y, xs, ys, nx, ny, kind, strength)
         return gxx, gxy, gyx, gyy
-    if boundary < 0.0:
-        _, _, gxx, gxy, gyx, gyy = arena_image_flow(x, y, xs, ys, nx, ny, strength, -boundary)
+    if boundary[0] == ARENA:
+        _, _, gxx, gxy, gyx, gyy = arena_image_flow(x, y, xs, ys, nx, ny, strength, boundary[1])
         return gxx, gxy, gyx, gyy
     return 0.0, 0.0, 0.0, 0.0

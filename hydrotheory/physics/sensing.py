@@ -192,7 +192,7 @@ def total_cues(st, alive, table, i, boundary):
             gxy += b
             gyx += c
             gyy += d
-        if boundary != FREE:    # images of every swimmer, the observer's own included
+        if boundary[0] != FREE:    # images of every swimmer, the observer's own included
             a, b, c, d = image_gradient(boundary, st[i, 0], st[i, 1], st[j, 0], st[j, 1], math.cos(st[j, 2]),
                                         math.sin(st[j, 2]), int(table[j, FLOW]), table[j, D])
             gxx += a

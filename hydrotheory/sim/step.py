@@ -44,7 +44,7 @@ Glossary of the names every kernel of the game loop takes (one place for all of 
     the swimmers' parameters, (N, columns) rows v, varpi, D, team, flow model, shape B, flow scale
     (:func:`hydrotheory.physics.dynamics.swimmer_table`; column indices ``V``, ``VARPI``, ``D``, ...).
 ``consts``
-    :data:`StepConstants`: Rc, tau, D_r, the minimum substeps, adaptive refinement, boundary code.
+    :data:`StepConstants`: Rc, tau, D_r, the minimum substeps, adaptive refinement, the boundary.
 ``seats``
     :data:`Seats`: each swimmer's policy as arrays (its kind, schedule, softmax weights,
     controller law); a *seat* is the place in the game that a policy plays.
@@ -84,7 +84,7 @@ from hydrotheory.agents.policies import CONTROLLER, N_ACTIONS, PURE_PURSUIT, cho
 from hydrotheory.core.jit import hot_jit, jit, leaf_jit
 from hydrotheory.physics.dynamics import (C0, COURANT, D, EVADER, FLOW, GAMMA_LAW, OM, S0, SCALE, SHAPE, TEAM, V, VARPI,
                                           rk4_pair_substep, rk4_substep, rotate, substeps_for, turn_rate)
-from hydrotheory.physics.flows import ARENA, BOUNDARIES, FREE, PLANE, boundary_code
+from hydrotheory.physics.flows import ARENA, BOUNDARIES, FREE, PLANE, boundary_of
 from hydrotheory.physics.geometry import bearing_angle, wrap_angle
 from hydrotheory.physics.sensing import N_FEATURES, sense
 
@@ -109,8 +109,8 @@ LABEL_WIDTH = len(LABEL_COLUMNS)
 REFINE = 3
 
 #: Constants of the step kernel (all floats, so that one compiled signature serves every game);
-#: ``boundary`` is the code of :func:`hydrotheory.physics.flows.boundary_code`, which for the
-#: circular arena carries its radius (-R_a).
+#: ``boundary`` is the (kind, size) pair of :func:`hydrotheory.physics.flows.boundary_of`: the
+#: circular arena carries its radius.
 StepConstants = namedtuple("StepConstants", "Rc tau D_r substeps adaptive boundary")
 
 #: Policies of all swimmers as arrays for compiled code: ``kinds`` (N,), ``schedule`` (N, L) with
@@ -123,7 +123,7 @@ Seats = namedtuple("Seats", "kinds schedule n_schedule xi laws Gammas n_Gammas")
 
 def step_constants(params) -> StepConstants:
     g = params.game
-    boundary = boundary_code(ARENA, params.arena.radius) if params.arena.enabled else float(BOUNDARIES[g.wall])
+    boundary = boundary_of(ARENA, params.arena.radius) if params.arena.enabled else boundary_of(BOUNDARIES[g.wall])
     return StepConstants(float(params.Rc), float(params.tau), float(g.D_r), float(g.substeps),
                          1.0 if g.adaptive else 0.0, boundary)
 
@@ -284,7 +284,7 @@ def _image_substeps(st, alive, table, boundary, tau, Rc):
         if alive[i] == 0:
             continue
         v = table[i, V]
-        gap = st[i, 1] if boundary == PLANE else -boundary - math.hypot(st[i, 0], st[i, 1])
+        gap = st[i, 1] if boundary[0] == PLANE else boundary[1] - math.hypot(st[i, 0], st[i, 1])
         s = max(2.0 * gap, Rc)
         s = max(s - 2.0 * tau * (v + d / s), Rc)
         h = COURANT * s / (v + d / s + 1e-300)
@@ -324,14 +324,14 @@ def advance(st, alive, actions, table, consts, seats, k, target, work, rng, traj
         Om[i] = turn_rate(actions[i], table[i, VARPI])
         Gamma[i] = seats.Gammas[i, min(k, seats.n_Gammas[i] - 1)]
         controlled = controlled or seats.laws[i] != NO_LAW
-    pair = n == 2 and not controlled and consts.boundary == FREE and _free_pair(alive, table)
+    pair = n == 2 and not controlled and consts.boundary[0] == FREE and _free_pair(alive, table)
     for i in range(n):
         work[C0, i] = math.cos(st[i, 2])
         work[S0, i] = math.sin(st[i, 2])
     if traj.shape[0] > 0:
         _record_decision(traj, k, st, alive, table, consts.tau, actions, target, work)
     m = _substeps(st, alive, table, consts, work[C0], work[S0])
-    if consts.boundary != FREE and consts.adaptive != 0.0:    # a wall or the arena: mind the images
+    if consts.boundary[0] != FREE and consts.adaptive != 0.0:    # a wall or the arena: mind the images
         m = max(m, _image_substeps(st, alive, table, consts.boundary, consts.tau, consts.Rc))
     if controlled:
         m *= REFINE
@@ -346,10 +346,10 @@ def advance(st, alive, actions, table, consts, seats, k, target, work, rng, traj
         rk4_substep(st, alive, table, Om, seats.laws, Gamma, target, consts.boundary, h, work, controlled)
         if n > 2:                                # a team of two or more: no overlap within it
             _keep_apart(st, alive, table, consts.Rc)
-        if consts.boundary == PLANE:
+        if consts.boundary[0] == PLANE:
             _keep_above_wall(st, 0.5 * consts.Rc)
-        elif consts.boundary < 0.0:              # the arena's code is -R_a (physics.flows.boundary_code)
-            _keep_inside_arena(st, -consts.boundary - 0.5 * consts.Rc)
+        elif consts.boundary[0] == ARENA:
+            _keep_inside_arena(st, consts.boundary[1] - 0.5 * consts.Rc)
         if noise > 0.0:
             for i in range(n):
                 if alive[i] == 0 or seats.laws[i] != NO_LAW:

@@ -21,7 +21,7 @@ import numpy as np
 
 from hydrotheory.core.errors import HydrotheoryError
 from hydrotheory.physics.dynamics import D, EVADER, FLOW, TEAM
-from hydrotheory.physics.flows import FREE, PLANE, flow, image_flow
+from hydrotheory.physics.flows import ARENA, FREE, PLANE, flow, image_flow
 
 __all__ = ["RENDER_MODES", "RENDER_FPS", "check_render_mode", "env_frame", "frame_window", "to_pixel", "flow_speed",
            "SwimmerRenderer", "PURSUER_COLOUR", "EVADER_COLOUR"]
@@ -71,11 +71,11 @@ def to_pixel(window, x: float, y: float, width: int, height: int) -> tuple[int, 
     return min(max(row, 0), height - 1), min(max(col, 0), width - 1)
 
 
-def _in_fluid(boundary: float, x: float, y: float) -> bool:
-    if boundary == PLANE:
+def _in_fluid(boundary: tuple, x: float, y: float) -> bool:
+    if boundary[0] == PLANE:
         return y > 0.0
-    if boundary < 0.0:
-        return math.hypot(x, y) < -boundary
+    if boundary[0] == ARENA:
+        return math.hypot(x, y) < boundary[1]
     return True
 
 
@@ -89,7 +89,7 @@ def _speed_at(x, y, st, sources, table, boundary, r_core):
         nx, ny = math.cos(th), math.sin(th)
         fx, fy, _ = flow(int(table[j, FLOW]), dx, dy, nx, ny, table[j, D])
         ux, uy = ux + fx, uy + fy
-        if boundary != FREE:
+        if boundary[0] != FREE:
             ix, iy, _ = image_flow(boundary, x, y, xs, ys, nx, ny, int(table[j, FLOW]), table[j, D])
             ux, uy = ux + ix, uy + iy
     return math.hypot(ux, uy)
@@ -114,8 +114,8 @@ def flow_speed(st, alive, table, boundary, window, n: int = GRID) -> np.ndarray:
 class SwimmerRenderer:
     """Trails of the swimmers and the frame of the current state, ``size`` = (width, height) pixels."""
 
-    def __init__(self, Rc: float, boundary: float, size: tuple[int, int] = (480, 480), trail: int = 60):
-        self.Rc, self.boundary = float(Rc), float(boundary)
+    def __init__(self, Rc: float, boundary: tuple, size: tuple[int, int] = (480, 480), trail: int = 60):
+        self.Rc, self.boundary = float(Rc), (float(boundary[0]), float(boundary[1]))
         self.width, self.height = int(size[0]), int(size[1])
         self.trails: deque = deque(maxlen=int(trail))
         self.window = None
@@ -180,10 +180,10 @@ class SwimmerRenderer:
     def _draw_boundary(self, ax) -> None:
         from matplotlib.patches import Circle
 
-        if self.boundary == PLANE:
+        if self.boundary[0] == PLANE:
             ax.axhline(0.0, color="k", lw=2.5, zorder=1)
-        elif self.boundary < 0.0:
-            ax.add_patch(Circle((0.0, 0.0), -self.boundary, fill=False, color="k", lw=2.5, zorder=1))
+        elif self.boundary[0] == ARENA:
+            ax.add_patch(Circle((0.0, 0.0), self.boundary[1], fill=False, color="k", lw=2.5, zorder=1))
 
     def _draw_swimmers(self, ax, st, alive, table) -> None:
         trails = np.stack(list(self.trails)) if self.trails else st[None, :, :2]
