@@ -208,7 +208,7 @@ def test_run_killed_before_its_manifest_starts_afresh_but_foreign_folders_are_re
 def test_every_label_names_a_run_as_its_folder(two_runs):
     """Captions of stored games (gallery, switching figure) name run r as its folder run_dir(., r)."""
     from hydrotheory.analysis.gallery_picker import describe_episode
-    from hydrotheory.reproduce.runs import _stored_switch
+    from hydrotheory.analysis.switching import _stored_switch
 
     data = runs.load_runs(two_runs)
     for r in data:
