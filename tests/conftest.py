@@ -32,6 +32,20 @@ def roles(request):
     return Params() if request.param == "paper" else Params().with_overrides(UNEQUAL)
 
 
+def pair_rows(t, evader, R, Phi_e, Phi_p, actions):
+    """A pair's trajectory with the evader's path ``evader`` (x, y, theta) and the pursuer placed
+    and turned so that the separation is R and the bearings are Phi_e and Phi_p (Fig. 1d); the R
+    and bearing columns computed from the state as the game loop records them."""
+    x_e, y_e, th_e = evader
+    a = th_e + Phi_p                                  # direction from the evader to the pursuer
+    x_p, y_p = x_e + R * np.cos(a), y_e + R * np.sin(a)
+    th_p = a + np.pi - Phi_e
+    dx, dy = x_e - x_p, y_e - y_p
+    wrap = lambda q: np.arctan2(np.sin(q), np.cos(q))   # noqa: E731
+    return np.column_stack([t, x_p, y_p, th_p, x_e, y_e, th_e, np.hypot(dx, dy),
+                            wrap(np.arctan2(dy, dx) - th_p), wrap(np.arctan2(-dy, -dx) - th_e), actions[0], actions[1]])
+
+
 def reference_rhs(y, Om_p, Om_e, p: Params):
     """Eqs. (1)-(2) in the paper's trigonometric form (A5, A7), independent of the kernels."""
     xp, yp, tp, xe, ye, te = y

@@ -12,6 +12,7 @@ import pytest
 from matplotlib.collections import LineCollection, QuadMesh
 from matplotlib.patches import Arc, Circle
 
+from conftest import pair_rows
 from hydrotheory.figures import style
 from hydrotheory.analysis.designed_games import GALLERY_LAYOUT
 from hydrotheory.analysis.model_games import arena_flow, model_flow, sketch_game
@@ -312,16 +313,12 @@ def test_gallery_captions_stay_inside_their_panels(game):
 
 # -- Fig. 3 -------------------------------------------------------------------------------------
 def switching_trajectory(params, n=400):
-    """Bearings held at tailgating (sum pi) then mirroring (sum 0), geometry otherwise static."""
-    t = np.arange(n + 1) * params.tau
-    rows = np.zeros((n + 1, 12))
-    rows[:, 0] = t
-    rows[:, 4] = np.linspace(1.0, 0.5, n + 1)
-    rows[:, 7] = rows[:, 4]
-    rows[:, 8] = 0.3
-    rows[:, 9] = np.where(np.arange(n + 1) < n // 2, math.pi - 0.3, -0.3)
-    rows[:, 9] = np.vectorize(wrap)(rows[:, 9])
-    return rows
+    """Bearings held at tailgating (sum pi) then mirroring (sum 0), the pursuer placed to match."""
+    k = np.arange(n + 1)
+    zero = np.zeros(n + 1)
+    x_e = np.linspace(1.0, 0.5, n + 1)
+    Phi_p = np.vectorize(wrap)(np.where(k < n // 2, math.pi - 0.3, -0.3))
+    return pair_rows(k * params.tau, (x_e, zero, zero), x_e, zero + 0.3, Phi_p, (zero, zero))
 
 
 def test_fig3_bearing_sum_and_switch():

@@ -11,6 +11,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as hs
 
 import strategies_reference as ref
+from conftest import pair_rows
 from hydrotheory.agents.policies import parse_policy, straight_policy
 from hydrotheory.analysis import strategies as st
 from hydrotheory.core.params import Params
@@ -60,26 +61,12 @@ def test_designed_controllers_show_every_evader_label_and_online_equals_stored(s
     assert expected[(strategy, evader)] in seen
 
 
-def _pair_rows(t, evader, R, Phi_e, Phi_p, actions):
-    """A pair's trajectory with the evader's path ``evader`` (x, y, theta) and the pursuer placed
-    and turned so that the separation is R and the bearings are Phi_e and Phi_p (Fig. 1d); the R
-    and bearing columns computed from the state as the game loop records them."""
-    x_e, y_e, th_e = evader
-    a = th_e + Phi_p                                  # direction from the evader to the pursuer
-    x_p, y_p = x_e + R * np.cos(a), y_e + R * np.sin(a)
-    th_p = a + np.pi - Phi_e
-    dx, dy = x_e - x_p, y_e - y_p
-    wrap = lambda q: np.arctan2(np.sin(q), np.cos(q))   # noqa: E731
-    return np.column_stack([t, x_p, y_p, th_p, x_e, y_e, th_e, np.hypot(dx, dy),
-                            wrap(np.arctan2(dy, dx) - th_p), wrap(np.arctan2(-dy, -dx) - th_e), actions[0], actions[1]])
-
-
 def test_the_defense_reads_each_dipole_in_its_own_seat():
     """Phi_e = 0, Phi_p = pi/2, R held: the flows open the gap at (D_p - D_e)/R, which cancels the
     closing speed v_p for D_p = 0.05, D_e = 0.01 at R = 0.05 and does not when the dipoles swap."""
     n = 400
     zero, one = np.zeros(n), np.ones(n)
-    traj = _pair_rows(SHORT.tau * np.arange(n), (zero, zero, one * np.pi / 2), 0.05 * one, zero, one * np.pi / 2,
+    traj = pair_rows(SHORT.tau * np.arange(n), (zero, zero, one * np.pi / 2), 0.05 * one, zero, one * np.pi / 2,
                       (zero, zero))
     assert np.allclose(traj[:, 7:10], [0.05, 0.0, np.pi / 2])
     swapped = SHORT.with_overrides(["pursuer.D=0.01", "evader.D=0.05"])
@@ -101,7 +88,7 @@ def test_compiled_segments_equal_the_reference_on_drawn_trajectories(n, seed, tu
     base = rng.choice([0.0, np.pi])
     Phi_e = base + sigma * rng.standard_normal(n).cumsum() / 10
     Phi_p = np.where(rng.random(n) < 0.8, -Phi_e + base, rng.uniform(-np.pi, np.pi, n))
-    traj = _pair_rows(0.01 * np.arange(n), (x, y, theta), 0.3 + rng.random(n), Phi_e, Phi_p,
+    traj = pair_rows(0.01 * np.arange(n), (x, y, theta), 0.3 + rng.random(n), Phi_e, Phi_p,
                       (rng.integers(0, 3, n), act))
     params = SHORT
     assert st.label_segments(traj, params) == ref.label_segments(traj, params)

@@ -6,6 +6,7 @@ import json
 import numpy as np
 import pytest
 
+from conftest import pair_rows
 from hydrotheory.agents.policies import pure_pursuit_policy, random_policy
 from hydrotheory.core.errors import HydrotheoryError
 from hydrotheory.sim.game import play_episode
@@ -290,13 +291,12 @@ def test_switching_episode_prefers_a_captured_stored_switch_and_skips_non_switch
 
     params = Params()
     n = 400
-    rows = np.zeros((n + 1, 12))
-    rows[:, 0] = np.arange(n + 1) * params.tau
-    rows[:, 4] = rows[:, 7] = np.linspace(1.0, 0.5, n + 1)
-    rows[:, 8] = 0.3
-    rows[:, 9] = np.where(np.arange(n + 1) < n // 2, math.pi - 0.3, -0.3)   # tailgating, then mirroring
-    steady = rows.copy()
-    steady[:, 9] = -0.3                                                      # mirroring throughout
+    k, zero = np.arange(n + 1), np.zeros(n + 1)
+    x_e = np.linspace(1.0, 0.5, n + 1)
+    path = (x_e, zero, zero)
+    rows = pair_rows(k * params.tau, path, x_e, zero + 0.3, np.where(k < n // 2, math.pi - 0.3, -0.3),
+                     (zero, zero))                                           # tailgating, then mirroring
+    steady = pair_rows(k * params.tau, path, x_e, zero + 0.3, zero - 0.3, (zero, zero))   # mirroring throughout
     run = RunData(path=None, manifest={"plan": {"run": 0}}, episodes=None,
                   trajectories=[Trajectory(0, 1, 5, "pursuer", n, True, steady),
                                 Trajectory(0, 1, 7, "pursuer", n, True, rows)])
