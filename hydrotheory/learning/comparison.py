@@ -37,10 +37,11 @@ Why a module of its own and not a ``hydrotheory`` subcommand: the comparison is 
 with resumable units shared by ``make figures`` (step ``schemes`` of
 :mod:`hydrotheory.reproduce.steps`, at the size :data:`SIZES` ``["small"]``) and by the larger
 study; the command-line package sits above ``reproduce``, so the logic lives here and both call
-it.  Drawing sits in the layer above (:mod:`hydrotheory.figures.schemes`), so the one-line
-command that also draws the figure is that module's::
+it.  Drawing sits in the layers above (:mod:`hydrotheory.figures.schemes` draws,
+:mod:`hydrotheory.reproduce.schemes` runs and draws), so the one-line command that also draws
+the figure is the latter's::
 
-    python -m hydrotheory.figures.schemes --out paper_figures/studies/schemes --size large
+    python -m hydrotheory.reproduce.schemes --out paper_figures/studies/schemes --size large
 
 (``python -m hydrotheory.learning.comparison`` takes the same options and writes everything but
 the figure).  ``--size`` picks a row of :data:`SIZES`; ``--budget``, ``--br-episodes`` and the
@@ -651,7 +652,7 @@ def run_comparison(params: Params, sizes: Sizes, out, *, schemes=SCHEMES, worker
     """Compute what is missing of the comparison into ``out`` (module docstring); returns its summary.
 
     ``figure(out, table, crossplay)``: draws the figure into ``out`` and returns the names of its files
-    (the drawing layer passes :func:`hydrotheory.figures.schemes.save_schemes_figure`); ``command``: the
+    (the entry point passes :func:`hydrotheory.reproduce.schemes.save_schemes_figure`); ``command``: the
     command line stated in the README (none written without it).
     """
     if not isinstance(sizes, Sizes):
