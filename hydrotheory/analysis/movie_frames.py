@@ -24,6 +24,7 @@ import numpy as np
 
 from hydrotheory.core.errors import HydrotheoryError
 from hydrotheory.core.movie_options import FRAMES, MAX_FRAMES
+from hydrotheory.physics.flows import FLOW_MODELS
 from hydrotheory.physics.fields import dipole_flow_grid
 from hydrotheory.physics.geometry import body_frame
 from hydrotheory.sim.game import TRAJECTORY_COLUMNS
@@ -118,8 +119,9 @@ def _field(params, source, frame, h):
     if source is None or getattr(params, source).D == 0:
         return None
     reach = 2.0 * math.sqrt(2.0) * h if source != frame else 1.02 * h
-    return dipole_flow_grid(getattr(params, source).D, theta=0.5 * np.pi, half_width=reach, n=121,
-                            r_min=0.5 * params.Rc)
+    swimmer = getattr(params, source)
+    return dipole_flow_grid(swimmer.D, theta=0.5 * np.pi, half_width=reach, n=121, r_min=0.5 * params.Rc,
+                            kind=FLOW_MODELS[swimmer.flow])
 
 
 def movie_data(traj, params, frame: str, source: str | None, half_width: float | None = None) -> dict:
