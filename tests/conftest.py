@@ -1,4 +1,6 @@
 """Shared fixtures: the paper's parameters and an independent reference integrator."""
+import contextlib
+import io
 import math
 
 import matplotlib.pyplot as plt
@@ -6,6 +8,7 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
+from hydrotheory import cli
 from hydrotheory.core.params import Params
 
 
@@ -44,6 +47,14 @@ def pair_rows(t, evader, R, Phi_e, Phi_p, actions):
     wrap = lambda q: np.arctan2(np.sin(q), np.cos(q))   # noqa: E731
     return np.column_stack([t, x_p, y_p, th_p, x_e, y_e, th_e, np.hypot(dx, dy),
                             wrap(np.arctan2(dy, dx) - th_p), wrap(np.arctan2(-dy, -dx) - th_e), actions[0], actions[1]])
+
+
+def run_cli(*argv):
+    """``hydrotheory ARGV`` in this process: (exit code, what it wrote to stderr)."""
+    err = io.StringIO()
+    with contextlib.redirect_stderr(err), contextlib.redirect_stdout(io.StringIO()):
+        rc = cli.main(list(argv))
+    return rc, err.getvalue()
 
 
 def reference_rhs(y, Om_p, Om_e, p: Params):

@@ -41,8 +41,9 @@ def test_api_pages_carry_docstrings_and_mathjax(site):
     physics = (site / "docs" / "api" / "physics.html").read_text()
     assert "dipole_velocity" in physics and "hydrotheory.physics.sensing" in physics
     assert "mathjax" in physics.lower() and r"\frac{D}{r}" in physics    # the .. math:: block of Eq. (A5)
-    movie = (site / "docs" / "api" / "figures.html").read_text()
-    assert "frame_coordinates" in movie
+    movie = (site / "docs" / "api" / "analysis.html").read_text()     # the movies' frames are data
+    assert "frame_coordinates" in movie and "hydrotheory.analysis.movie_frames" in movie
+    assert "source_dipole_flow_n" in physics and "hydrotheory.physics.fields" in physics
 
 
 def test_site_works_offline_no_page_loads_an_external_script_or_style(site):

@@ -8,15 +8,13 @@ interrupted ``--force`` leaves the old results byte for byte; the same plan stil
 from __future__ import annotations
 
 import argparse
-import contextlib
-import io
 import json
 import subprocess
 from dataclasses import asdict
 
 import pytest
 
-from hydrotheory import cli
+from conftest import run_cli
 from hydrotheory.analysis import tournament as tour
 from hydrotheory.learning.schemes import alternating
 from hydrotheory.commands.parsers import tournament as tournament_options
@@ -30,12 +28,6 @@ RUN_DIRS = next(o for a in tournament_options.register(argparse.ArgumentParser()
                 for o in a.option_strings if o in ("--run-dirs", "--runs"))
 TRAIN = ["train", "--runs", "1", "--phases", "2", "--episodes-per-phase", "3", "--workers", "1", *SET]
 
-
-def _cli(*argv):
-    err = io.StringIO()
-    with contextlib.redirect_stderr(err), contextlib.redirect_stdout(io.StringIO()):
-        rc = cli.main(list(argv))
-    return rc, err.getvalue()
 
 
 def _tree(folder):
@@ -63,7 +55,7 @@ def tournament(tmp_path_factory):
     args = ["tournament", RUN_DIRS, str(base / "run0"), "--seed", "1", "--workers", "1", "--baselines", "straight",
             *SET]
     for name, episodes in (("old", "2"), ("fresh", "3")):
-        rc, err = _cli(*args, "--episodes", episodes, "--out", str(base / name))
+        rc, err = run_cli(*args, "--episodes", episodes, "--out", str(base / name))
         assert rc == 0, err
     return base, args
 
@@ -78,7 +70,7 @@ def test_a_finished_tournament_of_another_plan_is_refused(tournament, tmp_path, 
     base, args = tournament
     out = _copy(base / "old", tmp_path / "out")
     before = _tree(out)
-    rc, err = _cli(*args, *change, "--out", str(out))
+    rc, err = run_cli(*args, *change, "--out", str(out))
     if "evader.v=0.09" in change:         # the runs' own parameters refuse first, in one line
         assert rc == 2 and len(err.strip().splitlines()) == 1, err
     else:
@@ -90,8 +82,8 @@ def test_a_tournament_finished_before_plans_were_kept_is_compared_by_its_games(t
     base, args = tournament
     out = _copy(base / "old", tmp_path / "out")
     (out / "plan.json").unlink()
-    _refused(*_cli(*args, "--episodes", "3", "--out", str(out)), "episodes (2 there, 3 here)")
-    rc, err = _cli(*args, "--episodes", "2", "--out", str(out))            # the same plan: finished again
+    _refused(*run_cli(*args, "--episodes", "3", "--out", str(out)), "episodes (2 there, 3 here)")
+    rc, err = run_cli(*args, "--episodes", "2", "--out", str(out))            # the same plan: finished again
     assert rc == 0, err
     assert (out / "crossplay.csv").read_bytes() == (base / "old" / "crossplay.csv").read_bytes()
 
@@ -107,16 +99,16 @@ def test_force_replaces_a_tournament_only_when_complete(tournament, tmp_path, mo
         raise KeyboardInterrupt
 
     monkeypatch.setattr(tour, "census_table", interrupted)
-    rc, err = _cli(*args, "--episodes", "3", "--out", str(out), "--force")
+    rc, err = run_cli(*args, "--episodes", "3", "--out", str(out), "--force")
     assert rc == 130, err
     assert _tree(out) == before
     monkeypatch.setattr(tour, "census_table", real)
-    rc, err = _cli(*args, "--episodes", "3", "--out", str(out), "--force")
+    rc, err = run_cli(*args, "--episodes", "3", "--out", str(out), "--force")
     assert rc == 0, err
     for name in ("crossplay.csv", "metagame.json", "census.csv", "plan.json"):
         assert (out / name).read_bytes() == (base / "fresh" / name).read_bytes(), name
     assert sorted(p.name for p in tmp_path.iterdir()) == ["out"]
-    rc, err = _cli(*args, "--episodes", "3", "--out", str(out))             # now the same plan: reused
+    rc, err = run_cli(*args, "--episodes", "3", "--out", str(out))             # now the same plan: reused
     assert rc == 0 and "--force" not in err, err
 
 
@@ -125,7 +117,7 @@ def test_force_replaces_a_tournament_only_when_complete(tournament, tmp_path, mo
 def trained(tmp_path_factory):
     base = tmp_path_factory.mktemp("train")
     for name, seed in (("old", "0"), ("fresh", "4")):
-        rc, err = _cli(*TRAIN, "--seed", seed, "--out", str(base / name))
+        rc, err = run_cli(*TRAIN, "--seed", seed, "--out", str(base / name))
         assert rc == 0, err
     return base
 
@@ -145,15 +137,15 @@ def _policies(folder):
 def test_runs_of_another_plan_are_refused_naming_what_differs(trained, tmp_path, change, words):
     out = _copy(trained / "old", tmp_path / "out")
     before = _tree(out)
-    _refused(*_cli(*TRAIN, *change, "--out", str(out)), *words)
+    _refused(*run_cli(*TRAIN, *change, "--out", str(out)), *words)
     assert _tree(out) == before and sorted(p.name for p in tmp_path.iterdir()) == ["out"]
 
 
 def test_runs_of_the_same_plan_ask_for_resume_and_resume(trained, tmp_path):
     out = _copy(trained / "old", tmp_path / "out")
-    rc, err = _cli(*TRAIN, "--seed", "0", "--out", str(out))
+    rc, err = run_cli(*TRAIN, "--seed", "0", "--out", str(out))
     assert rc == 2 and "pass --resume" in err and "this plan" in err, err
-    rc, err = _cli(*TRAIN, "--out", str(out), "--resume")
+    rc, err = run_cli(*TRAIN, "--out", str(out), "--resume")
     assert rc == 0, err
     assert _policies(out) == _policies(trained / "old")
 
@@ -169,11 +161,11 @@ def test_force_replaces_the_runs_only_when_complete(trained, tmp_path, monkeypat
         raise KeyboardInterrupt
 
     monkeypatch.setattr(alternating, "train_runs", killed)
-    rc, err = _cli(*TRAIN, "--seed", "4", "--out", str(out), "--force")
+    rc, err = run_cli(*TRAIN, "--seed", "4", "--out", str(out), "--force")
     assert rc == 130, err
     assert _tree(out) == before
     monkeypatch.setattr(alternating, "train_runs", real)
-    rc, err = _cli(*TRAIN, "--seed", "4", "--out", str(out), "--force")      # continues in the staging folder
+    rc, err = run_cli(*TRAIN, "--seed", "4", "--out", str(out), "--force")      # continues in the staging folder
     assert rc == 0, err
     assert _policies(out) == _policies(trained / "fresh")
     assert json.loads((out / "run0" / "manifest.json").read_text())["plan"]["seed"] == 4
@@ -182,7 +174,7 @@ def test_force_replaces_the_runs_only_when_complete(trained, tmp_path, monkeypat
 
 def test_force_replaces_runs_of_another_scheme(trained, tmp_path):
     out = _copy(trained / "old", tmp_path / "out")
-    rc, err = _cli(*TRAIN, "--scheme", "mmd", "--out", str(out), "--force")
+    rc, err = run_cli(*TRAIN, "--scheme", "mmd", "--out", str(out), "--force")
     assert rc == 0, err
     assert json.loads((out / "run0" / "manifest.json").read_text())["scheme"] == "mmd"
 
@@ -208,7 +200,7 @@ def test_finished_figures_of_another_plan_are_refused_before_any_step(tmp_path, 
     out, data = tmp_path / "out", tmp_path / "data"
     _finished(out, plan, params)
     before = _tree(out)
-    _refused(*_cli(*REPRO, "--out", str(out), "--data", str(data)), "another plan", *words)
+    _refused(*run_cli(*REPRO, "--out", str(out), "--data", str(data)), "another plan", *words)
     assert _tree(out) == before and sorted(p.name for p in tmp_path.iterdir()) == ["out"]
 
 

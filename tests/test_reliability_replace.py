@@ -2,13 +2,11 @@
 one line naming what differs and how to proceed; ``--force`` replaces it only once complete."""
 from __future__ import annotations
 
-import contextlib
-import io
 
 import pandas as pd
 import pytest
 
-from hydrotheory.cli import main
+from conftest import run_cli
 from hydrotheory.core.errors import HydrotheoryError
 from hydrotheory.sweep import dask_sweep
 
@@ -16,12 +14,6 @@ SPEC = ('name = "{name}"\nroot_seed = 1\nreplicates = 1\ntasks = ["pure_pursuit_
         '[base]\ngame = {{ Tmax_over_T0 = 2.0 }}\npursuer = {{ v = 0.2, D = 0.05 }}\nevader = {{ D = -0.02 }}\n'
         '[args.pure_pursuit_phase]\nepisodes = 2\nN_p = {n_p}\n')
 
-
-def _cli(*argv):
-    err = io.StringIO()
-    with contextlib.redirect_stderr(err), contextlib.redirect_stdout(io.StringIO()):
-        rc = main(list(argv))
-    return rc, err.getvalue()
 
 
 def _tree(folder):
@@ -39,16 +31,16 @@ def specs(tmp_path):
 def test_a_foreign_sweep_is_refused_and_force_replaces_it_once_complete(tmp_path, specs, monkeypatch):
     a, b = specs
     out = tmp_path / "out"
-    assert _cli("sweep", str(a), "--out", str(out), "--workers", "1")[0] == 0
+    assert run_cli("sweep", str(a), "--out", str(out), "--workers", "1")[0] == 0
     finished_a = _tree(out)
     # another spec: refused, naming what differs and --force, nothing touched
-    rc, err = _cli("sweep", str(b), "--out", str(out), "--workers", "1")
+    rc, err = run_cli("sweep", str(b), "--out", str(out), "--workers", "1")
     assert rc == 2 and len(err.strip().splitlines()) == 1, err
     assert "'alpha' there, 'beta' here" in err and "args" in err and "--force" in err and "1 finished task" in err
     assert _tree(out) == finished_a
     # the same spec with a comment added is the same sweep
     a.write_text("# the same sweep\n" + a.read_text())
-    assert _cli("sweep", str(a), "--out", str(out), "--workers", "1")[0] == 0
+    assert run_cli("sweep", str(a), "--out", str(out), "--workers", "1")[0] == 0
     # --force, interrupted: the old results stay
     real = dask_sweep._compute
 
@@ -56,13 +48,13 @@ def test_a_foreign_sweep_is_refused_and_force_replaces_it_once_complete(tmp_path
         raise KeyboardInterrupt
 
     monkeypatch.setattr(dask_sweep, "_compute", interrupted)
-    assert _cli("sweep", str(b), "--out", str(out), "--workers", "1", "--force")[0] == 130
+    assert run_cli("sweep", str(b), "--out", str(out), "--workers", "1", "--force")[0] == 130
     assert (out / "results.parquet").read_bytes() == finished_a["results.parquet"]
     assert (out / "spec.toml").read_text().startswith("# the same sweep")
     monkeypatch.setattr(dask_sweep, "_compute", real)
     # --force, to the end: the new sweep in place, equal to a fresh one, no staging left
-    assert _cli("sweep", str(b), "--out", str(out), "--workers", "1", "--force")[0] == 0
-    assert _cli("sweep", str(b), "--out", str(tmp_path / "fresh"), "--workers", "1")[0] == 0
+    assert run_cli("sweep", str(b), "--out", str(out), "--workers", "1", "--force")[0] == 0
+    assert run_cli("sweep", str(b), "--out", str(tmp_path / "fresh"), "--workers", "1")[0] == 0
     pd.testing.assert_frame_equal(pd.read_parquet(out / "results.parquet"),
                                   pd.read_parquet(tmp_path / "fresh" / "results.parquet"))
     assert (out / "spec.toml").read_text() == b.read_text()

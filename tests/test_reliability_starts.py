@@ -8,16 +8,14 @@ can lean on the symmetry of identical swimmers.
 """
 from __future__ import annotations
 
-import contextlib
-import io
 import json
 
 import numpy as np
 import pytest
 
+from conftest import run_cli
 from hydrotheory.agents.mixtures import MIXTURE_FORMAT, load_mixture
 from hydrotheory.agents.policies import POLICY_FORMAT, load_policy, softmax_policy
-from hydrotheory.cli import main
 from hydrotheory.core.errors import HydrotheoryError, ParameterError, PolicyFileError
 from hydrotheory.core.params import Params
 from hydrotheory.sim.starts import check_finite_end, start_problem
@@ -25,12 +23,6 @@ from hydrotheory.sim.starts import check_finite_end, start_problem
 UNEQUAL = ("--set", "pursuer.v=0.2", "--set", "pursuer.D=0.05", "--set", "evader.v=0.1", "--set", "evader.D=-0.02",
            "--set", "game.Tmax_over_T0=0.5")
 
-
-def _cli(*argv):
-    err = io.StringIO()
-    with contextlib.redirect_stderr(err), contextlib.redirect_stdout(io.StringIO()):
-        rc = main(list(argv))
-    return rc, err.getvalue()
 
 
 @pytest.mark.parametrize("sets, init, words", [
@@ -46,7 +38,7 @@ def _cli(*argv):
 ])
 def test_a_bad_start_is_refused_in_one_line_naming_the_swimmers(tmp_path, sets, init, words):
     out = tmp_path / "t.csv"
-    rc, err = _cli("simulate", "--pursuer", "random", "--evader", "straight", *UNEQUAL,
+    rc, err = run_cli("simulate", "--pursuer", "random", "--evader", "straight", *UNEQUAL,
                    *[a for s in sets for a in ("--set", s)], "--init", init, "--trajectory", str(out))
     assert rc == 2 and len(err.strip().splitlines()) == 1 and err.startswith("hydrotheory simulate: error: --init")
     assert all(w in err for w in words), err
@@ -55,7 +47,7 @@ def test_a_bad_start_is_refused_in_one_line_naming_the_swimmers(tmp_path, sets, 
 
 def test_a_good_team_start_plays():
     """Teammates exactly Rc apart (the hard core's contact) and swimmers Rc/2 above the wall start."""
-    rc, err = _cli("simulate", "--pursuer", "random", "--evader", "random", *UNEQUAL, "--set", "game.n_pursuers=2",
+    rc, err = run_cli("simulate", "--pursuer", "random", "--evader", "random", *UNEQUAL, "--set", "game.n_pursuers=2",
                    "--set", "game.wall=plane", "--init", "0,0.025,0,0.05,0.025,1,1,1,0")
     assert rc == 0, err
 
@@ -88,7 +80,7 @@ def test_a_non_finite_end_is_not_reported(tmp_path, monkeypatch):
 
     monkeypatch.setattr(sim, "play_episode", nan_game)
     out = tmp_path / "t.csv"
-    rc, err = _cli("simulate", "--pursuer", "random", "--evader", "random", *UNEQUAL, "--init", "0,0,0,1,0,0",
+    rc, err = run_cli("simulate", "--pursuer", "random", "--evader", "random", *UNEQUAL, "--init", "0,0,0,1,0,0",
                    "--trajectory", str(out))
     assert rc == 2 and len(err.strip().splitlines()) == 1
     assert "non-finite state of evader at decision 7" in err
@@ -119,7 +111,7 @@ def test_a_policy_file_with_a_non_real_or_non_finite_weight_is_refused(tmp_path,
     assert str(path) in str(exc.value)
     with pytest.raises(PolicyFileError, match=word):
         softmax_policy(xi)
-    rc, err = _cli("simulate", "--pursuer", str(path), "--evader", "random", "--episodes", "1", *UNEQUAL)
+    rc, err = run_cli("simulate", "--pursuer", str(path), "--evader", "random", "--episodes", "1", *UNEQUAL)
     assert rc == 2 and len(err.strip().splitlines()) == 1 and word in err
 
 

@@ -3,14 +3,13 @@ parser; the scheme recorded in every run's manifest and read from there, never g
 scheme is one module (``tests/iterated_scheme.py``) and a registry entry."""
 from __future__ import annotations
 
-import contextlib
-import io
 import json
 import shutil
 
 import numpy as np
 import pytest
 
+from conftest import run_cli
 from hydrotheory import cli
 from hydrotheory.commands.parsers import train as train_options
 from hydrotheory.core.errors import HydrotheoryError
@@ -32,12 +31,6 @@ TINY = {"alternating": ["--phases", "2"], "mmd": ["--phases", "2"],
         "psro": ["--psro-iterations", "1", "--psro-episodes", "2", "--psro-eval-episodes", "2"]}
 
 
-def _cli(*argv):
-    err = io.StringIO()
-    with contextlib.redirect_stderr(err), contextlib.redirect_stdout(io.StringIO()):
-        rc = cli.main(list(argv))
-    return rc, err.getvalue()
-
 
 def _tree(folder):
     return {p.relative_to(folder).as_posix(): p.read_bytes() for p in sorted(folder.rglob("*"))
@@ -56,7 +49,7 @@ def trained(tmp_path_factory):
     """A tiny finished run folder of every registered scheme."""
     base = tmp_path_factory.mktemp("schemes")
     for name in SCHEMES:
-        rc, err = _cli(*TRAIN, "--scheme", name, *TINY[name], "--out", str(base / name))
+        rc, err = run_cli(*TRAIN, "--scheme", name, *TINY[name], "--out", str(base / name))
         assert rc == 0, err
     return base
 
@@ -85,7 +78,7 @@ def test_the_manifest_records_the_scheme_and_resume_reads_it(trained, tmp_path, 
     assert runs.recorded_scheme(trained / name / "run0") == name
     out = tmp_path / "out"
     shutil.copytree(trained / name, out)
-    rc, err = _cli("train", "--out", str(out), "--resume")          # no --scheme: the manifest's
+    rc, err = run_cli("train", "--out", str(out), "--resume")          # no --scheme: the manifest's
     assert rc == 0, err
     assert _tree(out) == _tree(trained / name)
 
@@ -95,7 +88,7 @@ def test_another_schemes_resume_is_refused_naming_the_file_and_the_scheme(traine
     out = tmp_path / "out"
     shutil.copytree(trained / stored, out)
     before = _tree(out)
-    rc, err = _cli(*TRAIN, "--scheme", asked, "--out", str(out), "--resume")
+    rc, err = run_cli(*TRAIN, "--scheme", asked, "--out", str(out), "--resume")
     lines = err.strip().splitlines()
     assert rc == 2 and len(lines) == 1, err
     assert str(out / "run0" / "manifest.json") in lines[0] and f"the {stored} scheme" in lines[0], err
@@ -119,7 +112,7 @@ def test_a_manifest_without_a_scheme_is_refused_in_one_line(trained, tmp_path):
     manifest = json.loads(path.read_text())
     del manifest["scheme"]
     path.write_text(json.dumps(manifest))
-    rc, err = _cli("train", "--out", str(out), "--resume")
+    rc, err = run_cli("train", "--out", str(out), "--resume")
     lines = err.strip().splitlines()
     assert rc == 2 and len(lines) == 1 and f"{path}: records no learning scheme" in lines[0], err
     assert "--force" in lines[0], err                   # the way out, named
@@ -129,10 +122,10 @@ def test_a_manifest_without_a_scheme_is_refused_in_one_line(trained, tmp_path):
 def test_a_new_scheme_trains_checkpoints_and_resumes_through_the_command(iterated, tmp_path):
     whole, part = tmp_path / "whole", tmp_path / "part"
     for out, phases in ((whole, "3"), (part, "2")):
-        rc, err = _cli(*TRAIN, "--scheme", iterated, "--phases", phases, "--out", str(out))
+        rc, err = run_cli(*TRAIN, "--scheme", iterated, "--phases", phases, "--out", str(out))
         assert rc == 0, err
     assert json.loads((part / "run0" / "manifest.json").read_text())["scheme"] == iterated
-    rc, err = _cli("train", "--out", str(part), "--resume", "--phases", "3")     # the scheme from the manifest
+    rc, err = run_cli("train", "--out", str(part), "--resume", "--phases", "3")     # the scheme from the manifest
     assert rc == 0, err
     assert _tree(part) == _tree(whole)
     files = sorted(_tree(whole))
@@ -143,7 +136,7 @@ def test_a_new_scheme_trains_checkpoints_and_resumes_through_the_command(iterate
 
 
 def test_a_new_scheme_refuses_the_options_of_another(iterated, tmp_path):
-    rc, err = _cli(*TRAIN, "--scheme", iterated, "--mmd-eta", "0.1", "--out", str(tmp_path / "out"))
+    rc, err = run_cli(*TRAIN, "--scheme", iterated, "--mmd-eta", "0.1", "--out", str(tmp_path / "out"))
     assert rc == 2 and err.strip().endswith("--mmd-eta applies only to --scheme mmd"), err
     assert not (tmp_path / "out").exists()
 

@@ -15,7 +15,8 @@ arena_game     a phase-1 pursuer trained in the arena of the arena study   arena
 reduced        reduced-model comparison and first-passage                  reduced-model figures
                survival (:mod:`hydrotheory.analysis.reduced_model`)
 exploit        best-response value gaps of run 0's policies                exploitability figure
-               (:func:`hydrotheory.learning.exploitability.run_exploitability`)
+               (``run_exploitability`` of
+               :mod:`hydrotheory.learning.exploitability`)
 tournament     cross-play of every phase learner, baseline and             census, cross-play heat map,
                targeted best response, its meta-game and census            README's meta-game
                (:func:`hydrotheory.analysis.tournament.run_tournament`)

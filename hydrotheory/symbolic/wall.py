@@ -144,21 +144,26 @@ def kernel_expressions():
     return exprs, (X, Y, X0, H, nx, ny, D)
 
 
-def kernel_source() -> str:
-    """Source of :mod:`hydrotheory.physics.wall_images`, generated from :func:`kernel_expressions`
-    by the one emitter (:mod:`hydrotheory.symbolic.emitter`)."""
-    exprs, args = kernel_expressions()
+def _wall_kernel_source(name: str, singularity: str, writer: str, test: str, exprs, args) -> str:
+    """The generated module of the wall's image kernel ``name`` for ``singularity`` (the one emitter,
+    :mod:`hydrotheory.symbolic.emitter`)."""
     return emitter.kernel_source(emitter.KernelSpec(
-        doc="""Flow of the images of a force dipole above the no-slip wall y = 0: generated, do not edit.
+        doc=f"""Flow of the images of a {singularity} above the no-slip wall y = 0: generated, do not edit.
 
-Written by :func:`hydrotheory.symbolic.wall.kernel_source` from the sympy derivation of
-:mod:`hydrotheory.symbolic.wall`; ``tests/test_wall.py`` checks that this file is what the
+Written by :func:`hydrotheory.symbolic.wall.{writer}` from the sympy derivation of
+:mod:`hydrotheory.symbolic.wall`; ``tests/{test}`` checks that this file is what the
 derivation generates and compares the kernel with the lambdified expressions.
 """,
         imports="from math import log, sqrt  # noqa: F401  (used by the generated code, if at all)",
-        name="wall_image_flow", signature=", ".join(str(a) for a in args),
-        summary="(u_x, u_y, g_xx, g_xy, g_yx, g_yy) at (x, y) of the images of the dipole (x0, h, nx, ny, D).",
+        name=name, signature=", ".join(str(a) for a in args),
+        summary=f"(u_x, u_y, g_xx, g_xy, g_yx, g_yy) at (x, y) of the images of the "
+                f"{singularity.removeprefix('force ')} (x0, h, nx, ny, D).",
         exprs=exprs))
+
+
+def kernel_source() -> str:
+    """Source of :mod:`hydrotheory.physics.wall_images`, generated from :func:`kernel_expressions`."""
+    return _wall_kernel_source("wall_image_flow", "force dipole", "kernel_source", "test_wall.py", *kernel_expressions())
 
 
 def _laplacian_normalisation():
@@ -197,19 +202,9 @@ def source_kernel_expressions():
 
 def source_kernel_source() -> str:
     """Source of :mod:`hydrotheory.physics.wall_source_images`, generated from
-    :func:`source_kernel_expressions` by the one emitter."""
-    exprs, args = source_kernel_expressions()
-    return emitter.kernel_source(emitter.KernelSpec(
-        doc="""Flow of the images of a source dipole above the no-slip wall y = 0: generated, do not edit.
-
-Written by :func:`hydrotheory.symbolic.wall.source_kernel_source` from the sympy derivation of
-:mod:`hydrotheory.symbolic.wall`; ``tests/test_flow_models.py`` checks that this file is what the
-derivation generates and compares the kernel with the lambdified expressions.
-""",
-        imports="from math import log, sqrt  # noqa: F401  (used by the generated code, if at all)",
-        name="wall_source_image_flow", signature=", ".join(str(a) for a in args),
-        summary="(u_x, u_y, g_xx, g_xy, g_yx, g_yy) at (x, y) of the images of the source dipole (x0, h, nx, ny, D).",
-        exprs=exprs))
+    :func:`source_kernel_expressions`."""
+    return _wall_kernel_source("wall_source_image_flow", "source dipole", "source_kernel_source",
+                               "test_flow_models.py", *source_kernel_expressions())
 
 
 def checks(samples=200, seed=3, source=False):
